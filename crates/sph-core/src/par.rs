@@ -1,0 +1,89 @@
+//! [`Par`]: parallelism as a value.
+
+#[cfg(feature = "parallel")]
+use rayon::prelude::*;
+
+/// Smallest number of items one rayon task handles; keeps task overhead below the work.
+const MIN_ITEMS_PER_TASK: usize = 256;
+
+/// How a sweep over particles runs: sequentially, or on the current rayon thread pool.
+///
+/// Sweeps write only their own output slot per particle (gather, never scatter), so both
+/// modes give bitwise-identical results. Embedders who run inside their own rayon pool get that
+/// pool (`pool.install(|| ...)`). Without the `parallel` feature, `Rayon` runs sequentially.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Par {
+    /// One thread.
+    #[default]
+    Seq,
+    /// The current rayon thread pool.
+    Rayon,
+}
+
+impl Par {
+    /// Number of threads a sweep can use (1 for `Seq` or without the `parallel` feature).
+    pub fn num_threads(self) -> usize {
+        match self {
+            Par::Seq => 1,
+            #[cfg(feature = "parallel")]
+            Par::Rayon => rayon::current_num_threads(),
+            #[cfg(not(feature = "parallel"))]
+            Par::Rayon => 1,
+        }
+    }
+
+    /// Calls `f(i, &mut out[i])` for every `i`.
+    #[inline]
+    pub fn for_each_mut<T, F>(self, out: &mut [T], f: F)
+    where
+        T: Send,
+        F: Fn(usize, &mut T) + Sync + Send,
+    {
+        match self {
+            #[cfg(feature = "parallel")]
+            Par::Rayon => out
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(MIN_ITEMS_PER_TASK)
+                .for_each(|(i, x)| f(i, x)),
+            _ => out.iter_mut().enumerate().for_each(|(i, x)| f(i, x)),
+        }
+    }
+
+    /// Calls `f(i, &mut a[i], &mut b[i])` for every `i`; `a` and `b` must have equal lengths.
+    #[inline]
+    pub fn for_each_mut2<A, B, F>(self, a: &mut [A], b: &mut [B], f: F)
+    where
+        A: Send,
+        B: Send,
+        F: Fn(usize, &mut A, &mut B) + Sync + Send,
+    {
+        assert_eq!(a.len(), b.len(), "for_each_mut2 needs slices of equal length");
+        match self {
+            #[cfg(feature = "parallel")]
+            Par::Rayon => a
+                .par_iter_mut()
+                .zip(b.par_iter_mut())
+                .enumerate()
+                .with_min_len(MIN_ITEMS_PER_TASK)
+                .for_each(|(i, (x, y))| f(i, x, y)),
+            _ => a.iter_mut().zip(b.iter_mut()).enumerate().for_each(|(i, (x, y))| f(i, x, y)),
+        }
+    }
+
+    /// Runs `a` and `b`, potentially in parallel, and returns both results.
+    #[inline]
+    pub fn join<A, B, RA, RB>(self, a: A, b: B) -> (RA, RB)
+    where
+        A: FnOnce() -> RA + Send,
+        B: FnOnce() -> RB + Send,
+        RA: Send,
+        RB: Send,
+    {
+        match self {
+            #[cfg(feature = "parallel")]
+            Par::Rayon => rayon::join(a, b),
+            _ => (a(), b()),
+        }
+    }
+}

@@ -1,0 +1,4 @@
+//! Integration tests of sph-kernels.
+
+mod corrections;
+mod kernels;

@@ -1,0 +1,48 @@
+//! [`NeighborError`].
+
+/// Errors building a cell grid or a neighbor list.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NeighborError {
+    /// The search radius is zero, negative or not finite.
+    #[error("search radius {radius} m must be finite and positive")]
+    RadiusNotPositive {
+        /// The offending radius, m.
+        radius: f64,
+    },
+    /// A periodic axis is shorter than twice the search radius, so a particle could meet two
+    /// images of the same neighbor.
+    #[error("periodic axis {axis}: length {length} m is below twice the search radius {radius} m")]
+    PeriodicBoxTooSmall {
+        /// The axis.
+        axis: usize,
+        /// The axis length, m.
+        length: f64,
+        /// The search radius, m.
+        radius: f64,
+    },
+    /// A position is NaN or infinite.
+    #[error("{set} particle {index}: position is not finite")]
+    NonFinitePosition {
+        /// `"source"` or `"target"`.
+        set: &'static str,
+        /// Index of the particle.
+        index: usize,
+    },
+    /// More particles than 32-bit neighbor indices can address.
+    #[error("{count} particles exceed the limit of {limit}")]
+    TooManyParticles {
+        /// Particles given.
+        count: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// `query_into` was given a source set other than the one the grid was built from.
+    #[error("the grid was built over {built} sources but the query passes {given}")]
+    StaleGrid {
+        /// Sources at the last rebuild.
+        built: usize,
+        /// Sources passed to the query.
+        given: usize,
+    },
+}

@@ -1,0 +1,358 @@
+//! [`CellGrid`]: a uniform grid of cells over a source particle set.
+
+use sph_core::{Csr, Par, Periodicity, Real, Space, Vector};
+
+use crate::NeighborError;
+
+/// Targets per task below which the parallel fill stops splitting.
+const FILL_GRAIN: usize = 512;
+
+/// A uniform-grid cell list over one source particle set.
+///
+/// Cells are at least as wide as the search radius on every axis, so the neighbors of a point
+/// lie in the 3^D cells around it. Build with [`CellGrid::rebuild`] (a counting sort of the
+/// sources by cell, into reused buffers), then fill CSR neighbor lists with
+/// [`CellGrid::query_into`] for any set of targets: the sources themselves (each target lists
+/// itself) or another set (fluid targets against a wall grid; a static wall is binned once).
+///
+/// Neighbor order is ascending source index, so results do not depend on the cell layout, the
+/// thread count or [`Par`]. A neighbor is a source at distance `r < radius` (strict), with the
+/// minimum-image distance on periodic axes.
+///
+/// ```
+/// use sph_core::{Csr, D2, NeighborList, Par, Periodicity};
+/// use sph_neighbors::CellGrid;
+/// use sph_core::glam::DVec2;
+/// let pos = [DVec2::new(0.0, 0.0), DVec2::new(0.5, 0.0), DVec2::new(3.0, 0.0)];
+/// let mut grid = CellGrid::<D2<f64>>::new(1.0, Periodicity::none())?;
+/// grid.rebuild(&pos)?;
+/// let mut list = Csr::new();
+/// grid.query_into(&pos, &pos, Par::Seq, &mut list)?;
+/// assert_eq!(list.neighbors(0), &[0, 1]);
+/// assert_eq!(list.neighbors(2), &[2]);
+/// # Ok::<(), sph_neighbors::NeighborError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct CellGrid<S: Space> {
+    radius: S::Real,
+    radius2: S::Real,
+    periodic: Periodicity<S>,
+    origin: S::Vector,
+    inv_cell: S::Vector,
+    dims: [usize; 3],
+    cell_start: Vec<u32>,
+    sorted: Vec<u32>,
+    cell_of: Vec<u32>,
+    cursor: Vec<u32>,
+    num_sources: usize,
+}
+
+/// Cell coordinates to visit along one axis: up to three distinct values.
+#[derive(Clone, Copy)]
+struct AxisCells {
+    c: [usize; 3],
+    n: usize,
+}
+
+impl<S: Space> CellGrid<S> {
+    /// A grid for search radius `radius` (m, finite and > 0; the kernel support radius, 2h) with
+    /// the given periodic axes, each at least `2 * radius` long.
+    pub fn new(radius: S::Real, periodic: Periodicity<S>) -> Result<Self, NeighborError> {
+        if !(radius.is_finite() && radius > S::Real::ZERO) {
+            return Err(NeighborError::RadiusNotPositive { radius: radius.to_f64() });
+        }
+        for axis in 0..S::DIM {
+            if periodic.is_periodic(axis) && periodic.length()[axis] < radius * S::Real::TWO {
+                return Err(NeighborError::PeriodicBoxTooSmall {
+                    axis,
+                    length: periodic.length()[axis].to_f64(),
+                    radius: radius.to_f64(),
+                });
+            }
+        }
+        Ok(Self {
+            radius,
+            radius2: radius * radius,
+            periodic,
+            origin: S::Vector::ZERO,
+            inv_cell: S::Vector::splat(radius.recip()),
+            dims: [1; 3],
+            cell_start: vec![0, 0],
+            sorted: Vec::new(),
+            cell_of: Vec::new(),
+            cursor: Vec::new(),
+            num_sources: 0,
+        })
+    }
+
+    /// Search radius, m.
+    pub fn radius(&self) -> S::Real {
+        self.radius
+    }
+
+    /// The periodic axes.
+    pub fn periodicity(&self) -> &Periodicity<S> {
+        &self.periodic
+    }
+
+    /// Number of cells along each axis (1 on unused axes).
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    /// Number of sources at the last rebuild.
+    pub fn num_sources(&self) -> usize {
+        self.num_sources
+    }
+
+    /// Bins `sources` (positions, m) into cells. Reuses the grid's buffers.
+    pub fn rebuild(&mut self, sources: &[S::Vector]) -> Result<(), NeighborError> {
+        check_positions::<S>(sources, "source")?;
+        let n = sources.len();
+        self.layout(sources);
+        let ncells = self.dims.iter().product::<usize>();
+        let mut cell_of = core::mem::take(&mut self.cell_of);
+        cell_of.clear();
+        cell_of.extend(sources.iter().map(|&x| self.cell_index(x) as u32));
+        self.cell_of = cell_of;
+        // Counting sort, stable in source index.
+        self.cell_start.clear();
+        self.cell_start.resize(ncells + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..ncells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.cell_start[..ncells]);
+        self.sorted.clear();
+        self.sorted.resize(n, 0);
+        for (j, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut self.cursor[c as usize];
+            self.sorted[*slot as usize] = j as u32;
+            *slot += 1;
+        }
+        self.num_sources = n;
+        Ok(())
+    }
+
+    /// The sources in cell order: `cell_order()[k]` is the source placed `k`-th by a sort on
+    /// cell index (x fastest), ties in index order. Applying it as a permutation
+    /// ([`sph_core::Particles::permute`]) stores neighbors close together in memory.
+    pub fn cell_order(&self) -> &[u32] {
+        &self.sorted
+    }
+
+    /// Fills `out` with the neighbors among `sources` of every target (positions, m).
+    ///
+    /// `sources` must be the positions the grid was last rebuilt with. Reuses `out`'s buffers.
+    pub fn query_into(
+        &self,
+        sources: &[S::Vector],
+        targets: &[S::Vector],
+        par: Par,
+        out: &mut Csr,
+    ) -> Result<(), NeighborError> {
+        if sources.len() != self.num_sources {
+            return Err(NeighborError::StaleGrid { built: self.num_sources, given: sources.len() });
+        }
+        check_positions::<S>(targets, "target")?;
+        let (offsets, indices) = out.parts_mut();
+        offsets.clear();
+        offsets.resize(targets.len() + 1, 0);
+        par.for_each_mut(&mut offsets[1..], |t, count| {
+            let mut c = 0usize;
+            self.visit(sources, targets[t], |_| c += 1);
+            *count = c;
+        });
+        for t in 0..targets.len() {
+            offsets[t + 1] += offsets[t];
+        }
+        indices.clear();
+        indices.resize(offsets[targets.len()], 0);
+        self.fill(sources, targets, 0..targets.len(), offsets, indices, par);
+        Ok(())
+    }
+
+    fn fill(
+        &self,
+        sources: &[S::Vector],
+        targets: &[S::Vector],
+        range: core::ops::Range<usize>,
+        offsets: &[usize],
+        out: &mut [u32],
+        par: Par,
+    ) {
+        if par == Par::Seq || range.len() <= FILL_GRAIN {
+            let base = offsets[range.start];
+            for t in range {
+                let slot = &mut out[offsets[t] - base..offsets[t + 1] - base];
+                let mut k = 0;
+                self.visit(sources, targets[t], |j| {
+                    slot[k] = j;
+                    k += 1;
+                });
+                slot.sort_unstable();
+            }
+        } else {
+            let mid = range.start + range.len() / 2;
+            let (lo, hi) = out.split_at_mut(offsets[mid] - offsets[range.start]);
+            par.join(
+                || self.fill(sources, targets, range.start..mid, offsets, lo, par),
+                || self.fill(sources, targets, mid..range.end, offsets, hi, par),
+            );
+        }
+    }
+
+    /// Chooses origin, cell sizes and cell counts for `sources`.
+    fn layout(&mut self, sources: &[S::Vector]) {
+        let mut lo = S::Vector::splat(S::Real::ZERO);
+        let mut hi = lo;
+        if let Some(&first) = sources.first() {
+            lo = first;
+            hi = first;
+            for &x in sources {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+        // Keep the cell count near the particle count even for sparse sets: widen cells until
+        // the grid has at most about 4 cells per source.
+        let cap = 4 * sources.len() + 4096;
+        let mut scale = S::Real::ONE;
+        loop {
+            let width = self.radius * scale;
+            let mut total = 1usize;
+            for k in 0..3 {
+                if k >= S::DIM {
+                    self.dims[k] = 1;
+                    continue;
+                }
+                let (origin, dims, cell) = if self.periodic.is_periodic(k) {
+                    let l = self.periodic.length()[k];
+                    let dims = ((l / width).floor().to_f64() as usize).max(1);
+                    (self.periodic.origin()[k], dims, l / S::Real::from_usize(dims))
+                } else {
+                    let span = ((hi[k] - lo[k]) / width).floor().to_f64();
+                    let dims = if span < 1e15 { span as usize + 1 } else { usize::MAX / 8 };
+                    (lo[k], dims, width)
+                };
+                self.origin[k] = origin;
+                self.inv_cell[k] = cell.recip();
+                self.dims[k] = dims;
+                total = total.saturating_mul(dims);
+            }
+            if total <= cap {
+                break;
+            }
+            scale *= S::Real::from_f64(1.5);
+        }
+    }
+
+    /// Integer cell coordinate of `x` along axis `k`, unclamped.
+    #[inline]
+    fn coord(&self, x: S::Vector, k: usize) -> i64 {
+        ((x[k] - self.origin[k]) * self.inv_cell[k]).floor().to_f64() as i64
+    }
+
+    #[inline]
+    fn cell_index(&self, x: S::Vector) -> usize {
+        let x = self.periodic.wrap(x);
+        let mut idx = 0usize;
+        for k in (0..S::DIM).rev() {
+            let c = self.coord(x, k).clamp(0, self.dims[k] as i64 - 1) as usize;
+            idx = idx * self.dims[k] + c;
+        }
+        idx
+    }
+
+    #[inline]
+    fn axis_cells(&self, x: S::Vector, k: usize) -> AxisCells {
+        let mut out = AxisCells { c: [0; 3], n: 0 };
+        if k >= S::DIM {
+            out.n = 1;
+            return out;
+        }
+        let d = self.dims[k] as i64;
+        let periodic = self.periodic.is_periodic(k);
+        let c = if periodic { self.coord(x, k).clamp(0, d - 1) } else { self.coord(x, k) };
+        for off in -1..=1 {
+            let mut v = c + off;
+            if periodic {
+                v = v.rem_euclid(d);
+            } else if v < 0 || v >= d {
+                continue;
+            }
+            let v = v as usize;
+            if !out.c[..out.n].contains(&v) {
+                out.c[out.n] = v;
+                out.n += 1;
+            }
+        }
+        out
+    }
+
+    /// Calls `f(j)` for every source within the radius of `x`.
+    #[inline]
+    fn visit(&self, sources: &[S::Vector], x: S::Vector, mut f: impl FnMut(u32)) {
+        let xw = self.periodic.wrap(x);
+        let ax = [self.axis_cells(xw, 0), self.axis_cells(xw, 1), self.axis_cells(xw, 2)];
+        for &cz in &ax[2].c[..ax[2].n] {
+            for &cy in &ax[1].c[..ax[1].n] {
+                let row = (cz * self.dims[1] + cy) * self.dims[0];
+                for &cx in &ax[0].c[..ax[0].n] {
+                    let cell = row + cx;
+                    let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+                    for &j in &self.sorted[range] {
+                        let d = self.periodic.displacement(x, sources[j as usize]);
+                        if d.length_squared() < self.radius2 {
+                            f(j);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn check_positions<S: Space>(pos: &[S::Vector], set: &'static str) -> Result<(), NeighborError> {
+    let limit = u32::MAX as usize;
+    if pos.len() > limit {
+        return Err(NeighborError::TooManyParticles { count: pos.len(), limit });
+    }
+    match pos.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(NeighborError::NonFinitePosition { set, index }),
+        None => Ok(()),
+    }
+}
+
+/// Reference O(N M) neighbor search: the same output as [`CellGrid::query_into`], for tests
+/// and very small sets.
+pub fn brute_force_into<S: Space>(
+    sources: &[S::Vector],
+    targets: &[S::Vector],
+    radius: S::Real,
+    periodic: &Periodicity<S>,
+    out: &mut Csr,
+) -> Result<(), NeighborError> {
+    if !(radius.is_finite() && radius > S::Real::ZERO) {
+        return Err(NeighborError::RadiusNotPositive { radius: radius.to_f64() });
+    }
+    check_positions::<S>(sources, "source")?;
+    check_positions::<S>(targets, "target")?;
+    let r2 = radius * radius;
+    let (offsets, indices) = out.parts_mut();
+    offsets.clear();
+    indices.clear();
+    offsets.push(0);
+    for &x in targets {
+        for (j, &y) in sources.iter().enumerate() {
+            if periodic.displacement(x, y).length_squared() < r2 {
+                indices.push(j as u32);
+            }
+        }
+        offsets.push(indices.len());
+    }
+    Ok(())
+}

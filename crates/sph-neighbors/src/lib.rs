@@ -1,0 +1,36 @@
+//! # sph-neighbors
+//!
+//! Neighbor search for SPH: a uniform-grid cell list ([`CellGrid`]) that fills CSR neighbor
+//! lists ([`sph_core::Csr`]) in place, in parallel, with
+//!
+//! - queries between different particle sets (fluid targets against a wall grid),
+//! - periodic axes (minimum-image distances, see [`sph_core::Periodicity`]),
+//! - a cell-order permutation ([`CellGrid::cell_order`]) for cache locality,
+//! - deterministic output: neighbors in ascending index order, identical for
+//!   [`sph_core::Par::Seq`] and [`sph_core::Par::Rayon`].
+//!
+//! The parallel build counts each target's neighbors, prefix-sums the counts into the CSR
+//! offsets, then fills each target's slice; every target writes only its own slice.
+//!
+//! ## Example
+//!
+//! ```
+//! use sph_core::{Csr, D3, NeighborList, Par, Periodicity, Space, Vector, lattice};
+//! use sph_neighbors::CellGrid;
+//! type S = D3<f64>;
+//! let d = 1e-3; // spacing, m
+//! let pos = lattice::cell_centred_lattice::<S>(<S as Space>::Vector::ZERO, [10, 10, 10], d);
+//! let mut grid = CellGrid::<S>::new(2.3 * d, Periodicity::none())?;
+//! grid.rebuild(&pos)?;
+//! let mut list = Csr::new();
+//! grid.query_into(&pos, &pos, Par::Rayon, &mut list)?;
+//! // An interior particle of a cubic lattice has 57 neighbors (itself included) at 2h = 2.3 d.
+//! assert_eq!(list.neighbors(5 + 10 * (5 + 10 * 5)).len(), 57);
+//! # Ok::<(), sph_neighbors::NeighborError>(())
+//! ```
+
+mod error;
+mod grid;
+
+pub use error::NeighborError;
+pub use grid::{CellGrid, brute_force_into};

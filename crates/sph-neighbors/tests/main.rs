@@ -1,0 +1,165 @@
+//! Integration tests of sph-neighbors: the cell grid against brute force (proptest), periodic
+//! axes, cross-set queries, determinism across `Par` modes, and errors.
+
+use proptest::prelude::*;
+use sph_core::{Csr, D2, D3, NeighborList, Par, Periodicity, Real, Space, Vector, lattice, real};
+use sph_neighbors::{CellGrid, NeighborError, brute_force_into};
+
+fn to_vecs<S: Space>(pts: &[[f64; 3]]) -> Vec<S::Vector> {
+    pts.iter().map(|c| S::Vector::from_components(c.map(real::<S>))).collect()
+}
+
+/// Grid query equals brute force, with both `Par` modes identical.
+fn check<S: Space>(
+    src: &[[f64; 3]],
+    tgt: Option<&[[f64; 3]]>,
+    radius: f64,
+    periodic: Periodicity<S>,
+) -> Result<(), TestCaseError> {
+    let sources = to_vecs::<S>(src);
+    let targets = tgt.map_or_else(|| sources.clone(), to_vecs::<S>);
+    let r = real::<S>(radius);
+    let mut grid = CellGrid::<S>::new(r, periodic).unwrap();
+    grid.rebuild(&sources).unwrap();
+    let (mut seq, mut par, mut brute) = (Csr::new(), Csr::new(), Csr::new());
+    grid.query_into(&sources, &targets, Par::Seq, &mut seq).unwrap();
+    grid.query_into(&sources, &targets, Par::Rayon, &mut par).unwrap();
+    brute_force_into(&sources, &targets, r, &periodic, &mut brute).unwrap();
+    prop_assert!(seq.check(sources.len()));
+    prop_assert_eq!(&seq, &brute);
+    prop_assert_eq!(&seq, &par);
+    Ok(())
+}
+
+fn points(n: std::ops::Range<usize>, lo: f64, hi: f64) -> impl Strategy<Value = Vec<[f64; 3]>> {
+    prop::collection::vec(prop::array::uniform3(lo..hi), n)
+}
+
+fn periodic_box<S: Space>(flags: [bool; 3]) -> Periodicity<S> {
+    let origin = S::Vector::splat(real::<S>(-1.0));
+    let length = S::Vector::from_components([2.0, 2.0, 2.0].map(real::<S>));
+    Periodicity::new(origin, length, flags).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn same_set_matches_brute_force(pts in points(0..600, -1.0, 1.0), radius in 0.05f64..0.6) {
+        check::<D2<f64>>(&pts, None, radius, Periodicity::none())?;
+        check::<D3<f64>>(&pts, None, radius, Periodicity::none())?;
+        check::<D3<f32>>(&pts, None, radius, Periodicity::none())?;
+    }
+
+    #[test]
+    fn cross_set_matches_brute_force(
+        src in points(0..400, -1.0, 1.0),
+        tgt in points(0..300, -1.5, 1.5),
+        radius in 0.05f64..0.5,
+    ) {
+        check::<D2<f64>>(&src, Some(&tgt), radius, Periodicity::none())?;
+        check::<D3<f64>>(&src, Some(&tgt), radius, Periodicity::none())?;
+        check::<D2<f32>>(&src, Some(&tgt), radius, Periodicity::none())?;
+    }
+
+    #[test]
+    fn periodic_matches_brute_force(
+        pts in points(0..500, -1.0, 1.0),
+        tgt in points(0..200, -1.4, 1.4),
+        radius in 0.05f64..1.0,
+        flags in prop::array::uniform3(any::<bool>()),
+    ) {
+        check::<D2<f64>>(&pts, None, radius, periodic_box::<D2<f64>>(flags))?;
+        check::<D3<f64>>(&pts, None, radius, periodic_box::<D3<f64>>(flags))?;
+        check::<D3<f64>>(&pts, Some(&tgt), radius, periodic_box::<D3<f64>>(flags))?;
+    }
+
+    /// Sparse sets in a large domain stay correct (the grid widens its cells).
+    #[test]
+    fn sparse_far_apart(pts in points(1..50, -1e4, 1e4), radius in 0.5f64..2.0) {
+        let mut pts = pts;
+        pts.push([0.0, 0.0, 0.0]);
+        pts.push([0.3, 0.0, 0.0]);
+        check::<D3<f64>>(&pts, None, radius, Periodicity::none())?;
+    }
+}
+
+/// A cubic lattice at h/d = 1.15 gives 57 neighbors per interior particle, 21 in 2D.
+#[test]
+fn lattice_neighbor_counts() {
+    fn interior<S: Space>(expected: usize) {
+        let d = real::<S>(1.0e-3);
+        let n = 9;
+        let pos = lattice::cell_centred_lattice::<S>(S::Vector::ZERO, [n; 3], d);
+        let mut grid = CellGrid::<S>::new(real::<S>(2.3e-3), Periodicity::none()).unwrap();
+        grid.rebuild(&pos).unwrap();
+        let mut list = Csr::new();
+        grid.query_into(&pos, &pos, Par::Rayon, &mut list).unwrap();
+        let centre = if S::DIM == 3 { 4 + n * (4 + n * 4) } else { 4 + n * 4 };
+        assert_eq!(list.neighbors(centre).len(), expected, "{}", S::NAME);
+    }
+    interior::<D2<f64>>(21);
+    interior::<D3<f64>>(57);
+    interior::<D3<f32>>(57);
+}
+
+/// Fully periodic lattice: every particle has the bulk count, including across the seams.
+#[test]
+fn periodic_lattice_has_no_surface() {
+    type S = D3<f64>;
+    let d = 1.0;
+    let n = 6;
+    let pos = lattice::cell_centred_lattice::<S>(sph_core::glam::DVec3::ZERO, [n; 3], d);
+    let box_len = sph_core::glam::DVec3::splat(n as f64 * d);
+    let periodic = Periodicity::<S>::new(sph_core::glam::DVec3::ZERO, box_len, [true; 3]).unwrap();
+    let mut grid = CellGrid::new(2.3 * d, periodic).unwrap();
+    grid.rebuild(&pos).unwrap();
+    let mut list = Csr::new();
+    grid.query_into(&pos, &pos, Par::Seq, &mut list).unwrap();
+    assert!((0..pos.len()).all(|i| list.neighbors(i).len() == 57));
+    assert_eq!(list.num_pairs(), 57 * pos.len());
+}
+
+/// The cell order is a permutation that groups particles by cell.
+#[test]
+fn cell_order_is_a_permutation() {
+    type S = D2<f64>;
+    let pos: Vec<_> = (0..1000)
+        .map(|k| {
+            let t = k as f64 * 0.618_033_988_75;
+            sph_core::glam::DVec2::new((t * 7.3).fract() * 10.0, (t * 3.1).fract() * 10.0)
+        })
+        .collect();
+    let mut grid = CellGrid::<S>::new(1.0, Periodicity::none()).unwrap();
+    grid.rebuild(&pos).unwrap();
+    let perm = grid.cell_order().to_vec();
+    let mut seen = Vec::new();
+    sph_core::check_permutation(&perm, pos.len(), &mut seen).unwrap();
+    // Re-binning the permuted set gives the identity order.
+    let permuted: Vec<_> = perm.iter().map(|&p| pos[p as usize]).collect();
+    grid.rebuild(&permuted).unwrap();
+    assert!(grid.cell_order().iter().enumerate().all(|(k, &p)| p as usize == k));
+}
+
+#[test]
+fn errors_are_typed() {
+    type S = D2<f64>;
+    for r in [0.0, -1.0, f64::NAN] {
+        assert!(matches!(CellGrid::<S>::new(r, Periodicity::none()), Err(NeighborError::RadiusNotPositive { .. })));
+    }
+    let small = Periodicity::<S>::new(sph_core::glam::DVec2::ZERO, sph_core::glam::DVec2::new(1.0, 1.0), [true, false, false])
+        .unwrap();
+    assert!(matches!(CellGrid::<S>::new(0.6, small), Err(NeighborError::PeriodicBoxTooSmall { axis: 0, .. })));
+    let mut grid = CellGrid::<S>::new(0.1, Periodicity::none()).unwrap();
+    let bad = [sph_core::glam::DVec2::ZERO, sph_core::glam::DVec2::new(f64::NAN, 0.0)];
+    assert_eq!(grid.rebuild(&bad), Err(NeighborError::NonFinitePosition { set: "source", index: 1 }));
+    let good = [sph_core::glam::DVec2::ZERO];
+    grid.rebuild(&good).unwrap();
+    let mut list = Csr::new();
+    assert!(matches!(grid.query_into(&bad, &good, Par::Seq, &mut list), Err(NeighborError::StaleGrid { .. })));
+    assert!(matches!(
+        grid.query_into(&good, &bad, Par::Seq, &mut list),
+        Err(NeighborError::NonFinitePosition { set: "target", index: 1 })
+    ));
+    let _ = <S as Space>::Real::ONE;
+}

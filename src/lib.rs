@@ -1,0 +1,1 @@
+//! Host package for the workspace examples and benchmarks (not published).
