@@ -8,7 +8,11 @@ use crate::{Real, Space, Vector};
 /// fills the box `[origin, origin + counts * spacing]` with cell-centred particles, for
 /// `a < counts[0]`, `b < counts[1]`, `c < counts[2]` (`counts[2]` is ignored in 2D). The x index
 /// varies fastest.
-pub fn cell_centred_lattice<S: Space>(origin: S::Vector, counts: [usize; 3], spacing: S::Real) -> Vec<S::Vector> {
+pub fn cell_centred_lattice<S: Space>(
+    origin: S::Vector,
+    counts: [usize; 3],
+    spacing: S::Real,
+) -> Vec<S::Vector> {
     let nz = if S::DIM == 3 { counts[2] } else { 1 };
     let mut out = Vec::with_capacity(counts[0] * counts[1] * nz);
     let half = S::Real::HALF;

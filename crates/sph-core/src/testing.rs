@@ -1,4 +1,4 @@
-//! Helpers for tests that run over every [`Space`](crate::Space) variant.
+//! Helpers for tests that run over every [`Space`] variant.
 //!
 //! ```
 //! fn length_is_positive<S: sph_core::Space>() {

@@ -42,7 +42,7 @@ pub fn gradient_correction_at<S: Space, K: Kernel<S>, N: NeighborList>(
 ) -> Option<S::Matrix> {
     let m = gradient_moment_at(kernel, hood, i);
     let det = m.determinant();
-    if !(det.abs() > S::Real::ZERO) {
+    if det == S::Real::ZERO || !det.is_finite() {
         return None;
     }
     let inv = m.inverse();

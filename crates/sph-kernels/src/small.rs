@@ -58,7 +58,7 @@ impl<T: Real> SmallMat<T> {
                 }
             }
             let p = m[piv][col];
-            if !(p.abs() > T::ZERO) {
+            if p == T::ZERO || !p.is_finite() {
                 return None;
             }
             m.swap(col, piv);

@@ -5,9 +5,9 @@
 use sph_core::testing::tol;
 use sph_core::{Csr, D2, D3, Periodicity, Real, Space, Vector, for_each_space, lattice, real};
 use sph_kernels::{
-    DensityMethod, Fallback, Kernel, MlsConfig, Neighborhood, SourceSet, WendlandC2,
-    DEFAULT_MAX_GRADIENT_CONDITION, gradient_at, gradient_correction_at, mls_density_at, mls_density_into,
-    mls_interpolate_at, shepard_density_at, summation_density_at,
+    DEFAULT_MAX_GRADIENT_CONDITION, DensityMethod, Fallback, Kernel, MlsConfig, Neighborhood, SourceSet,
+    WendlandC2, gradient_at, gradient_correction_at, mls_density_at, mls_density_into, mls_interpolate_at,
+    shepard_density_at, summation_density_at,
 };
 use sph_neighbors::brute_force_into;
 
@@ -153,9 +153,13 @@ fn fallbacks<S: Space>() {
     let rho_prev = real::<S>(987.0);
     let m = real::<S>(mass::<S>());
     let chain = |n: usize| -> Vec<S::Vector> {
-        (0..n).map(|k| S::Vector::from_components([real::<S>(k as f64 * D), S::Real::ZERO, S::Real::ZERO])).collect()
+        (0..n)
+            .map(|k| S::Vector::from_components([real::<S>(k as f64 * D), S::Real::ZERO, S::Real::ZERO]))
+            .collect()
     };
-    for (n, reason) in [(1, Fallback::TooFewNeighbors), (2, Fallback::TooFewNeighbors), (7, Fallback::Singular)] {
+    for (n, reason) in
+        [(1, Fallback::TooFewNeighbors), (2, Fallback::TooFewNeighbors), (7, Fallback::Singular)]
+    {
         let pos = chain(n);
         let mut nbrs = Csr::new();
         brute_force_into(&pos, &pos, kernel.support_radius(), &periodic, &mut nbrs).unwrap();
@@ -165,18 +169,20 @@ fn fallbacks<S: Space>() {
         let hood = Neighborhood { targets: &pos, sources: &sources, periodic: &periodic };
         let mut out = rho.clone();
         let mut method = vec![DensityMethod::Mls; n];
-        mls_density_into(&kernel, &hood, &MlsConfig::default(), sph_core::Par::Seq, &mut out, &mut method).unwrap();
+        mls_density_into(&kernel, &hood, &MlsConfig::default(), sph_core::Par::Seq, &mut out, &mut method)
+            .unwrap();
         for i in 0..n {
             let got = method[i];
             // A chain's moment matrix is exactly or numerically singular; near its ends a
             // particle sees fewer than D + 2 particles (itself included) at 2h = 2.3 d.
             let seen = i.min(2) + (n - 1 - i).min(2) + 1;
             let ok = match reason {
-                Fallback::Singular if seen < S::DIM + 2 => got == DensityMethod::Shepard(Fallback::TooFewNeighbors),
-                Fallback::Singular => matches!(
-                    got,
-                    DensityMethod::Shepard(Fallback::Singular | Fallback::IllConditioned)
-                ),
+                Fallback::Singular if seen < S::DIM + 2 => {
+                    got == DensityMethod::Shepard(Fallback::TooFewNeighbors)
+                }
+                Fallback::Singular => {
+                    matches!(got, DensityMethod::Shepard(Fallback::Singular | Fallback::IllConditioned))
+                }
                 r => got == DensityMethod::Shepard(r),
             };
             assert!(ok, "{} chain of {n}, particle {i}: {got:?}", S::NAME);
@@ -210,7 +216,8 @@ fn no_neighbor_keeps_previous_density() {
     let hood = Neighborhood { targets: &targets, sources: &sources, periodic: &periodic };
     let mut rho = [555.0];
     let mut method = [DensityMethod::Mls];
-    mls_density_into(&kernel, &hood, &MlsConfig::default(), sph_core::Par::Seq, &mut rho, &mut method).unwrap();
+    mls_density_into(&kernel, &hood, &MlsConfig::default(), sph_core::Par::Seq, &mut rho, &mut method)
+        .unwrap();
     assert_eq!(rho[0], 555.0);
     assert_eq!(method[0], DensityMethod::Unchanged);
 }

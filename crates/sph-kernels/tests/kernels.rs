@@ -31,7 +31,8 @@ fn radial_integral<S: Space, K: Kernel<S>>(k: &K) -> f64 {
         for &(x, wgt) in &GL8 {
             let r = a + 0.5 * width * (x + 1.0);
             let w = k.w(real::<S>(r)).to_f64();
-            let shell = if S::DIM == 2 { 2.0 * std::f64::consts::PI * r } else { 4.0 * std::f64::consts::PI * r * r };
+            let shell =
+                if S::DIM == 2 { 2.0 * std::f64::consts::PI * r } else { 4.0 * std::f64::consts::PI * r * r };
             total += 0.5 * width * wgt * w * shell;
         }
     }

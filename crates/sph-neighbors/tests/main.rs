@@ -145,18 +145,31 @@ fn cell_order_is_a_permutation() {
 fn errors_are_typed() {
     type S = D2<f64>;
     for r in [0.0, -1.0, f64::NAN] {
-        assert!(matches!(CellGrid::<S>::new(r, Periodicity::none()), Err(NeighborError::RadiusNotPositive { .. })));
+        assert!(matches!(
+            CellGrid::<S>::new(r, Periodicity::none()),
+            Err(NeighborError::RadiusNotPositive { .. })
+        ));
     }
-    let small = Periodicity::<S>::new(sph_core::glam::DVec2::ZERO, sph_core::glam::DVec2::new(1.0, 1.0), [true, false, false])
-        .unwrap();
-    assert!(matches!(CellGrid::<S>::new(0.6, small), Err(NeighborError::PeriodicBoxTooSmall { axis: 0, .. })));
+    let small = Periodicity::<S>::new(
+        sph_core::glam::DVec2::ZERO,
+        sph_core::glam::DVec2::new(1.0, 1.0),
+        [true, false, false],
+    )
+    .unwrap();
+    assert!(matches!(
+        CellGrid::<S>::new(0.6, small),
+        Err(NeighborError::PeriodicBoxTooSmall { axis: 0, .. })
+    ));
     let mut grid = CellGrid::<S>::new(0.1, Periodicity::none()).unwrap();
     let bad = [sph_core::glam::DVec2::ZERO, sph_core::glam::DVec2::new(f64::NAN, 0.0)];
     assert_eq!(grid.rebuild(&bad), Err(NeighborError::NonFinitePosition { set: "source", index: 1 }));
     let good = [sph_core::glam::DVec2::ZERO];
     grid.rebuild(&good).unwrap();
     let mut list = Csr::new();
-    assert!(matches!(grid.query_into(&bad, &good, Par::Seq, &mut list), Err(NeighborError::StaleGrid { .. })));
+    assert!(matches!(
+        grid.query_into(&bad, &good, Par::Seq, &mut list),
+        Err(NeighborError::StaleGrid { .. })
+    ));
     assert!(matches!(
         grid.query_into(&good, &bad, Par::Seq, &mut list),
         Err(NeighborError::NonFinitePosition { set: "target", index: 1 })

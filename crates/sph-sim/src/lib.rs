@@ -40,11 +40,9 @@ pub use sph_surface_tension as surface_tension;
 /// The names most programs need.
 pub mod prelude {
     pub use sph_core::{
-        Csr, D2, D3, Matrix, NeighborList, Needs, Par, Particles, Pass, PassContext, Periodicity, Real,
+        Csr, D2, D3, Matrix, Needs, NeighborList, Par, Particles, Pass, PassContext, Periodicity, Real,
         Space, Vector,
     };
-    pub use sph_kernels::{
-        CubicSpline, Kernel, MlsConfig, Neighborhood, SourceSet, WendlandC2, WendlandC4,
-    };
+    pub use sph_kernels::{CubicSpline, Kernel, MlsConfig, Neighborhood, SourceSet, WendlandC2, WendlandC4};
     pub use sph_neighbors::CellGrid;
 }
