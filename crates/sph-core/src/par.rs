@@ -42,7 +42,7 @@ impl Par {
         match self {
             #[cfg(feature = "parallel")]
             Par::Rayon => {
-                out.par_iter_mut().enumerate().with_min_len(MIN_ITEMS_PER_TASK).for_each(|(i, x)| f(i, x))
+                out.par_iter_mut().enumerate().with_min_len(MIN_ITEMS_PER_TASK).for_each(|(i, x)| f(i, x));
             }
             _ => out.iter_mut().enumerate().for_each(|(i, x)| f(i, x)),
         }

@@ -9,7 +9,8 @@
 //! - Densities: [`summation_density_at`] (paper Eq. 3), [`shepard_density_at`], and the
 //!   first-order MLS density [`mls_density_at`] that stands in for the paper's CLS correction,
 //!   with a Shepard fallback for sparse or ill-conditioned neighborhoods (physics.md §A.2).
-//! - [`lattice_sums`]: the plain-sum, gradient and Laplacian bias on a regular lattice.
+//! - Diagnostics: [`radial_integral`] (normalisation) and [`lattice_sums`] (the plain-sum,
+//!   gradient and Laplacian bias on a regular lattice).
 //! - Gradients: [`gradient_at`] with the correction matrix B_i^-1 from
 //!   [`gradient_correction_at`], and the MLS interpolant [`mls_interpolate_at`].
 //!
@@ -42,9 +43,9 @@
 
 mod cubic;
 mod density;
+mod diagnostics;
 mod gradient;
 mod kernel;
-mod lattice_sums;
 mod small;
 mod source;
 mod wendland;
@@ -54,11 +55,11 @@ pub use density::{
     DensityMethod, Fallback, MlsConfig, MlsCorrection, mls_correction_at, mls_density_at, mls_density_into,
     shepard_density_at, summation_density_at, summation_density_into,
 };
+pub use diagnostics::{LatticeSums, lattice_sums, radial_integral};
 pub use gradient::{
     DEFAULT_MAX_GRADIENT_CONDITION, gradient_at, gradient_correction_at, gradient_correction_into,
     gradient_moment_at, mls_interpolate_at,
 };
 pub use kernel::{Kernel, KernelError};
-pub use lattice_sums::{LatticeSums, lattice_sums};
 pub use source::{CorrectionError, Neighborhood, SourceSet};
 pub use wendland::{WendlandC2, WendlandC4};

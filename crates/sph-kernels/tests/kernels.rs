@@ -4,40 +4,7 @@
 use proptest::prelude::*;
 use sph_core::testing::tol;
 use sph_core::{D2, D3, Real, Space, Vector, for_each_space, real};
-use sph_kernels::{CubicSpline, Kernel, WendlandC2, WendlandC4, lattice_sums};
-
-/// Gauss-Legendre nodes and weights on [-1, 1], 8 points.
-const GL8: [(f64, f64); 8] = [
-    (-0.9602898564975363, 0.1012285362903763),
-    (-0.7966664774136267, 0.2223810344533745),
-    (-0.5255324099163290, 0.3137066458778873),
-    (-0.1834346424956498, 0.3626837833783620),
-    (0.1834346424956498, 0.3626837833783620),
-    (0.5255324099163290, 0.3137066458778873),
-    (0.7966664774136267, 0.2223810344533745),
-    (0.9602898564975363, 0.1012285362903763),
-];
-
-/// Integral of W over the plane or space by radial quadrature: 2 pi int W r dr or
-/// 4 pi int W r^2 dr, composite 8-point Gauss-Legendre on 16 panels (exact for the piecewise
-/// polynomials here up to round-off).
-fn radial_integral<S: Space, K: Kernel<S>>(k: &K) -> f64 {
-    let r_max = k.support_radius().to_f64();
-    let panels = 16;
-    let width = r_max / panels as f64;
-    let mut total = 0.0;
-    for p in 0..panels {
-        let a = p as f64 * width;
-        for &(x, wgt) in &GL8 {
-            let r = a + 0.5 * width * (x + 1.0);
-            let w = k.w(real::<S>(r)).to_f64();
-            let shell =
-                if S::DIM == 2 { 2.0 * std::f64::consts::PI * r } else { 4.0 * std::f64::consts::PI * r * r };
-            total += 0.5 * width * wgt * w * shell;
-        }
-    }
-    total
-}
+use sph_kernels::{CubicSpline, Kernel, WendlandC2, WendlandC4, lattice_sums, radial_integral};
 
 fn check_normalisation<S: Space, K: Kernel<S>>(k: &K, name: &str) {
     let integral = radial_integral::<S, K>(k);

@@ -1,1 +1,121 @@
-//! placeholder
+//! # sph-verify
+//!
+//! The reference cases of physics.md §B, each with its exact or experimental answer and a
+//! stated tolerance, and a runner that prints the measured error against each:
+//!
+//! ```text
+//! cargo run --release -p sph-verify -- [CASE...] [--resolution N] [--json] [--list]
+//! ```
+//!
+//! With `--json` every result is one JSON object per line with the keys `case`, `metric`,
+//! `value`, `tolerance`, `passed`, `particles`, `steps`, `wall_s` (plus `reference` and
+//! `measured` where the metric compares a quantity with a reference value).
+//!
+//! The cases so far are the kernel and operator checks of §B.1 (no time stepping); the flow
+//! cases join as the solver lands. Each case is a plain function, so tests run the quick tier
+//! with the same code as the binary.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+pub mod cases;
+
+/// One line of a verification report: a metric, its measured error, and its tolerance.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaseResult {
+    /// Case name, e.g. `"lattice-sums"`.
+    pub case: String,
+    /// What is measured, e.g. `"density_sum_c2_2d"`.
+    pub metric: String,
+    /// The measured error (absolute or relative, as the metric's name and docs say).
+    pub value: f64,
+    /// The largest accepted `value`.
+    pub tolerance: f64,
+    /// `value <= tolerance` (and finite).
+    pub passed: bool,
+    /// Particles in the case.
+    pub particles: usize,
+    /// Time steps run (0 for static checks).
+    pub steps: usize,
+    /// Wall-clock time of the case, s.
+    pub wall_s: f64,
+    /// The reference value, where the metric compares against one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<f64>,
+    /// The measured quantity, where the metric compares against a reference.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured: Option<f64>,
+}
+
+impl CaseResult {
+    /// A result whose error `value` passes when finite and at most `tolerance`.
+    pub fn new(case: &str, metric: &str, value: f64, tolerance: f64) -> Self {
+        Self {
+            case: case.to_owned(),
+            metric: metric.to_owned(),
+            value,
+            tolerance,
+            passed: value.is_finite() && value <= tolerance,
+            particles: 0,
+            steps: 0,
+            wall_s: 0.0,
+            reference: None,
+            measured: None,
+        }
+    }
+
+    /// A result comparing `measured` with `reference`: `value = |measured - reference|`.
+    pub fn compare(case: &str, metric: &str, measured: f64, reference: f64, tolerance: f64) -> Self {
+        let mut r = Self::new(case, metric, (measured - reference).abs(), tolerance);
+        r.reference = Some(reference);
+        r.measured = Some(measured);
+        r
+    }
+
+    /// Sets the particle count.
+    pub fn with_particles(mut self, particles: usize) -> Self {
+        self.particles = particles;
+        self
+    }
+}
+
+/// Options shared by every case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOptions {
+    /// Resolution: particles along the case's reference length (cases document their use);
+    /// `None` takes each case's default.
+    pub resolution: Option<usize>,
+}
+
+/// A named reference case.
+#[derive(Clone, Copy, Debug)]
+pub struct Case {
+    /// Name used on the command line.
+    pub name: &'static str,
+    /// One-line description with the physics.md section.
+    pub description: &'static str,
+    /// Runs the case and returns one result per metric.
+    pub run: fn(&RunOptions) -> Vec<CaseResult>,
+}
+
+/// Every registered case, in report order.
+pub fn registry() -> &'static [Case] {
+    cases::ALL
+}
+
+/// Looks a case up by name.
+pub fn find(name: &str) -> Option<&'static Case> {
+    registry().iter().find(|c| c.name == name)
+}
+
+/// Runs `case`, filling in the wall time of each of its results.
+pub fn run_case(case: &Case, options: &RunOptions) -> Vec<CaseResult> {
+    let start = Instant::now();
+    let mut results = (case.run)(options);
+    let wall = start.elapsed().as_secs_f64();
+    for r in &mut results {
+        r.wall_s = wall;
+    }
+    results
+}

@@ -1,4 +1,5 @@
-//! Sums of a kernel over a regular lattice: the discretisation bias at a given h/d.
+//! Kernel diagnostics: the integral of a kernel by radial quadrature, and sums over a regular
+//! lattice (the discretisation bias at a given h/d).
 
 use sph_core::{Real, Space, Vector, lattice};
 
@@ -48,4 +49,41 @@ pub fn lattice_sums<S: Space, K: Kernel<S>>(kernel: &K, spacing: S::Real) -> Lat
         }
     }
     sums
+}
+
+/// Gauss-Legendre nodes and weights on [-1, 1], 8 points.
+const GL8: [(f64, f64); 8] = [
+    (-0.9602898564975363, 0.1012285362903763),
+    (-0.7966664774136267, 0.2223810344533745),
+    (-0.5255324099163290, 0.3137066458778873),
+    (-0.1834346424956498, 0.3626837833783620),
+    (0.1834346424956498, 0.3626837833783620),
+    (0.5255324099163290, 0.3137066458778873),
+    (0.7966664774136267, 0.2223810344533745),
+    (0.9602898564975363, 0.1012285362903763),
+];
+
+/// The integral of W over the plane (2D) or space (3D), dimensionless, by radial quadrature:
+/// `2 pi int_0^2h W r dr` or `4 pi int_0^2h W r^2 dr`, composite 8-point Gauss-Legendre on
+/// 16 panels (exact up to round-off for piecewise polynomials of degree <= 15 with breaks at
+/// multiples of h/8). A normalised kernel gives 1.
+pub fn radial_integral<S: Space, K: Kernel<S>>(kernel: &K) -> f64 {
+    let r_max = kernel.support_radius().to_f64();
+    let panels = 16;
+    let width = r_max / f64::from(panels);
+    let mut total = 0.0;
+    for p in 0..panels {
+        let a = f64::from(p) * width;
+        for &(x, weight) in &GL8 {
+            let r = a + 0.5 * width * (x + 1.0);
+            let w = kernel.w(S::Real::from_f64(r)).to_f64();
+            let shell = if S::DIM == 2 {
+                2.0 * core::f64::consts::PI * r
+            } else {
+                4.0 * core::f64::consts::PI * r * r
+            };
+            total += 0.5 * width * weight * w * shell;
+        }
+    }
+    total
 }

@@ -1,0 +1,31 @@
+//! The registered cases.
+
+mod kernels;
+mod mls;
+mod neighbors;
+
+use crate::Case;
+
+/// Every case, in report order.
+pub(crate) const ALL: &[Case] = &[
+    Case {
+        name: "kernel-normalisation",
+        description: "B.1: integral of W = 1 for Wendland C2/C4 and the cubic spline, 2D and 3D",
+        run: kernels::normalisation,
+    },
+    Case {
+        name: "lattice-sums",
+        description: "A.1/B.1: plain density sum, gradient consistency, Morris Laplacian at h/d = 1.15",
+        run: kernels::lattice,
+    },
+    Case {
+        name: "mls-density",
+        description: "A.2/B.1: MLS density = rho0 on a uniform block (bulk, free surface, corner); plain-sum bias",
+        run: mls::density,
+    },
+    Case {
+        name: "neighbor-search",
+        description: "cell-grid neighbor lists equal brute force on a jittered block, Seq = Rayon",
+        run: neighbors::brute_force,
+    },
+];
