@@ -47,7 +47,7 @@ fn density_sweeps(c: &mut Criterion) {
     let mut grid = CellGrid::<S>::new(kernel.support_radius(), periodic).unwrap();
     grid.rebuild(&pos).unwrap();
     let mut nbrs = Csr::new();
-    grid.query_into(&pos, &pos, Par::Rayon, &mut nbrs).unwrap();
+    grid.query_into(&pos, Par::Rayon, &mut nbrs).unwrap();
     let mass = vec![1000.0 * d * d * d; pos.len()];
     let rho = vec![1000.0; pos.len()];
     let sources = [SourceSet { pos: &pos, mass: &mass, density: &rho, neighbors: &nbrs }];

@@ -17,7 +17,7 @@ fn build(c: &mut Criterion) {
         let mut grid = CellGrid::<S>::new(2.3 * d, Periodicity::none()).unwrap();
         let mut list = Csr::new();
         grid.rebuild(&pos).unwrap();
-        grid.query_into(&pos, &pos, Par::Rayon, &mut list).unwrap();
+        grid.query_into(&pos, Par::Rayon, &mut list).unwrap();
         println!(
             "neighbor_build_3d/{}: {} pairs, {:.2} pairs per particle",
             pos.len(),
@@ -29,7 +29,7 @@ fn build(c: &mut Criterion) {
             g.bench_with_input(BenchmarkId::new(format!("{par:?}"), pos.len()), &par, |b, &par| {
                 b.iter(|| {
                     grid.rebuild(&pos).unwrap();
-                    grid.query_into(&pos, &pos, par, &mut list).unwrap();
+                    grid.query_into(&pos, par, &mut list).unwrap();
                 });
             });
         }

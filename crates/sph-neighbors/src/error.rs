@@ -37,12 +37,4 @@ pub enum NeighborError {
         /// The limit.
         limit: usize,
     },
-    /// `query_into` was given a source set other than the one the grid was built from.
-    #[error("the grid was built over {built} sources but the query passes {given}")]
-    StaleGrid {
-        /// Sources at the last rebuild.
-        built: usize,
-        /// Sources passed to the query.
-        given: usize,
-    },
 }

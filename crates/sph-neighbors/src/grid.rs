@@ -4,8 +4,15 @@ use sph_core::{Csr, Par, Periodicity, Real, Space, Vector};
 
 use crate::NeighborError;
 
-/// Targets per task below which the parallel fill stops splitting.
-const FILL_GRAIN: usize = 512;
+/// Targets per chunk of the parallel build.
+const CHUNK: usize = 1024;
+
+/// One chunk's neighbor indices and per-target counts, reused from build to build.
+#[derive(Clone, Debug, Default)]
+struct ChunkScratch {
+    indices: Vec<u32>,
+    counts: Vec<usize>,
+}
 
 /// A uniform-grid cell list over one source particle set.
 ///
@@ -27,7 +34,7 @@ const FILL_GRAIN: usize = 512;
 /// let mut grid = CellGrid::<D2<f64>>::new(1.0, Periodicity::none())?;
 /// grid.rebuild(&pos)?;
 /// let mut list = Csr::new();
-/// grid.query_into(&pos, &pos, Par::Seq, &mut list)?;
+/// grid.query_into(&pos, Par::Seq, &mut list)?;
 /// assert_eq!(list.neighbors(0), &[0, 1]);
 /// assert_eq!(list.neighbors(2), &[2]);
 /// # Ok::<(), sph_neighbors::NeighborError>(())
@@ -44,6 +51,8 @@ pub struct CellGrid<S: Space> {
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
     cursor: Vec<u32>,
+    sorted_pos: Vec<S::Vector>,
+    chunks: Vec<ChunkScratch>,
     num_sources: usize,
 }
 
@@ -81,6 +90,8 @@ impl<S: Space> CellGrid<S> {
             sorted: Vec::new(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
+            sorted_pos: Vec::new(),
+            chunks: Vec::new(),
             num_sources: 0,
         })
     }
@@ -133,6 +144,8 @@ impl<S: Space> CellGrid<S> {
             self.sorted[*slot as usize] = j as u32;
             *slot += 1;
         }
+        self.sorted_pos.clear();
+        self.sorted_pos.extend(self.sorted.iter().map(|&j| sources[j as usize]));
         self.num_sources = n;
         Ok(())
     }
@@ -144,65 +157,54 @@ impl<S: Space> CellGrid<S> {
         &self.sorted
     }
 
-    /// Fills `out` with the neighbors among `sources` of every target (positions, m).
+    /// Fills `out` with the neighbors, among the sources of the last [`CellGrid::rebuild`], of
+    /// every target (positions, m).
     ///
-    /// `sources` must be the positions the grid was last rebuilt with. Reuses `out`'s buffers.
+    /// The grid keeps its own cell-ordered copy of the source positions, so the answer is for
+    /// the positions it was rebuilt with: rebuild after the sources move. Reuses `out`'s
+    /// buffers and the grid's scratch, so repeated queries of similar size do not allocate.
     pub fn query_into(
-        &self,
-        sources: &[S::Vector],
+        &mut self,
         targets: &[S::Vector],
         par: Par,
         out: &mut Csr,
     ) -> Result<(), NeighborError> {
-        if sources.len() != self.num_sources {
-            return Err(NeighborError::StaleGrid { built: self.num_sources, given: sources.len() });
-        }
         check_positions::<S>(targets, "target")?;
         let (offsets, indices) = out.parts_mut();
         offsets.clear();
-        offsets.resize(targets.len() + 1, 0);
-        par.for_each_mut(&mut offsets[1..], |t, count| {
-            let mut c = 0usize;
-            self.visit(sources, targets[t], |_| c += 1);
-            *count = c;
-        });
-        for t in 0..targets.len() {
-            offsets[t + 1] += offsets[t];
-        }
         indices.clear();
-        indices.resize(offsets[targets.len()], 0);
-        self.fill(sources, targets, 0..targets.len(), offsets, indices, par);
-        Ok(())
-    }
-
-    fn fill(
-        &self,
-        sources: &[S::Vector],
-        targets: &[S::Vector],
-        range: core::ops::Range<usize>,
-        offsets: &[usize],
-        out: &mut [u32],
-        par: Par,
-    ) {
-        if par == Par::Seq || range.len() <= FILL_GRAIN {
-            let base = offsets[range.start];
-            for t in range {
-                let slot = &mut out[offsets[t] - base..offsets[t + 1] - base];
-                let mut k = 0;
-                self.visit(sources, targets[t], |j| {
-                    slot[k] = j;
-                    k += 1;
-                });
-                slot.sort_unstable();
+        offsets.push(0);
+        if par.num_threads() == 1 {
+            for &x in targets {
+                let start = indices.len();
+                self.visit(x, |j| indices.push(j));
+                indices[start..].sort_unstable();
+                offsets.push(indices.len());
             }
-        } else {
-            let mid = range.start + range.len() / 2;
-            let (lo, hi) = out.split_at_mut(offsets[mid] - offsets[range.start]);
-            par.join(
-                || self.fill(sources, targets, range.start..mid, offsets, lo, par),
-                || self.fill(sources, targets, mid..range.end, offsets, hi, par),
-            );
+            return Ok(());
         }
+        let nchunks = targets.len().div_ceil(CHUNK);
+        let mut chunks = core::mem::take(&mut self.chunks);
+        chunks.resize_with(nchunks, ChunkScratch::default);
+        let this = &*self;
+        par.for_each_mut(&mut chunks[..nchunks], |c, chunk| {
+            chunk.indices.clear();
+            chunk.counts.clear();
+            for &x in &targets[c * CHUNK..((c + 1) * CHUNK).min(targets.len())] {
+                let start = chunk.indices.len();
+                this.visit(x, |j| chunk.indices.push(j));
+                chunk.indices[start..].sort_unstable();
+                chunk.counts.push(chunk.indices.len() - start);
+            }
+        });
+        for chunk in &chunks[..nchunks] {
+            for &n in &chunk.counts {
+                offsets.push(offsets[offsets.len() - 1] + n);
+            }
+            indices.extend_from_slice(&chunk.indices);
+        }
+        self.chunks = chunks;
+        Ok(())
     }
 
     /// Chooses origin, cell sizes and cell counts for `sources`.
@@ -295,7 +297,7 @@ impl<S: Space> CellGrid<S> {
 
     /// Calls `f(j)` for every source within the radius of `x`.
     #[inline]
-    fn visit(&self, sources: &[S::Vector], x: S::Vector, mut f: impl FnMut(u32)) {
+    fn visit(&self, x: S::Vector, mut f: impl FnMut(u32)) {
         let xw = self.periodic.wrap(x);
         let ax = [self.axis_cells(xw, 0), self.axis_cells(xw, 1), self.axis_cells(xw, 2)];
         for &cz in &ax[2].c[..ax[2].n] {
@@ -304,9 +306,8 @@ impl<S: Space> CellGrid<S> {
                 for &cx in &ax[0].c[..ax[0].n] {
                     let cell = row + cx;
                     let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
-                    for &j in &self.sorted[range] {
-                        let d = self.periodic.displacement(x, sources[j as usize]);
-                        if d.length_squared() < self.radius2 {
+                    for (&j, &y) in self.sorted[range.clone()].iter().zip(&self.sorted_pos[range]) {
+                        if self.periodic.displacement(x, y).length_squared() < self.radius2 {
                             f(j);
                         }
                     }

@@ -23,7 +23,7 @@
 //! let mut grid = CellGrid::<S>::new(2.3 * d, Periodicity::none())?;
 //! grid.rebuild(&pos)?;
 //! let mut list = Csr::new();
-//! grid.query_into(&pos, &pos, Par::Rayon, &mut list)?;
+//! grid.query_into(&pos, Par::Rayon, &mut list)?;
 //! // An interior particle of a cubic lattice has 57 neighbors (itself included) at 2h = 2.3 d.
 //! assert_eq!(list.neighbors(5 + 10 * (5 + 10 * 5)).len(), 57);
 //! # Ok::<(), sph_neighbors::NeighborError>(())

@@ -22,8 +22,8 @@ fn check<S: Space>(
     let mut grid = CellGrid::<S>::new(r, periodic).unwrap();
     grid.rebuild(&sources).unwrap();
     let (mut seq, mut par, mut brute) = (Csr::new(), Csr::new(), Csr::new());
-    grid.query_into(&sources, &targets, Par::Seq, &mut seq).unwrap();
-    grid.query_into(&sources, &targets, Par::Rayon, &mut par).unwrap();
+    grid.query_into(&targets, Par::Seq, &mut seq).unwrap();
+    grid.query_into(&targets, Par::Rayon, &mut par).unwrap();
     brute_force_into(&sources, &targets, r, &periodic, &mut brute).unwrap();
     prop_assert!(seq.check(sources.len()));
     prop_assert_eq!(&seq, &brute);
@@ -94,7 +94,7 @@ fn lattice_neighbor_counts() {
         let mut grid = CellGrid::<S>::new(real::<S>(2.3e-3), Periodicity::none()).unwrap();
         grid.rebuild(&pos).unwrap();
         let mut list = Csr::new();
-        grid.query_into(&pos, &pos, Par::Rayon, &mut list).unwrap();
+        grid.query_into(&pos, Par::Rayon, &mut list).unwrap();
         let centre = if S::DIM == 3 { 4 + n * (4 + n * 4) } else { 4 + n * 4 };
         assert_eq!(list.neighbors(centre).len(), expected, "{}", S::NAME);
     }
@@ -115,7 +115,7 @@ fn periodic_lattice_has_no_surface() {
     let mut grid = CellGrid::new(2.3 * d, periodic).unwrap();
     grid.rebuild(&pos).unwrap();
     let mut list = Csr::new();
-    grid.query_into(&pos, &pos, Par::Seq, &mut list).unwrap();
+    grid.query_into(&pos, Par::Seq, &mut list).unwrap();
     assert!((0..pos.len()).all(|i| list.neighbors(i).len() == 57));
     assert_eq!(list.num_pairs(), 57 * pos.len());
 }
@@ -166,13 +166,27 @@ fn errors_are_typed() {
     let good = [sph_core::glam::DVec2::ZERO];
     grid.rebuild(&good).unwrap();
     let mut list = Csr::new();
+    // A failed rebuild is reported and a good one recovers.
+    grid.query_into(&good, Par::Seq, &mut list).unwrap();
+    assert_eq!(list.neighbors(0), &[0]);
     assert!(matches!(
-        grid.query_into(&bad, &good, Par::Seq, &mut list),
-        Err(NeighborError::StaleGrid { .. })
-    ));
-    assert!(matches!(
-        grid.query_into(&good, &bad, Par::Seq, &mut list),
+        grid.query_into(&bad, Par::Seq, &mut list),
         Err(NeighborError::NonFinitePosition { set: "target", index: 1 })
     ));
     let _ = <S as Space>::Real::ONE;
+}
+
+/// Sets larger than one parallel chunk (1024 targets) give the brute-force lists, periodic too.
+#[test]
+fn multi_chunk_sets_match_brute_force() {
+    let mut state: u64 = 12345;
+    let mut next = || {
+        state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let pts: Vec<[f64; 3]> = (0..5000).map(|_| [next(), next(), next()]).collect();
+    let tgt: Vec<[f64; 3]> = (0..3000).map(|_| [1.3 * next(), 1.3 * next(), 1.3 * next()]).collect();
+    check::<D3<f64>>(&pts, None, 0.12, Periodicity::none()).unwrap();
+    check::<D3<f64>>(&pts, Some(&tgt), 0.12, periodic_box::<D3<f64>>([true, false, true])).unwrap();
+    check::<D2<f32>>(&pts, None, 0.05, periodic_box::<D2<f32>>([true, true, false])).unwrap();
 }

@@ -22,7 +22,7 @@ fn block<S: Space>(n: usize) -> (Vec<S::Vector>, Vec<f64>, Vec<f64>, Vec<Density
     let mut grid = CellGrid::<S>::new(kernel.support_radius(), periodic).expect("valid radius");
     grid.rebuild(&pos).expect("finite positions");
     let mut nbrs = Csr::new();
-    grid.query_into(&pos, &pos, Par::Rayon, &mut nbrs).expect("grid is current");
+    grid.query_into(&pos, Par::Rayon, &mut nbrs).expect("grid is current");
     let mass = vec![real::<S>(RHO0 * SPACING.powi(S::DIM as i32)); pos.len()];
     let rho_prev = vec![real::<S>(RHO0); pos.len()];
     let sources = [SourceSet { pos: &pos, mass: &mass, density: &rho_prev, neighbors: &nbrs }];

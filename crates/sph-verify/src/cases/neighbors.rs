@@ -31,8 +31,8 @@ pub(crate) fn brute_force(options: &RunOptions) -> Vec<CaseResult> {
     let mut grid = CellGrid::<D3<f64>>::new(radius, periodic).expect("valid radius");
     grid.rebuild(&pos).expect("finite positions");
     let (mut seq, mut par, mut brute) = (Csr::new(), Csr::new(), Csr::new());
-    grid.query_into(&pos, &pos, Par::Seq, &mut seq).expect("grid is current");
-    grid.query_into(&pos, &pos, Par::Rayon, &mut par).expect("grid is current");
+    grid.query_into(&pos, Par::Seq, &mut seq).expect("grid is current");
+    grid.query_into(&pos, Par::Rayon, &mut par).expect("grid is current");
     brute_force_into(&pos, &pos, radius, &periodic, &mut brute).expect("finite positions");
     let mismatch =
         |a: &Csr, b: &Csr| (0..pos.len()).filter(|&i| a.neighbors(i) != b.neighbors(i)).count() as f64;
