@@ -32,9 +32,20 @@ impl Par {
         }
     }
 
-    /// Calls `f(i, &mut out[i])` for every `i`.
+    /// Calls `f(i, &mut out[i])` for every `i` (fine-grained items such as particles).
     #[inline]
     pub fn for_each_mut<T, F>(self, out: &mut [T], f: F)
+    where
+        T: Send,
+        F: Fn(usize, &mut T) + Sync + Send,
+    {
+        self.for_each_mut_grained(out, MIN_ITEMS_PER_TASK, f);
+    }
+
+    /// Like [`Par::for_each_mut`], with at least `min_items` items per rayon task: 1 for coarse
+    /// items (blocks of particles), a few hundred for single particles.
+    #[inline]
+    pub fn for_each_mut_grained<T, F>(self, out: &mut [T], min_items: usize, f: F)
     where
         T: Send,
         F: Fn(usize, &mut T) + Sync + Send,
@@ -42,9 +53,12 @@ impl Par {
         match self {
             #[cfg(feature = "parallel")]
             Par::Rayon => {
-                out.par_iter_mut().enumerate().with_min_len(MIN_ITEMS_PER_TASK).for_each(|(i, x)| f(i, x));
+                out.par_iter_mut().enumerate().with_min_len(min_items.max(1)).for_each(|(i, x)| f(i, x));
             }
-            _ => out.iter_mut().enumerate().for_each(|(i, x)| f(i, x)),
+            _ => {
+                let _ = min_items;
+                out.iter_mut().enumerate().for_each(|(i, x)| f(i, x));
+            }
         }
     }
 

@@ -1,9 +1,92 @@
 //! # sph-eos
 //!
-//! Equations of state for weakly compressible SPH: the Tait equation
-//! `p = (c^2 rho0 / gamma) [(rho/rho0)^gamma - 1]` with gamma = 7 (Natsui et al. 2020, Eq. 4;
-//! Monaghan 1994) and a linear equation `p = c^2 (rho - rho0)`, behind one trait with the
-//! inverse `rho(p)` and the sound speed (physics.md §A.4).
+//! Equations of state for weakly compressible SPH, behind one trait, [`EquationOfState`]:
+//! pressure from density, its inverse, and the sound speed (physics.md §A.4).
 //!
-//! Status: this crate is a documented skeleton; the models arrive with the Newtonian WCSPH
-//! solver. It holds no public items yet.
+//! - [`Tait`]: `p = B [(rho/rho0)^gamma - 1]`, `B = c0^2 rho0 / gamma`, gamma = 7 by default
+//!   (Natsui et al. 2020, Eq. 4; Monaghan 1994; Batchelor 1967).
+//! - [`Linear`]: `p = c0^2 (rho - rho0)`.
+//!
+//! Parameters are validated at construction ([`EosError`] names the bad value). Densities are
+//! in kg/m^3 (kg/m^2 in 2D), pressures in Pa (N/m in 2D), sound speeds in m/s; the formulas are
+//! the same in both dimensions.
+//!
+//! Choosing c0: physics.md §A.4 recommends `c0 >= 10 v_max` (density variation <= 1 %) and the
+//! Morris et al. (1997) viscous and body-force conditions; for the slag case 40-50 m/s.
+//!
+//! ## Example
+//!
+//! ```
+//! use sph_eos::{EquationOfState, Tait};
+//! let eos = Tait::<f64>::new(2600.0, 40.0)?; // slag, rho0 = 2600 kg/m^3, c0 = 40 m/s
+//! assert_eq!(eos.pressure(2600.0), 0.0);
+//! let rho = eos.density(1.0e4)?; // density that carries 10 kPa
+//! assert!((eos.pressure(rho) - 1.0e4).abs() < 1e-7);
+//! # Ok::<(), sph_eos::EosError>(())
+//! ```
+
+mod linear;
+mod tait;
+
+pub use linear::Linear;
+pub use tait::Tait;
+
+use sph_core::Real;
+
+/// Errors constructing or inverting an equation of state.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EosError {
+    /// The reference density is zero, negative or not finite.
+    #[error("reference density {rho0} kg/m^3 must be finite and positive")]
+    ReferenceDensityNotPositive {
+        /// The offending value, kg/m^3.
+        rho0: f64,
+    },
+    /// The reference sound speed is zero, negative or not finite.
+    #[error("sound speed {c0} m/s must be finite and positive")]
+    SoundSpeedNotPositive {
+        /// The offending value, m/s.
+        c0: f64,
+    },
+    /// The Tait exponent is below 1 or not finite.
+    #[error("tait exponent {gamma} must be finite and at least 1")]
+    ExponentOutOfRange {
+        /// The offending value.
+        gamma: f64,
+    },
+    /// No positive density carries this pressure (`p <= -B` for Tait, `p <= -c0^2 rho0` for
+    /// the linear law), or the pressure is not finite.
+    #[error("no positive density gives pressure {pressure} Pa (lowest reachable: above {min} Pa)")]
+    PressureOutOfRange {
+        /// The requested pressure, Pa.
+        pressure: f64,
+        /// The infimum of reachable pressures, Pa.
+        min: f64,
+    },
+}
+
+/// A barotropic equation of state `p(rho)` for weakly compressible SPH.
+pub trait EquationOfState<T: Real>: Copy + Send + Sync + core::fmt::Debug {
+    /// Reference density rho0 (zero pressure), kg/m^3.
+    fn reference_density(&self) -> T;
+    /// Sound speed at the reference density, c0, m/s.
+    fn reference_sound_speed(&self) -> T;
+    /// Pressure at density `rho` (kg/m^3), Pa.
+    fn pressure(&self, rho: T) -> T;
+    /// Density (kg/m^3) that carries pressure `p` (Pa): the inverse of
+    /// [`EquationOfState::pressure`].
+    fn density(&self, p: T) -> Result<T, EosError>;
+    /// Sound speed `sqrt(dp/drho)` at density `rho`, m/s.
+    fn sound_speed(&self, rho: T) -> T;
+}
+
+fn check_common(rho0: f64, c0: f64) -> Result<(), EosError> {
+    if !(rho0.is_finite() && rho0 > 0.0) {
+        return Err(EosError::ReferenceDensityNotPositive { rho0 });
+    }
+    if !(c0.is_finite() && c0 > 0.0) {
+        return Err(EosError::SoundSpeedNotPositive { c0 });
+    }
+    Ok(())
+}

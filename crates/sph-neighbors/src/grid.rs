@@ -187,7 +187,7 @@ impl<S: Space> CellGrid<S> {
         let mut chunks = core::mem::take(&mut self.chunks);
         chunks.resize_with(nchunks, ChunkScratch::default);
         let this = &*self;
-        par.for_each_mut(&mut chunks[..nchunks], |c, chunk| {
+        par.for_each_mut_grained(&mut chunks[..nchunks], 1, |c, chunk| {
             chunk.indices.clear();
             chunk.counts.clear();
             for &x in &targets[c * CHUNK..((c + 1) * CHUNK).min(targets.len())] {
