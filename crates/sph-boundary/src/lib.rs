@@ -1,8 +1,73 @@
 //! # sph-boundary
 //!
-//! Wall and solid particle sets: fixed and moving walls, the no-slip treatment of Adami, Hu &
-//! Adams (2012), geometry sampling (boxes, planes, cylinders, spheres, cones) with enough
-//! layers to cover the kernel support, STL import and packed-bed generation (physics.md §A.3).
+//! Wall and solid particle sets. So far: geometry sampling of box-shaped container walls
+//! ([`sample::box_walls`]) with enough layers to cover the kernel
+//! support ([`sample::layers_for_support`]), so that a fluid particle next to a wall sees a full
+//! neighbourhood (physics.md §A.3: fixed particles filling >= 2h inside every solid surface).
 //!
-//! Status: a documented skeleton; the wall treatment arrives with the WCSPH solver. It holds
-//! no public items yet.
+//! Still to come with the WCSPH solver: fixed and moving wall sets, the no-slip treatment of
+//! Adami, Hu & Adams (2012), planes, cylinders, spheres and cones, STL import and packed-bed generation.
+//!
+//! ## Example
+//!
+//! ```
+//! use sph_core::{D2, glam::DVec2};
+//! use sph_boundary::sample::{Faces, box_walls, layers_for_support};
+//! let d = 0.002; // spacing, m
+//! let layers = layers_for_support(2.3 * d, d)?; // 3 layers for 2h = 2.3 d
+//! // A 0.1 m x 0.1 m tank open at the top.
+//! let wall = box_walls::<D2<f64>>(DVec2::ZERO, DVec2::splat(0.1), d, layers, Faces::open_top::<D2<f64>>())?;
+//! assert_eq!(layers, 3);
+//! assert!(wall.iter().all(|x| x.x < 0.0 || x.x > 0.1 || x.y < 0.0));
+//! # Ok::<(), sph_boundary::GeometryError>(())
+//! ```
+
+pub mod sample;
+
+/// Errors describing wall geometry.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GeometryError {
+    /// The particle spacing is zero, negative or not finite.
+    #[error("particle spacing {spacing} m must be finite and positive")]
+    SpacingNotPositive {
+        /// The offending spacing, m.
+        spacing: f64,
+    },
+    /// The support radius is zero, negative or not finite.
+    #[error("support radius {radius} m must be finite and positive")]
+    SupportNotPositive {
+        /// The offending radius, m.
+        radius: f64,
+    },
+    /// Zero wall layers were asked for.
+    #[error("at least one wall layer is needed")]
+    NoLayers,
+    /// A box has a non-positive or non-finite extent on an axis.
+    #[error("box axis {axis}: extent {extent} m must be finite and positive")]
+    ExtentNotPositive {
+        /// The axis.
+        axis: usize,
+        /// The offending extent, m.
+        extent: f64,
+    },
+    /// A box extent is not a whole number of spacings, so the wall lattice would not line up
+    /// with a fluid lattice filling the box.
+    #[error("box axis {axis}: extent {extent} m is not a multiple of the spacing {spacing} m")]
+    ExtentNotMultipleOfSpacing {
+        /// The axis.
+        axis: usize,
+        /// The extent, m.
+        extent: f64,
+        /// The spacing, m.
+        spacing: f64,
+    },
+    /// More particles than this sampler will create in one call.
+    #[error("the geometry needs {count} particles, above the limit of {limit}")]
+    TooManyParticles {
+        /// Particles the geometry needs.
+        count: f64,
+        /// The limit.
+        limit: usize,
+    },
+}
