@@ -62,10 +62,10 @@ fn run<S: Space>(n: usize, ratios: &[(&str, [usize; 3], f64)], out: &mut Vec<Cas
     }
 }
 
-/// `resolution`: particles along the block's edge in 2D (default 40; the 3D block uses at most
-/// 16).
+/// `resolution`: particles along the block's edge in 2D (default 40, clamped to 8..=2000; the
+/// 3D block uses at most 16).
 pub(crate) fn density(options: &RunOptions) -> Vec<CaseResult> {
-    let n = options.resolution.unwrap_or(40).max(8);
+    let n = options.resolution.unwrap_or(40).clamp(8, 2000);
     let n3 = n.min(16);
     let mut out = Vec::new();
     let (m2, m3) = (n / 2, n3 / 2);

@@ -7,7 +7,8 @@ use crate::{CaseResult, RunOptions};
 
 const CASE: &str = "neighbor-search";
 
-/// `resolution`: lattice points along each edge of the jittered 3D block (default 20).
+/// `resolution`: lattice points along each edge of the jittered 3D block (default 20, clamped
+/// to 4..=40: the brute-force reference is O(N^2)).
 pub(crate) fn brute_force(options: &RunOptions) -> Vec<CaseResult> {
     let n = options.resolution.unwrap_or(20).clamp(4, 40);
     let d = 1e-3;
