@@ -53,10 +53,6 @@ impl<S: Space> Kernel<S> for CubicSpline<S> {
         self.s.alpha * w
     }
     #[inline]
-    fn dw_dr(&self, r: S::Real) -> S::Real {
-        r * self.grad_factor(r)
-    }
-    #[inline]
     fn grad_factor(&self, r: S::Real) -> S::Real {
         let q = r * self.s.inv_h;
         let two = S::Real::TWO;

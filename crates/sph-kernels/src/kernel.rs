@@ -28,8 +28,11 @@ pub trait Kernel<S: Space>: Copy + Debug + Send + Sync {
     fn support_radius(&self) -> S::Real;
     /// Kernel value W(r), 1/m^D. `r` in m, `r >= 0`.
     fn w(&self, r: S::Real) -> S::Real;
-    /// Radial derivative dW/dr, 1/m^(D+1).
-    fn dw_dr(&self, r: S::Real) -> S::Real;
+    /// Radial derivative dW/dr, 1/m^(D+1); `r * grad_factor(r)` unless a kernel overrides it.
+    #[inline]
+    fn dw_dr(&self, r: S::Real) -> S::Real {
+        r * self.grad_factor(r)
+    }
     /// `(1/r) dW/dr`, 1/m^(D+2), finite at `r = 0`; `grad_w(x) = x * grad_factor(|x|)`.
     fn grad_factor(&self, r: S::Real) -> S::Real;
     /// Gradient with respect to `x_i` of `W(|x_ij|)`, 1/m^(D+1); zero at `x_ij = 0`.

@@ -48,13 +48,6 @@ pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Re
     if expected == found { Ok(()) } else { Err(CorrectionError::LengthMismatch { what, expected, found }) }
 }
 
-pub(crate) fn check_sources<S: Space, N: NeighborList>(
-    sources: &[SourceSet<'_, S, N>],
-    targets: usize,
-) -> Result<(), CorrectionError> {
-    sources.iter().try_for_each(|s| s.check(targets))
-}
-
 pub(crate) fn check_fields<S: Space, N: NeighborList>(
     sources: &[SourceSet<'_, S, N>],
     fields: &[&[S::Real]],
@@ -77,6 +70,6 @@ pub struct Neighborhood<'a, S: Space, N: NeighborList = Csr> {
 impl<S: Space, N: NeighborList> Neighborhood<'_, S, N> {
     /// Checks every source set against the number of targets.
     pub fn check(&self) -> Result<(), CorrectionError> {
-        check_sources(self.sources, self.targets.len())
+        self.sources.iter().try_for_each(|s| s.check(self.targets.len()))
     }
 }

@@ -79,10 +79,6 @@ impl<S: Space> Kernel<S> for WendlandC2<S> {
         self.s.alpha * t2 * t2 * (S::Real::TWO * q + S::Real::ONE)
     }
     #[inline]
-    fn dw_dr(&self, r: S::Real) -> S::Real {
-        r * self.grad_factor(r)
-    }
-    #[inline]
     fn grad_factor(&self, r: S::Real) -> S::Real {
         let (_, t) = one_minus_half_q(&self.s, r);
         -S::Real::from_f64(5.0) * self.s.alpha_over_h2 * t * t * t
@@ -104,10 +100,6 @@ impl<S: Space> Kernel<S> for WendlandC4<S> {
         let t2 = t * t;
         let poly = S::Real::from_f64(35.0 / 12.0) * q * q + S::Real::from_f64(3.0) * q + S::Real::ONE;
         self.s.alpha * t2 * t2 * t2 * poly
-    }
-    #[inline]
-    fn dw_dr(&self, r: S::Real) -> S::Real {
-        r * self.grad_factor(r)
     }
     #[inline]
     fn grad_factor(&self, r: S::Real) -> S::Real {

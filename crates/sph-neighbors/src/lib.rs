@@ -9,8 +9,9 @@
 //! - deterministic output: neighbors in ascending index order, identical for
 //!   [`sph_core::Par::Seq`] and [`sph_core::Par::Rayon`].
 //!
-//! The parallel build counts each target's neighbors, prefix-sums the counts into the CSR
-//! offsets, then fills each target's slice; every target writes only its own slice.
+//! The parallel build splits the targets into chunks, each filling its own reused buffer in
+//! one distance pass, then concatenates the chunks into the CSR arrays; no locks, and no
+//! allocation once the buffers have grown.
 //!
 //! ## Example
 //!
