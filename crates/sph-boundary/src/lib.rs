@@ -22,7 +22,13 @@
 //! # Ok::<(), sph_boundary::GeometryError>(())
 //! ```
 
+mod adami;
 pub mod sample;
+pub mod shapes;
+mod wall;
+
+pub use adami::{FluidView, WallMotion, adami_extrapolate_into};
+pub use wall::{Slip, WallSet, WallTreatment};
 
 /// Errors describing wall geometry.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -61,6 +67,32 @@ pub enum GeometryError {
         extent: f64,
         /// The spacing, m.
         spacing: f64,
+    },
+    /// A wall set with no particles.
+    #[error("a wall set needs at least one particle")]
+    Empty,
+    /// A wall particle position is not finite.
+    #[error("wall particle {index} has a non-finite position")]
+    NonFinitePosition {
+        /// Index of the first offending particle.
+        index: usize,
+    },
+    /// A wall velocity is not finite.
+    #[error("the wall velocity must be finite")]
+    NonFiniteVelocity,
+    /// A length parameter of a shape (radius, length, extent) is non-positive or not finite.
+    #[error("{what} {value} m must be finite and positive")]
+    LengthNotPositive {
+        /// Which parameter.
+        what: &'static str,
+        /// The offending value, m.
+        value: f64,
+    },
+    /// A direction vector (normal, axis) is zero or not finite.
+    #[error("the {what} vector must be finite and non-zero")]
+    BadDirection {
+        /// Which vector.
+        what: &'static str,
     },
     /// More particles than this sampler will create in one call.
     #[error("the geometry needs {count} particles, above the limit of {limit}")]

@@ -2,7 +2,7 @@
 //! `Vec2`, `Vec3`, `DVec2`, `DVec3` and the matching square matrices.
 
 use core::fmt::Debug;
-use core::ops::{Add, AddAssign, Index, IndexMut, Mul, MulAssign, Neg, Sub, SubAssign};
+use core::ops::{Add, AddAssign, Div, Index, IndexMut, Mul, MulAssign, Neg, Sub, SubAssign};
 
 use glam::{DMat2, DMat3, DVec2, DVec3, Mat2, Mat3, Vec2, Vec3};
 
@@ -38,6 +38,7 @@ pub trait Vector:
     + Sub<Output = Self>
     + Neg<Output = Self>
     + Mul<<Self as Vector>::Real, Output = Self>
+    + Div<<Self as Vector>::Real, Output = Self>
     + AddAssign
     + SubAssign
     + MulAssign<<Self as Vector>::Real>

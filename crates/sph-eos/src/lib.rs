@@ -81,6 +81,28 @@ pub trait EquationOfState<T: Real>: Copy + Send + Sync + core::fmt::Debug {
     fn sound_speed(&self, rho: T) -> T;
 }
 
+/// An equation of state that can be built from its reference density and sound speed alone,
+/// so that a solver's builder can construct it from those two numbers.
+///
+/// [`Tait`] (gamma = 7) and [`Linear`] implement it.
+pub trait FromReference<T: Real>: EquationOfState<T> + Sized {
+    /// The equation of state with reference density `rho0` (kg/m^3, finite and > 0) and
+    /// reference sound speed `c0` (m/s, finite and > 0).
+    fn from_reference(rho0: T, c0: T) -> Result<Self, EosError>;
+}
+
+impl<T: Real> FromReference<T> for Tait<T> {
+    fn from_reference(rho0: T, c0: T) -> Result<Self, EosError> {
+        Self::new(rho0, c0)
+    }
+}
+
+impl<T: Real> FromReference<T> for Linear<T> {
+    fn from_reference(rho0: T, c0: T) -> Result<Self, EosError> {
+        Self::new(rho0, c0)
+    }
+}
+
 fn check_common(rho0: f64, c0: f64) -> Result<(), EosError> {
     if !(rho0.is_finite() && rho0 > 0.0) {
         return Err(EosError::ReferenceDensityNotPositive { rho0 });

@@ -67,3 +67,9 @@ impl<S: Space> Kernel<S> for CubicSpline<S> {
         self.s.alpha_over_h2 * f
     }
 }
+
+impl<S: Space> crate::FromSmoothingLength<S> for CubicSpline<S> {
+    fn from_smoothing_length(smoothing_length: S::Real) -> Result<Self, crate::KernelError> {
+        Self::new(smoothing_length)
+    }
+}

@@ -42,6 +42,16 @@ pub trait Kernel<S: Space>: Copy + Debug + Send + Sync {
     }
 }
 
+/// A kernel family that can be built from a smoothing length alone, so that a solver's builder
+/// can construct the kernel once it knows h.
+///
+/// Implemented by [`WendlandC2`](crate::WendlandC2), [`WendlandC4`](crate::WendlandC4) and
+/// [`CubicSpline`](crate::CubicSpline); a user kernel implements it in one line.
+pub trait FromSmoothingLength<S: Space>: Kernel<S> + Sized {
+    /// The kernel with smoothing length `smoothing_length` (h, m, finite and > 0).
+    fn from_smoothing_length(smoothing_length: S::Real) -> Result<Self, KernelError>;
+}
+
 /// Precomputed scale factors shared by the kernels: `h`, `1/h`, `alpha_D`, `alpha_D / h^2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Scales<S: Space> {

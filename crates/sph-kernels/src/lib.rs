@@ -60,6 +60,6 @@ pub use gradient::{
     DEFAULT_MAX_GRADIENT_CONDITION, gradient_at, gradient_correction_at, gradient_correction_into,
     gradient_moment_at, mls_interpolate_at,
 };
-pub use kernel::{Kernel, KernelError};
+pub use kernel::{FromSmoothingLength, Kernel, KernelError};
 pub use source::{CorrectionError, Neighborhood, SourceSet};
 pub use wendland::{WendlandC2, WendlandC4};

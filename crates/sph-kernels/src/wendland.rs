@@ -109,3 +109,15 @@ impl<S: Space> Kernel<S> for WendlandC4<S> {
         -S::Real::from_f64(14.0 / 3.0) * self.s.alpha_over_h2 * lin * t2 * t2 * t
     }
 }
+
+impl<S: Space> crate::FromSmoothingLength<S> for WendlandC2<S> {
+    fn from_smoothing_length(smoothing_length: S::Real) -> Result<Self, crate::KernelError> {
+        Self::new(smoothing_length)
+    }
+}
+
+impl<S: Space> crate::FromSmoothingLength<S> for WendlandC4<S> {
+    fn from_smoothing_length(smoothing_length: S::Real) -> Result<Self, crate::KernelError> {
+        Self::new(smoothing_length)
+    }
+}

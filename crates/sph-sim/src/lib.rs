@@ -1,8 +1,17 @@
 //! # sph-sim
 //!
-//! The thin facade of the sph workspace: every crate re-exported as a module, and a
-//! [`prelude`] with the names most programs need. The weakly compressible SPH scheme, its
-//! builder, integrators, time-step control and `StepReport` will live here.
+//! The weakly compressible SPH scheme of Natsui et al. (2020) assembled from the workspace
+//! crates: [`SimulationBuilder`] validates a scene, [`Simulation::step`] advances it by one
+//! kick-drift-kick step and returns a [`StepReport`]. Every crate is re-exported as a module,
+//! and a [`prelude`] holds the names most programs need.
+//!
+//! The scheme (physics.md §A): summation density with the first-order MLS (CLS) correction
+//! every step ([`DensityMode`]), the Tait equation of state, the pressure and Morris viscous
+//! terms of Eq. 6 in the volume form of Hu & Adams (2006), gravity and per-particle external
+//! forces, walls of Adami, Hu & Adams (2012) or dynamic boundary particles
+//! ([`boundary::WallTreatment`]), and a time step set by the acoustic, viscous and body-force
+//! limits ([`Limits`]). Components a scene does not use cost nothing: zero viscosity skips the
+//! viscous sum, no walls means no wall lists, and extra passes default to `()`.
 //!
 //! | module | crate | what it holds |
 //! |---|---|---|
@@ -19,14 +28,46 @@
 //!
 //! - `parallel` (default): rayon-backed [`core::Par::Rayon`].
 //!
-//! ## Example
+//! ## Example: a water column settling in a tank
 //!
 //! ```
 //! use sph_sim::prelude::*;
-//! let kernel = WendlandC2::<D3<f64>>::new(1.15e-3)?;
-//! assert!((kernel.support_radius() - 2.3e-3).abs() < 1e-15);
-//! # Ok::<(), sph_sim::kernels::KernelError>(())
+//! use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
+//! use sph_sim::glam::DVec2;
+//! type S = D2<f64>;
+//! let d = 0.01; // spacing, m
+//! let fluid = sph_sim::core::lattice::cell_centred_lattice::<S>(DVec2::ZERO, [10, 10, 1], d);
+//! let layers = layers_for_support(2.3 * d, d)?;
+//! let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(0.1, 0.2), d, layers, Faces::open_top::<S>())?;
+//! let mut sim = SimulationBuilder::<S>::new(d)
+//!     .reference_density(1000.0)
+//!     .sound_speed(15.0)
+//!     .viscosity(1e-3)
+//!     .gravity(DVec2::new(0.0, -9.81))
+//!     .fluid_positions(&fluid)
+//!     .wall(WallSet::new(walls)?)
+//!     .build()?;
+//! for _ in 0..10 {
+//!     let report = sim.step()?;
+//!     assert!(report.max_density_error < 0.01);
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+
+mod builder;
+mod config;
+mod error;
+mod forces;
+mod sim;
+mod state;
+mod step;
+mod wall;
+
+pub use builder::SimulationBuilder;
+pub use config::{DensityMode, Limit, Limits, NegativePressure, TimeStep};
+pub use error::{BuildError, StepError};
+pub use sim::{Simulation, StepReport};
+pub use sph_core::glam;
 
 pub use sph_boundary as boundary;
 pub use sph_core as core;
@@ -45,4 +86,12 @@ pub mod prelude {
     };
     pub use sph_kernels::{CubicSpline, Kernel, MlsConfig, Neighborhood, SourceSet, WendlandC2, WendlandC4};
     pub use sph_neighbors::CellGrid;
+
+    pub use sph_boundary::{Slip, WallSet, WallTreatment};
+    pub use sph_eos::{EquationOfState, Linear, Tait};
+
+    pub use crate::{
+        BuildError, DensityMode, Limit, NegativePressure, Simulation, SimulationBuilder, StepError,
+        StepReport, TimeStep,
+    };
 }

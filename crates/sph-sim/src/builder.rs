@@ -1,0 +1,433 @@
+//! [`SimulationBuilder`]: every parameter of a scene, validated once.
+
+use core::marker::PhantomData;
+
+use sph_boundary::WallSet;
+use sph_core::{Needs, Par, ParticleInit, Particles, Pass, Periodicity, Real, RealOf, Space, Vector};
+use sph_eos::{FromReference, Tait};
+use sph_kernels::{FromSmoothingLength, MlsConfig, WendlandC2};
+use sph_neighbors::CellGrid;
+
+use crate::sim::{Params, Simulation};
+use crate::wall::Wall;
+use crate::{BuildError, DensityMode, NegativePressure, TimeStep};
+
+/// Builds a [`Simulation`]: a weakly compressible SPH scene with fluid, walls and the scheme's
+/// parameters, each validated by [`SimulationBuilder::build`] with a typed [`BuildError`].
+///
+/// Type parameters pick the kernel `K` (default [`WendlandC2`]), the equation of state `E`
+/// (default [`Tait`], gamma = 7) and the extra passes `P` (default `()`, none); switch them
+/// with [`kernel`](Self::kernel), [`eos`](Self::eos) and [`pass`](Self::pass).
+///
+/// ```
+/// use sph_sim::prelude::*;
+/// use sph_sim::glam::DVec2;
+/// let d = 0.01;
+/// let fluid = sph_sim::core::lattice::cell_centred_lattice::<D2<f64>>(DVec2::ZERO, [10, 10, 1], d);
+/// let mut sim = SimulationBuilder::<D2<f64>>::new(d)
+///     .reference_density(1000.0)
+///     .sound_speed(20.0)
+///     .viscosity(1e-3)
+///     .fluid_positions(&fluid)
+///     .build()?;
+/// let report = sim.step()?;
+/// assert!(report.dt > 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug)]
+pub struct SimulationBuilder<S: Space, K = WendlandC2<S>, E = Tait<RealOf<S>>, P = ()> {
+    spacing: f64,
+    ratio: f64,
+    rho0: f64,
+    c0: f64,
+    viscosity: f64,
+    gravity: S::Vector,
+    background: f64,
+    negative: NegativePressure,
+    density: DensityMode,
+    mls: MlsConfig,
+    time_step: TimeStep,
+    periodic: Periodicity<S>,
+    domain: Option<(S::Vector, S::Vector)>,
+    fluid: Vec<ParticleInit<S>>,
+    walls: Vec<WallSet<S>>,
+    par: Par,
+    eos: Option<E>,
+    extra: P,
+    kernel: PhantomData<K>,
+}
+
+impl<S: Space> SimulationBuilder<S> {
+    /// A builder for fluid at initial particle spacing `spacing` (d, m), with the defaults:
+    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, MLS density,
+    /// adaptive dt, no periodic axes, no domain box, [`Par::Rayon`].
+    pub fn new(spacing: f64) -> Self {
+        Self {
+            spacing,
+            ratio: 1.15,
+            rho0: 1000.0,
+            c0: 10.0,
+            viscosity: 0.0,
+            gravity: S::Vector::ZERO,
+            background: 0.0,
+            negative: NegativePressure::default(),
+            density: DensityMode::default(),
+            mls: MlsConfig::default(),
+            time_step: TimeStep::default(),
+            periodic: Periodicity::none(),
+            domain: None,
+            fluid: Vec::new(),
+            walls: Vec::new(),
+            par: Par::Rayon,
+            eos: None,
+            extra: (),
+            kernel: PhantomData,
+        }
+    }
+}
+
+impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
+    /// Smoothing length over spacing, h/d (default 1.15, the paper's; range [1, 3]).
+    pub fn smoothing_ratio(mut self, ratio: f64) -> Self {
+        self.ratio = ratio;
+        self
+    }
+    /// Reference density rho0, kg/m^3 (default 1000; > 0). Fluid added by position gets
+    /// mass `rho0 d^D` and density rho0; wall particles too.
+    pub fn reference_density(mut self, rho0: f64) -> Self {
+        self.rho0 = rho0;
+        self
+    }
+    /// Reference sound speed c0, m/s (default 10; > 0). Choose c0 >= 10 v_max (physics.md §A.4).
+    pub fn sound_speed(mut self, c0: f64) -> Self {
+        self.c0 = c0;
+        self
+    }
+    /// Dynamic viscosity eta, Pa s (default 0: no viscous term, and no cost; >= 0).
+    /// Morris et al. (1997) laminar operator (physics.md §A.3).
+    pub fn viscosity(mut self, eta: f64) -> Self {
+        self.viscosity = eta;
+        self
+    }
+    /// Body acceleration g, m/s^2 (default zero), e.g. `(0, -9.81)`.
+    pub fn gravity(mut self, g: S::Vector) -> Self {
+        self.gravity = g;
+        self
+    }
+    /// Background pressure added to the equation of state, Pa (default 0; >= 0). Only for
+    /// closed or periodic scenes without a free surface (Taylor-Green, Poiseuille).
+    pub fn background_pressure(mut self, p: f64) -> Self {
+        self.background = p;
+        self
+    }
+    /// Negative-pressure handling (default [`NegativePressure::Allow`]).
+    pub fn negative_pressure(mut self, mode: NegativePressure) -> Self {
+        self.negative = mode;
+        self
+    }
+    /// Density estimate (default [`DensityMode::Mls`]).
+    pub fn density_mode(mut self, mode: DensityMode) -> Self {
+        self.density = mode;
+        self
+    }
+    /// MLS settings (condition limit and minimum neighbors; default [`MlsConfig::default`]).
+    pub fn mls(mut self, config: MlsConfig) -> Self {
+        self.mls = config;
+        self
+    }
+    /// Time-step control (default adaptive, safety 1, no cap).
+    pub fn time_step(mut self, ts: TimeStep) -> Self {
+        self.time_step = ts;
+        self
+    }
+    /// Periodic axes (default none). Fluid must lie inside the periodic box.
+    pub fn periodic(mut self, periodic: Periodicity<S>) -> Self {
+        self.periodic = periodic;
+        self
+    }
+    /// A domain box `[lo, hi]` (m): fluid outside it is refused at build, and a step that moves
+    /// fluid out of it stops with [`StepError::ParticleLeftDomain`](crate::StepError::ParticleLeftDomain).
+    pub fn domain(mut self, lo: S::Vector, hi: S::Vector) -> Self {
+        self.domain = Some((lo, hi));
+        self
+    }
+    /// Adds fluid particles at rest at `positions` (m), each of mass `rho0 d^D` and density rho0.
+    pub fn fluid_positions(mut self, positions: &[S::Vector]) -> Self {
+        let mass = self.rho0 * self.spacing.powi(S::DIM as i32);
+        let mass = S::Real::from_f64(mass);
+        let rho = S::Real::from_f64(self.rho0);
+        self.fluid.extend(positions.iter().map(|&pos| ParticleInit {
+            pos,
+            vel: S::Vector::ZERO,
+            mass,
+            density: rho,
+        }));
+        self
+    }
+    /// Adds fluid particles with their own velocity, mass and density.
+    pub fn fluid_particles(mut self, particles: &[ParticleInit<S>]) -> Self {
+        self.fluid.extend_from_slice(particles);
+        self
+    }
+    /// Adds a wall set.
+    pub fn wall(mut self, wall: WallSet<S>) -> Self {
+        self.walls.push(wall);
+        self
+    }
+    /// Parallelism of every sweep (default [`Par::Rayon`]); results are bitwise identical.
+    pub fn par(mut self, par: Par) -> Self {
+        self.par = par;
+        self
+    }
+    /// Switches the kernel type (built from h at [`build`](Self::build)).
+    pub fn kernel<K2>(mut self) -> SimulationBuilder<S, K2, E, P> {
+        let eos = self.eos.take();
+        self.retype(eos, PhantomData)
+    }
+    /// Switches the equation-of-state type (built from rho0 and c0).
+    pub fn eos<E2>(self) -> SimulationBuilder<S, K, E2, P> {
+        self.retype(None, PhantomData)
+    }
+    /// Uses a given equation of state (its own rho0 and c0 override the builder's).
+    pub fn equation_of_state<E2: sph_eos::EquationOfState<RealOf<S>>>(
+        self,
+        eos: E2,
+    ) -> SimulationBuilder<S, K, E2, P> {
+        let mut b = self.retype(None, PhantomData);
+        b.rho0 = eos.reference_density().to_f64();
+        b.c0 = eos.reference_sound_speed().to_f64();
+        b.eos = Some(eos);
+        b
+    }
+    /// Adds an extra pass, run after the built-in forces every time accelerations are
+    /// evaluated; it may read every column and add to `acc` (its own forces).
+    pub fn pass<P2: Pass<S>>(self, pass: P2) -> SimulationBuilder<S, K, E, (P, P2)>
+    where
+        P: Pass<S>,
+    {
+        let SimulationBuilder {
+            spacing,
+            ratio,
+            rho0,
+            c0,
+            viscosity,
+            gravity,
+            background,
+            negative,
+            density,
+            mls,
+            time_step,
+            periodic,
+            domain,
+            fluid,
+            walls,
+            par,
+            eos,
+            extra,
+            kernel,
+        } = self;
+        SimulationBuilder {
+            spacing,
+            ratio,
+            rho0,
+            c0,
+            viscosity,
+            gravity,
+            background,
+            negative,
+            density,
+            mls,
+            time_step,
+            periodic,
+            domain,
+            fluid,
+            walls,
+            par,
+            eos,
+            extra: (extra, pass),
+            kernel,
+        }
+    }
+
+    fn retype<K2, E2>(self, eos: Option<E2>, kernel: PhantomData<K2>) -> SimulationBuilder<S, K2, E2, P> {
+        SimulationBuilder {
+            spacing: self.spacing,
+            ratio: self.ratio,
+            rho0: self.rho0,
+            c0: self.c0,
+            viscosity: self.viscosity,
+            gravity: self.gravity,
+            background: self.background,
+            negative: self.negative,
+            density: self.density,
+            mls: self.mls,
+            time_step: self.time_step,
+            periodic: self.periodic,
+            domain: self.domain,
+            fluid: self.fluid,
+            walls: self.walls,
+            par: self.par,
+            eos,
+            extra: self.extra,
+            kernel,
+        }
+    }
+}
+
+fn positive(value: f64) -> bool {
+    value.is_finite() && value > 0.0
+}
+
+impl<S, K, E, P> SimulationBuilder<S, K, E, P>
+where
+    S: Space,
+    K: FromSmoothingLength<S>,
+    E: FromReference<RealOf<S>>,
+    P: Pass<S>,
+{
+    /// Validates every parameter and particle, evaluates the initial state (neighbors,
+    /// density, pressure, wall states, accelerations) and returns the scene.
+    ///
+    /// Errors: one [`BuildError`] variant per mistake, naming the value (see its docs).
+    pub fn build(self) -> Result<Simulation<S, K, E, P>, BuildError> {
+        if !positive(self.spacing) {
+            return Err(BuildError::SpacingNotPositive { spacing: self.spacing });
+        }
+        if !(self.ratio.is_finite() && (1.0..=3.0).contains(&self.ratio)) {
+            return Err(BuildError::SmoothingRatioOutOfRange { ratio: self.ratio });
+        }
+        let h = self.ratio * self.spacing;
+        let kernel = K::from_smoothing_length(S::Real::from_f64(h))
+            .map_err(|_| BuildError::SmoothingLengthNotPositive { smoothing_length: h })?;
+        let eos = if let Some(e) = self.eos {
+            e
+        } else {
+            if !positive(self.rho0) {
+                return Err(BuildError::ReferenceDensityNotPositive { rho0: self.rho0 });
+            }
+            if !positive(self.c0) {
+                return Err(BuildError::SoundSpeedNotPositive { c0: self.c0 });
+            }
+            E::from_reference(S::Real::from_f64(self.rho0), S::Real::from_f64(self.c0))?
+        };
+        if !(self.viscosity.is_finite() && self.viscosity >= 0.0) {
+            return Err(BuildError::ViscosityNegative { viscosity: self.viscosity });
+        }
+        if !(self.background.is_finite() && self.background >= 0.0) {
+            return Err(BuildError::BackgroundPressureNegative { pressure: self.background });
+        }
+        if !self.gravity.is_finite() {
+            return Err(BuildError::GravityNotFinite);
+        }
+        if let DensityMode::Continuity { reinit_every: 0 } = self.density {
+            return Err(BuildError::ReinitIntervalZero);
+        }
+        match self.time_step {
+            TimeStep::Fixed(dt) if !positive(dt) => return Err(BuildError::TimeStepNotPositive { dt }),
+            TimeStep::Adaptive { safety, .. } if !(safety > 0.0 && safety <= 1.0) => {
+                return Err(BuildError::SafetyOutOfRange { safety });
+            }
+            TimeStep::Adaptive { max, .. } if max.is_nan() || max <= 0.0 => {
+                return Err(BuildError::TimeStepNotPositive { dt: max });
+            }
+            _ => {}
+        }
+        if let Some((lo, hi)) = self.domain {
+            for axis in 0..S::DIM {
+                let (l, u) = (lo[axis].to_f64(), hi[axis].to_f64());
+                if !(l.is_finite() && u.is_finite() && l < u) {
+                    return Err(BuildError::DomainInvalid { axis, lo: l, hi: u });
+                }
+            }
+        }
+        let missing = self.extra.needs().difference(provided());
+        if !missing.is_empty() {
+            return Err(BuildError::UnmetNeed { pass: self.extra.name(), missing });
+        }
+        let support = kernel.support_radius();
+        let params = Params {
+            spacing: self.spacing,
+            h,
+            eta: self.viscosity,
+            gravity: self.gravity,
+            background: self.background,
+            negative: self.negative,
+            density: self.density,
+            mls: self.mls,
+            time_step: self.time_step,
+            periodic: self.periodic,
+            domain: self.domain,
+            par: self.par,
+            volume: self.spacing.powi(S::DIM as i32),
+        };
+        let mut walls = Vec::with_capacity(self.walls.len());
+        for spec in self.walls {
+            walls.push(Wall::new(spec, &params, eos.reference_density(), support)?);
+        }
+        let grid = CellGrid::new(support, self.periodic)?;
+        let mut sim = Simulation::assemble(params, kernel, eos, self.extra, grid, walls);
+        if self.fluid.is_empty() {
+            return Err(BuildError::EmptyFluid);
+        }
+        sim.add_fluid(&self.fluid)?;
+        sim.initialise()?;
+        Ok(sim)
+    }
+}
+
+/// What the built-in scheme provides to extra passes.
+pub(crate) fn provided() -> Needs {
+    Needs::NEIGHBORS | Needs::WALL_NEIGHBORS | Needs::DENSITY | Needs::PRESSURE
+}
+
+pub(crate) fn validate_fluid<S: Space>(
+    base: usize,
+    p: &ParticleInit<S>,
+    params: &Params<S>,
+) -> Result<(), BuildError> {
+    let index = base;
+    if !p.pos.is_finite() {
+        return Err(BuildError::FluidNotFinite { index, quantity: "position" });
+    }
+    if !p.vel.is_finite() {
+        return Err(BuildError::FluidNotFinite { index, quantity: "velocity" });
+    }
+    let density = p.density.to_f64();
+    if !positive(density) {
+        return Err(BuildError::FluidDensityNotPositive { index, density });
+    }
+    let mass = p.mass.to_f64();
+    if !positive(mass) {
+        return Err(BuildError::FluidMassNotPositive { index, mass });
+    }
+    let outside = |position: S::Vector| BuildError::ParticleOutsideDomain {
+        index,
+        position: position.to_components().map(Real::to_f64),
+    };
+    if let Some((lo, hi)) = params.domain {
+        for k in 0..S::DIM {
+            if p.pos[k] < lo[k] || p.pos[k] > hi[k] {
+                return Err(outside(p.pos));
+            }
+        }
+    }
+    let per = &params.periodic;
+    for k in 0..S::DIM {
+        if per.is_periodic(k) && (p.pos[k] < per.origin()[k] || p.pos[k] >= per.origin()[k] + per.length()[k])
+        {
+            return Err(outside(p.pos));
+        }
+    }
+    Ok(())
+}
+
+/// Copies validated fluid into a particle store.
+pub(crate) fn push_fluid<S: Space>(
+    fluid: &mut Particles<S>,
+    particles: &[ParticleInit<S>],
+) -> Result<(), BuildError> {
+    for p in particles {
+        fluid.try_push(*p)?;
+    }
+    Ok(())
+}

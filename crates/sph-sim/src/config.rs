@@ -1,0 +1,119 @@
+//! Scheme options: density estimate, negative pressure, time-step control and its limits.
+
+use core::fmt;
+
+/// How fluid density is obtained each step (physics.md §A.2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum DensityMode {
+    /// Plain summation `rho_i = sum_j m_j W_ij` over fluid and walls (Natsui et al. 2020,
+    /// Eq. 3); biased low by about 18 % at a free surface.
+    Summation,
+    /// First-order MLS (CLS) density every step, Shepard fallback (default; Dilts 1999,
+    /// Colagrossi & Landrini 2003).
+    #[default]
+    Mls,
+    /// Continuity equation `d rho_i/dt = sum_j m_j v_ij . grad_i W_ij`, re-initialised by MLS
+    /// every `reinit_every` steps (>= 1; Colagrossi & Landrini 2003 use about 20).
+    Continuity {
+        /// Steps between MLS re-initialisations, >= 1.
+        reinit_every: u32,
+    },
+}
+
+/// What happens to negative pressures from the equation of state (physics.md §A.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum NegativePressure {
+    /// Keep them (default): tension is allowed.
+    #[default]
+    Allow,
+    /// Clamp them to zero (no tension; suppresses tensile clumping at free surfaces).
+    ClampToZero,
+}
+
+/// Time-step control (physics.md §A.6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum TimeStep {
+    /// Each step takes `safety` times the smallest stability limit, capped at `max` (s).
+    /// `safety` in (0, 1], default 1 (the limits already carry their safety constants).
+    Adaptive {
+        /// Fraction of the smallest limit, in (0, 1].
+        safety: f64,
+        /// Upper bound on dt, s (> 0; `f64::INFINITY` for none).
+        max: f64,
+    },
+    /// A constant dt (s). The builder refuses one above the stability limits of the initial
+    /// state, and a step that finds it above the limits of the state it produced stops with
+    /// [`StepError::TimeStepAboveLimit`](crate::StepError::TimeStepAboveLimit).
+    Fixed(f64),
+}
+
+impl Default for TimeStep {
+    fn default() -> Self {
+        TimeStep::Adaptive { safety: 1.0, max: f64::INFINITY }
+    }
+}
+
+/// Which stability limit (or setting) fixed a step's dt.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Limit {
+    /// Acoustic CFL `0.25 h / (c_max + v_max)` (Monaghan 1992; Morris et al. 1997).
+    Acoustic,
+    /// Viscous `0.125 h^2 / nu_max` (Morris et al. 1997).
+    Viscous,
+    /// Body force `0.25 sqrt(h / a_max)` (Monaghan 1992), a_max the largest acceleration.
+    BodyForce,
+    /// The adaptive cap [`TimeStep::Adaptive::max`].
+    Cap,
+    /// A fixed dt chosen by the user.
+    Fixed,
+}
+
+impl fmt::Display for Limit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Limit::Acoustic => "acoustic",
+            Limit::Viscous => "viscous",
+            Limit::BodyForce => "body force",
+            Limit::Cap => "cap",
+            Limit::Fixed => "fixed",
+        })
+    }
+}
+
+/// The stability limits of one state, s (`f64::INFINITY` where a limit does not apply).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// `0.25 h / (c_max + v_max)`.
+    pub acoustic: f64,
+    /// `0.125 h^2 / nu_max`, `nu_max = eta_max / rho0`.
+    pub viscous: f64,
+    /// `0.25 sqrt(h / a_max)`.
+    pub body_force: f64,
+}
+
+impl Limits {
+    /// The limits for smoothing length `h` (m), largest sound speed `c_max` and speed `v_max`
+    /// (m/s), kinematic viscosity `nu_max` (m^2/s) and acceleration `a_max` (m/s^2).
+    pub fn evaluate(h: f64, c_max: f64, v_max: f64, nu_max: f64, a_max: f64) -> Self {
+        let acoustic = 0.25 * h / (c_max + v_max);
+        let viscous = if nu_max > 0.0 { 0.125 * h * h / nu_max } else { f64::INFINITY };
+        let body_force = if a_max > 0.0 { 0.25 * (h / a_max).sqrt() } else { f64::INFINITY };
+        Self { acoustic, viscous, body_force }
+    }
+
+    /// The smallest limit and which one it is.
+    pub fn min(&self) -> (f64, Limit) {
+        let mut best = (self.acoustic, Limit::Acoustic);
+        if self.viscous < best.0 {
+            best = (self.viscous, Limit::Viscous);
+        }
+        if self.body_force < best.0 {
+            best = (self.body_force, Limit::BodyForce);
+        }
+        best
+    }
+}

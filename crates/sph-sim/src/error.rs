@@ -1,0 +1,212 @@
+//! The errors of building a scene and of stepping it.
+
+use sph_boundary::GeometryError;
+use sph_core::{Needs, ParticleError, PassError};
+use sph_eos::EosError;
+use sph_neighbors::NeighborError;
+
+use crate::Limit;
+
+/// Everything the builder (and the embedding calls that add particles) can refuse.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BuildError {
+    /// The particle spacing d is zero, negative or not finite.
+    #[error("particle spacing {spacing} m must be finite and positive")]
+    SpacingNotPositive {
+        /// The offending spacing, m.
+        spacing: f64,
+    },
+    /// The smoothing length h is zero, negative or not finite.
+    #[error("smoothing length {smoothing_length} m must be finite and positive")]
+    SmoothingLengthNotPositive {
+        /// The offending h, m.
+        smoothing_length: f64,
+    },
+    /// h/d outside the supported range [1, 3].
+    #[error("smoothing-length ratio h/d = {ratio} is outside [1, 3]")]
+    SmoothingRatioOutOfRange {
+        /// The offending ratio.
+        ratio: f64,
+    },
+    /// The reference density is zero, negative or not finite.
+    #[error("reference density {rho0} kg/m^3 must be finite and positive")]
+    ReferenceDensityNotPositive {
+        /// The offending value, kg/m^3.
+        rho0: f64,
+    },
+    /// The sound speed is zero, negative or not finite.
+    #[error("sound speed {c0} m/s must be finite and positive")]
+    SoundSpeedNotPositive {
+        /// The offending value, m/s.
+        c0: f64,
+    },
+    /// The dynamic viscosity is negative or not finite.
+    #[error("dynamic viscosity {viscosity} Pa s must be finite and non-negative")]
+    ViscosityNegative {
+        /// The offending value, Pa s.
+        viscosity: f64,
+    },
+    /// The background pressure is negative or not finite.
+    #[error("background pressure {pressure} Pa must be finite and non-negative")]
+    BackgroundPressureNegative {
+        /// The offending value, Pa.
+        pressure: f64,
+    },
+    /// The gravity vector has a non-finite component.
+    #[error("gravity must be finite")]
+    GravityNotFinite,
+    /// No fluid particles were given.
+    #[error("the scene has no fluid particles")]
+    EmptyFluid,
+    /// A fluid particle's density is zero, negative or not finite.
+    #[error("fluid particle {index}: density {density} kg/m^D must be finite and positive")]
+    FluidDensityNotPositive {
+        /// The particle.
+        index: usize,
+        /// The offending density.
+        density: f64,
+    },
+    /// A fluid particle's mass is zero, negative or not finite.
+    #[error("fluid particle {index}: mass {mass} kg must be finite and positive")]
+    FluidMassNotPositive {
+        /// The particle.
+        index: usize,
+        /// The offending mass.
+        mass: f64,
+    },
+    /// A fluid particle has a non-finite position or velocity.
+    #[error("fluid particle {index}: {quantity} is not finite")]
+    FluidNotFinite {
+        /// The particle.
+        index: usize,
+        /// `"position"` or `"velocity"`.
+        quantity: &'static str,
+    },
+    /// The domain box is empty or not finite.
+    #[error("domain box: axis {axis} has lower {lo} m not below upper {hi} m")]
+    DomainInvalid {
+        /// The axis.
+        axis: usize,
+        /// Lower bound, m.
+        lo: f64,
+        /// Upper bound, m.
+        hi: f64,
+    },
+    /// A fluid particle lies outside the domain box (or outside the periodic box).
+    #[error("fluid particle {index} at {position:?} m lies outside the domain")]
+    ParticleOutsideDomain {
+        /// The particle.
+        index: usize,
+        /// Its position, m (padded to three components).
+        position: [f64; 3],
+    },
+    /// A fluid particle lies within half a spacing of a wall particle, i.e. inside a wall.
+    #[error("fluid particle {index} lies {distance} m from a particle of wall {wall} (inside the wall)")]
+    FluidInsideWall {
+        /// The fluid particle.
+        index: usize,
+        /// The wall set.
+        wall: usize,
+        /// Distance to the nearest wall particle, m (below half the spacing).
+        distance: f64,
+    },
+    /// A fixed time step is zero, negative or not finite.
+    #[error("time step {dt} s must be finite and positive")]
+    TimeStepNotPositive {
+        /// The offending dt, s.
+        dt: f64,
+    },
+    /// An adaptive time-step safety factor outside (0, 1].
+    #[error("time-step safety factor {safety} is outside (0, 1]")]
+    SafetyOutOfRange {
+        /// The offending factor.
+        safety: f64,
+    },
+    /// A fixed time step above a stability limit of the initial state.
+    #[error("fixed time step {dt} s exceeds the {which} limit {limit} s")]
+    TimeStepAboveLimit {
+        /// The requested dt, s.
+        dt: f64,
+        /// The limit it exceeds, s.
+        limit: f64,
+        /// Which limit.
+        which: Limit,
+    },
+    /// `DensityMode::Continuity` with `reinit_every = 0`.
+    #[error("continuity-density re-initialisation interval must be at least one step")]
+    ReinitIntervalZero,
+    /// An external-force array of the wrong length or with a non-finite entry.
+    #[error("external forces: {reason}")]
+    ExternalForce {
+        /// What is wrong.
+        reason: String,
+    },
+    /// A pass needs a field that nothing in the scheme provides.
+    #[error("pass `{pass}` needs {missing:?}, which the scheme does not provide")]
+    UnmetNeed {
+        /// The pass.
+        pass: &'static str,
+        /// What is missing.
+        missing: Needs,
+    },
+    /// Invalid wall geometry.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// A custom equation of state refused its parameters.
+    #[error(transparent)]
+    Eos(#[from] EosError),
+    /// Invalid particle data.
+    #[error(transparent)]
+    Particles(#[from] ParticleError),
+    /// Neighbor search refused the setup (periodic box too small, too many particles).
+    #[error(transparent)]
+    Neighbors(#[from] NeighborError),
+    /// The initial state did not evaluate.
+    #[error("initial state: {0}")]
+    Initial(Box<StepError>),
+}
+
+/// Why a step stopped. The state is left as the failing step produced it, for inspection.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StepError {
+    /// A particle quantity became NaN or infinite (numerical blow-up).
+    #[error("step {step}: fluid particle {particle} has non-finite {quantity}")]
+    NonFinite {
+        /// The step that produced it (1 = the first step).
+        step: u64,
+        /// The first offending particle.
+        particle: usize,
+        /// `"position"`, `"velocity"`, `"acceleration"`, `"density"` or `"pressure"`.
+        quantity: &'static str,
+    },
+    /// With a fixed dt, the state now needs a smaller step.
+    #[error("step {step}: fixed time step {dt} s exceeds the {which} limit {limit} s")]
+    TimeStepAboveLimit {
+        /// The step.
+        step: u64,
+        /// The fixed dt, s.
+        dt: f64,
+        /// The limit, s.
+        limit: f64,
+        /// Which limit.
+        which: Limit,
+    },
+    /// A fluid particle left the domain box.
+    #[error("step {step}: fluid particle {particle} left the domain at {position:?} m")]
+    ParticleLeftDomain {
+        /// The step.
+        step: u64,
+        /// The particle.
+        particle: usize,
+        /// Its position, m.
+        position: [f64; 3],
+    },
+    /// The neighbor search failed (e.g. a non-finite position).
+    #[error(transparent)]
+    Neighbors(#[from] NeighborError),
+    /// A user pass failed.
+    #[error(transparent)]
+    Pass(#[from] PassError),
+}

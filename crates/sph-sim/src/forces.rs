@@ -1,0 +1,110 @@
+//! The pair sums of the momentum and continuity equations (physics.md §A.3, Eq. 6).
+
+use sph_core::{Csr, NeighborList, Par, Periodicity, Real, Space, Vector};
+use sph_kernels::Kernel;
+
+/// One contributing particle set seen by the fluid: fluid itself or a wall.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SetView<'a, S: Space> {
+    pub pos: &'a [S::Vector],
+    /// Velocity entering the viscous term (fluid velocity, or the wall's viscous velocity).
+    pub vel: &'a [S::Vector],
+    pub mass: &'a [S::Real],
+    pub density: &'a [S::Real],
+    pub pressure: &'a [S::Real],
+    /// Fluid targets -> this set.
+    pub neighbors: &'a Csr,
+    /// Whether this set enters the viscous sum.
+    pub viscous: bool,
+}
+
+/// Inputs of the acceleration sweep.
+pub(crate) struct ForceInputs<'a, S: Space, K> {
+    pub kernel: &'a K,
+    pub periodic: &'a Periodicity<S>,
+    /// Fluid positions (targets), m.
+    pub targets: &'a [S::Vector],
+    /// Index 0 is the fluid; walls follow.
+    pub sets: &'a [SetView<'a, S>],
+    /// Dynamic viscosity, Pa s (zero: viscous sum skipped).
+    pub eta: S::Real,
+    /// Morris regulariser 0.01 h^2, m^2.
+    pub eps: S::Real,
+    pub gravity: S::Vector,
+    /// External force per fluid particle, N (empty: none).
+    pub external: &'a [S::Vector],
+}
+
+/// `a_i = -(1/m_i) sum_j (p_i V_i^2 + p_j V_j^2) grad_i W_ij
+///        + (eta/m_i) sum_j (V_i^2 + V_j^2) (x_ij . grad_i W_ij / (r^2 + 0.01 h^2)) v_ij
+///        + g + F_ext,i / m_i`
+/// (Hu & Adams 2006 volume form of Natsui et al. 2020 Eq. 6; Morris et al. 1997 viscous
+/// operator). Pairwise antisymmetric, so fluid-fluid forces conserve linear momentum.
+pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
+    f: &ForceInputs<'_, S, K>,
+    par: Par,
+    acc: &mut [S::Vector],
+) {
+    let fluid = &f.sets[0];
+    let viscous = f.eta > S::Real::ZERO;
+    par.for_each_mut(acc, |i, a_out| {
+        let x_i = f.targets[i];
+        let m_i = fluid.mass[i];
+        let v_i = fluid.vel[i];
+        let vol_i = m_i / fluid.density[i];
+        let pv_i = fluid.pressure[i] * vol_i * vol_i;
+        let vv_i = vol_i * vol_i;
+        let mut a_p = S::Vector::ZERO;
+        let mut a_v = S::Vector::ZERO;
+        for set in f.sets {
+            let use_visc = viscous && set.viscous;
+            for &j in set.neighbors.neighbors(i) {
+                let j = j as usize;
+                let x_ij = f.periodic.displacement(x_i, set.pos[j]);
+                let r2 = x_ij.length_squared();
+                if r2 == S::Real::ZERO {
+                    continue;
+                }
+                let fac = f.kernel.grad_factor(r2.sqrt());
+                let vol_j = set.mass[j] / set.density[j];
+                let vv_j = vol_j * vol_j;
+                a_p += x_ij * ((pv_i + set.pressure[j] * vv_j) * fac);
+                if use_visc {
+                    let k = (vv_i + vv_j) * fac * r2 / (r2 + f.eps);
+                    a_v += (v_i - set.vel[j]) * k;
+                }
+            }
+        }
+        let mut a = (a_v * f.eta - a_p) / m_i + f.gravity;
+        if !f.external.is_empty() {
+            a += f.external[i] / m_i;
+        }
+        *a_out = a;
+    });
+}
+
+/// `d rho_i / dt = sum_j m_j v_ij . grad_i W_ij` over fluid and walls (walls at their
+/// prescribed velocity), kg/(m^D s).
+pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
+    kernel: &K,
+    periodic: &Periodicity<S>,
+    targets: &[S::Vector],
+    target_vel: &[S::Vector],
+    sets: &[(SetView<'_, S>, &[S::Vector])],
+    par: Par,
+    out: &mut [S::Real],
+) {
+    par.for_each_mut(out, |i, d| {
+        let x_i = targets[i];
+        let mut sum = S::Real::ZERO;
+        for (set, vel) in sets {
+            for &j in set.neighbors.neighbors(i) {
+                let j = j as usize;
+                let x_ij = periodic.displacement(x_i, set.pos[j]);
+                let fac = kernel.grad_factor(x_ij.length());
+                sum += set.mass[j] * fac * (target_vel[i] - vel[j]).dot(x_ij);
+            }
+        }
+        *d = sum;
+    });
+}

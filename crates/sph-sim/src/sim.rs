@@ -1,0 +1,398 @@
+//! [`Simulation`]: the scene, its state, and the embedding API.
+
+use core::ops::ControlFlow;
+
+use sph_boundary::{WallSet, WallTreatment};
+use sph_core::{Csr, Par, ParticleInit, Particles, ParticlesMut, Pass, Periodicity, Real, Space, Vector};
+use sph_eos::EquationOfState;
+use sph_kernels::{DensityMethod, Kernel, MlsConfig};
+use sph_neighbors::CellGrid;
+
+use crate::builder::{push_fluid, validate_fluid};
+use crate::wall::Wall;
+use crate::{BuildError, DensityMode, Limits, NegativePressure, StepError, TimeStep};
+
+/// The validated scalar parameters of a scene.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Params<S: Space> {
+    pub spacing: f64,
+    pub h: f64,
+    pub eta: f64,
+    pub gravity: S::Vector,
+    pub background: f64,
+    pub negative: NegativePressure,
+    pub density: DensityMode,
+    pub mls: MlsConfig,
+    pub time_step: TimeStep,
+    pub periodic: Periodicity<S>,
+    pub domain: Option<(S::Vector, S::Vector)>,
+    pub par: Par,
+    /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
+    pub volume: f64,
+}
+
+/// A weakly compressible SPH scene (physics.md §A): fluid particles, wall sets, and the scheme
+/// `K` (kernel), `E` (equation of state), `P` (extra passes). Built by
+/// [`SimulationBuilder`](crate::SimulationBuilder); advanced by [`step`](Self::step).
+///
+/// Each evaluation of the state runs, in order: neighbor search, density (MLS by default),
+/// pressure from `E`, wall pressures (Adami 2012 or dynamic), the accelerations of Eq. 6
+/// (pressure, viscous, gravity, external forces), then the extra passes, which may add their
+/// own accelerations.
+#[derive(Debug)]
+pub struct Simulation<S: Space, K, E, P> {
+    pub(crate) params: Params<S>,
+    pub(crate) kernel: K,
+    pub(crate) eos: E,
+    pub(crate) extra: P,
+    pub(crate) fluid: Particles<S>,
+    pub(crate) walls: Vec<Wall<S>>,
+    pub(crate) grid: CellGrid<S>,
+    pub(crate) neighbors: Csr,
+    pub(crate) method: Vec<DensityMethod>,
+    pub(crate) rho_prev: Vec<S::Real>,
+    pub(crate) drho: Vec<S::Real>,
+    pub(crate) external: Vec<S::Vector>,
+    pub(crate) time: f64,
+    pub(crate) steps: u64,
+    /// Accelerations are those of the current positions and velocities.
+    pub(crate) fresh: bool,
+    pub(crate) limits: Limits,
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct StepReport {
+    /// Step number (1 = the first step).
+    pub step: u64,
+    /// Time after the step, s.
+    pub time: f64,
+    /// The dt used, s.
+    pub dt: f64,
+    /// What set dt.
+    pub limit: crate::Limit,
+    /// The stability limits of the state after the step, s.
+    pub limits: Limits,
+    /// Largest fluid speed after the step, m/s.
+    pub max_speed: f64,
+    /// Largest `|rho / rho0 - 1|` over the fluid after the step.
+    pub max_density_error: f64,
+    /// Fluid particles whose MLS density fell back to Shepard or kept its previous value.
+    pub density_fallbacks: usize,
+}
+
+impl<S, K, E, P> Simulation<S, K, E, P>
+where
+    S: Space,
+    K: Kernel<S>,
+    E: EquationOfState<S::Real>,
+    P: Pass<S>,
+{
+    pub(crate) fn assemble(
+        params: Params<S>,
+        kernel: K,
+        eos: E,
+        extra: P,
+        grid: CellGrid<S>,
+        walls: Vec<Wall<S>>,
+    ) -> Self {
+        Self {
+            params,
+            kernel,
+            eos,
+            extra,
+            fluid: Particles::new(),
+            walls,
+            grid,
+            neighbors: Csr::default(),
+            method: Vec::new(),
+            rho_prev: Vec::new(),
+            drho: Vec::new(),
+            external: Vec::new(),
+            time: 0.0,
+            steps: 0,
+            fresh: false,
+            limits: Limits { acoustic: f64::INFINITY, viscous: f64::INFINITY, body_force: f64::INFINITY },
+        }
+    }
+
+    /// Evaluates the initial state and checks a fixed dt against its limits.
+    pub(crate) fn initialise(&mut self) -> Result<(), BuildError> {
+        // Twice, so that Adami walls enter the first density with their extrapolated density.
+        for _ in 0..2 {
+            self.refresh(None).map_err(|e| BuildError::Initial(Box::new(e)))?;
+        }
+        self.limits = self.evaluate_limits();
+        if let TimeStep::Fixed(dt) = self.params.time_step {
+            let (limit, which) = self.limits.min();
+            if dt > limit {
+                return Err(BuildError::TimeStepAboveLimit { dt, limit, which });
+            }
+        }
+        Ok(())
+    }
+
+    // ----- embedding API -------------------------------------------------------------
+
+    /// The fluid particles (read every column).
+    pub fn fluid(&self) -> &Particles<S> {
+        &self.fluid
+    }
+
+    /// Mutable access to every fluid column (positions, velocities, masses, ...). The next
+    /// step re-evaluates the state from what you leave there; keep positions inside the
+    /// domain and densities, masses positive.
+    pub fn fluid_columns_mut(&mut self) -> ParticlesMut<'_, S> {
+        self.fresh = false;
+        self.fluid.split_mut()
+    }
+
+    /// Adds fluid particles, validated as by the builder (finite, positive mass and density,
+    /// inside the domain, not inside a wall). On error nothing is added.
+    pub fn add_fluid(&mut self, particles: &[ParticleInit<S>]) -> Result<(), BuildError> {
+        let base = self.fluid.len();
+        for (k, p) in particles.iter().enumerate() {
+            validate_fluid(base + k, p, &self.params)?;
+        }
+        let positions: Vec<S::Vector> = particles.iter().map(|p| p.pos).collect();
+        self.check_not_in_walls(&positions, base, 0..self.walls.len())?;
+        push_fluid(&mut self.fluid, particles)?;
+        let n = self.fluid.len();
+        self.method.resize(n, DensityMethod::Mls);
+        if !self.external.is_empty() {
+            self.external.resize(n, S::Vector::ZERO);
+        }
+        self.extra.resize(n);
+        self.fresh = false;
+        Ok(())
+    }
+
+    /// Adds a wall set and returns its index. Fails if a fluid particle lies inside it.
+    pub fn add_wall(&mut self, wall: WallSet<S>) -> Result<usize, BuildError> {
+        let rho0 = self.eos.reference_density();
+        let w = Wall::new(wall, &self.params, rho0, self.kernel.support_radius())?;
+        self.walls.push(w);
+        let k = self.walls.len() - 1;
+        let positions = self.fluid.pos().to_vec();
+        if let Err(e) = self.check_not_in_walls(&positions, 0, k..k + 1) {
+            self.walls.pop();
+            return Err(e);
+        }
+        self.fresh = false;
+        Ok(k)
+    }
+
+    fn check_not_in_walls(
+        &self,
+        positions: &[S::Vector],
+        base: usize,
+        walls: core::ops::Range<usize>,
+    ) -> Result<(), BuildError> {
+        let half = S::Real::from_f64(0.5 * self.params.spacing);
+        for k in walls {
+            let wall = &self.walls[k];
+            let mut grid = CellGrid::new(half, self.params.periodic)?;
+            grid.rebuild(wall.particles.pos())?;
+            let mut near = Csr::default();
+            grid.query_into(positions, self.params.par, &mut near)?;
+            for (i, x) in positions.iter().enumerate() {
+                if let Some(&j) = sph_core::NeighborList::neighbors(&near, i).first() {
+                    let dist =
+                        self.params.periodic.displacement(*x, wall.particles.pos()[j as usize]).length();
+                    return Err(BuildError::FluidInsideWall {
+                        index: base + i,
+                        wall: k,
+                        distance: dist.to_f64(),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets the external force on every fluid particle (N; N/m per unit depth in 2D), the hook
+    /// for coupling to another solver. It acts, as `F_i / m_i`, until changed or cleared.
+    pub fn set_external_forces(&mut self, forces: &[S::Vector]) -> Result<(), BuildError> {
+        let n = self.fluid.len();
+        if forces.len() != n {
+            return Err(BuildError::ExternalForce {
+                reason: format!("{} forces for {n} particles", forces.len()),
+            });
+        }
+        if let Some(i) = forces.iter().position(|f| !f.is_finite()) {
+            return Err(BuildError::ExternalForce { reason: format!("force on particle {i} is not finite") });
+        }
+        if self.external.is_empty() {
+            self.external.resize(n, S::Vector::ZERO);
+        }
+        // Keep the current accelerations consistent with the new forces.
+        let cols = self.fluid.split_mut();
+        for i in 0..n {
+            cols.acc[i] += (forces[i] - self.external[i]) / cols.mass[i];
+        }
+        self.external.copy_from_slice(forces);
+        Ok(())
+    }
+
+    /// Removes every external force.
+    pub fn clear_external_forces(&mut self) {
+        if !self.external.is_empty() {
+            let zero = vec![S::Vector::ZERO; self.fluid.len()];
+            // Cannot fail: right length, finite.
+            let _ = self.set_external_forces(&zero);
+            self.external.clear();
+        }
+    }
+
+    /// The external forces in effect, N (empty when none were set).
+    pub fn external_forces(&self) -> &[S::Vector] {
+        &self.external
+    }
+
+    /// Number of wall sets.
+    pub fn num_walls(&self) -> usize {
+        self.walls.len()
+    }
+
+    /// Wall set `k`'s particles: positions, prescribed velocity, mass, density and pressure
+    /// as the fluid last saw them.
+    pub fn wall(&self, k: usize) -> Option<&Particles<S>> {
+        self.walls.get(k).map(|w| &w.particles)
+    }
+
+    /// The fluid-fluid neighbor list of the last state evaluation (each particle lists itself).
+    pub fn neighbors(&self) -> &Csr {
+        &self.neighbors
+    }
+
+    /// How each fluid particle's density was obtained in the last evaluation.
+    pub fn density_methods(&self) -> &[DensityMethod] {
+        &self.method
+    }
+
+    /// The kernel.
+    pub fn kernel(&self) -> &K {
+        &self.kernel
+    }
+
+    /// The equation of state.
+    pub fn eos(&self) -> &E {
+        &self.eos
+    }
+
+    /// The extra passes.
+    pub fn passes(&self) -> &P {
+        &self.extra
+    }
+
+    /// The extra passes, mutably (to change their settings between steps).
+    pub fn passes_mut(&mut self) -> &mut P {
+        &mut self.extra
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Initial particle spacing d, m.
+    pub fn spacing(&self) -> f64 {
+        self.params.spacing
+    }
+
+    /// Smoothing length h, m.
+    pub fn smoothing_length(&self) -> f64 {
+        self.params.h
+    }
+
+    /// Gravity, m/s^2.
+    pub fn gravity(&self) -> S::Vector {
+        self.params.gravity
+    }
+
+    /// Dynamic viscosity, Pa s.
+    pub fn viscosity(&self) -> f64 {
+        self.params.eta
+    }
+
+    /// Periodic axes.
+    pub fn periodicity(&self) -> &Periodicity<S> {
+        &self.params.periodic
+    }
+
+    /// The stability limits of the current state, s.
+    pub fn limits(&self) -> Limits {
+        self.limits
+    }
+
+    /// Steps until `time() >= t_end` (s), calling `observer` after every step; the observer
+    /// stops the run early by returning [`ControlFlow::Break`]. Returns the last report, or
+    /// `None` if no step was needed.
+    pub fn run_until<F>(&mut self, t_end: f64, mut observer: F) -> Result<Option<StepReport>, StepError>
+    where
+        F: FnMut(&Self, &StepReport) -> ControlFlow<()>,
+    {
+        let mut last = None;
+        while self.time < t_end * (1.0 - 1e-12) {
+            let r = self.step()?;
+            last = Some(r);
+            if observer(self, &r).is_break() {
+                break;
+            }
+        }
+        Ok(last)
+    }
+
+    // ----- state evaluation ------------------------------------------------------------
+
+    pub(crate) fn evaluate_limits(&self) -> Limits {
+        let mut v2 = 0.0f64;
+        let mut a2 = 0.0f64;
+        let mut c = self.eos.reference_sound_speed().to_f64();
+        for i in 0..self.fluid.len() {
+            v2 = v2.max(self.fluid.vel()[i].length_squared().to_f64());
+            a2 = a2.max(self.fluid.acc()[i].length_squared().to_f64());
+            c = c.max(self.eos.sound_speed(self.fluid.density()[i]).to_f64());
+        }
+        let nu = self.params.eta / self.eos.reference_density().to_f64();
+        Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt())
+    }
+
+    /// Neighbors, density, pressure, walls, accelerations, extra passes. `dt` is the step just
+    /// drifted (for the continuity equation); `None` when evaluating without a step.
+    pub(crate) fn refresh(&mut self, dt: Option<f64>) -> Result<(), StepError> {
+        let par = self.params.par;
+        self.grid.rebuild(self.fluid.pos())?;
+        self.grid.query_into(self.fluid.pos(), par, &mut self.neighbors)?;
+        for w in &mut self.walls {
+            if w.moving {
+                w.grid.rebuild(w.particles.pos())?;
+                if w.treatment == WallTreatment::Dynamic {
+                    w.grid.query_into(w.particles.pos(), par, &mut w.own)?;
+                }
+            }
+            w.grid.query_into(self.fluid.pos(), par, &mut w.from_fluid)?;
+            self.grid.query_into(w.particles.pos(), par, &mut w.to_fluid)?;
+        }
+        self.update_density(dt);
+        self.update_pressure();
+        self.update_walls();
+        self.update_accelerations();
+        let mut ctx = sph_core::PassContext::new(
+            &mut self.fluid,
+            &self.neighbors,
+            S::Real::from_f64(self.time),
+            S::Real::from_f64(dt.unwrap_or(0.0)),
+            par,
+        );
+        self.extra.run(&mut ctx)?;
+        self.fresh = true;
+        Ok(())
+    }
+}

@@ -1,0 +1,235 @@
+//! The stages of one state evaluation: density, pressure, wall states, accelerations.
+
+use sph_boundary::{FluidView, Slip, WallMotion, WallTreatment, adami_extrapolate_into};
+use sph_core::{Pass, Real, Space, Vector};
+use sph_eos::EquationOfState;
+use sph_kernels::{Kernel, Neighborhood, SourceSet, mls_density_into, summation_density_into};
+
+use crate::forces::{ForceInputs, SetView, accelerations_into, continuity_into};
+use crate::sim::{Params, Simulation};
+use crate::{DensityMode, NegativePressure};
+
+/// `p = p_EOS(rho) + p_background`, clamped at zero when asked.
+pub(crate) fn pressure_of<S: Space, E: EquationOfState<S::Real>>(
+    eos: &E,
+    params: &Params<S>,
+    rho: S::Real,
+) -> S::Real {
+    let p = eos.pressure(rho) + S::Real::from_f64(params.background);
+    match params.negative {
+        NegativePressure::ClampToZero => p.max(S::Real::ZERO),
+        _ => p,
+    }
+}
+
+impl<S, K, E, P> Simulation<S, K, E, P>
+where
+    S: Space,
+    K: Kernel<S>,
+    E: EquationOfState<S::Real>,
+    P: Pass<S>,
+{
+    pub(crate) fn update_density(&mut self, dt: Option<f64>) {
+        let par = self.params.par;
+        let mls = match self.params.density {
+            DensityMode::Mls => true,
+            DensityMode::Summation => false,
+            DensityMode::Continuity { reinit_every } => {
+                if let Some(dt) = dt {
+                    self.integrate_continuity(dt);
+                }
+                if dt.is_none() || self.steps % u64::from(reinit_every) != 0 {
+                    self.update_dynamic_walls();
+                    return;
+                }
+                true
+            }
+        };
+        self.rho_prev.clear();
+        self.rho_prev.extend_from_slice(self.fluid.density());
+        let cols = self.fluid.split_mut();
+        let mut sources = Vec::with_capacity(1 + self.walls.len());
+        sources.push(SourceSet {
+            pos: &*cols.pos,
+            mass: &*cols.mass,
+            density: &self.rho_prev,
+            neighbors: &self.neighbors,
+        });
+        for w in &self.walls {
+            let p = &w.particles;
+            sources.push(SourceSet {
+                pos: p.pos(),
+                mass: p.mass(),
+                density: p.density(),
+                neighbors: &w.from_fluid,
+            });
+        }
+        let hood = Neighborhood { targets: &*cols.pos, sources: &sources, periodic: &self.params.periodic };
+        // Lengths agree by construction, so these sweeps cannot fail.
+        if mls {
+            let _ =
+                mls_density_into(&self.kernel, &hood, &self.params.mls, par, cols.density, &mut self.method);
+        } else {
+            let _ = summation_density_into(&self.kernel, &hood, par, cols.density);
+        }
+        drop(sources);
+        self.update_dynamic_walls();
+    }
+
+    fn integrate_continuity(&mut self, dt: f64) {
+        let n = self.fluid.len();
+        self.drho.resize(n, S::Real::ZERO);
+        let fl = &self.fluid;
+        let mut sets = Vec::with_capacity(1 + self.walls.len());
+        let fluid_view = SetView {
+            pos: fl.pos(),
+            vel: fl.vel(),
+            mass: fl.mass(),
+            density: fl.density(),
+            pressure: fl.pressure(),
+            neighbors: &self.neighbors,
+            viscous: true,
+        };
+        sets.push((fluid_view, fl.vel()));
+        for w in &self.walls {
+            let p = &w.particles;
+            let view = SetView {
+                pos: p.pos(),
+                vel: p.vel(),
+                mass: p.mass(),
+                density: p.density(),
+                pressure: p.pressure(),
+                neighbors: &w.from_fluid,
+                viscous: false,
+            };
+            sets.push((view, p.vel()));
+        }
+        continuity_into(
+            &self.kernel,
+            &self.params.periodic,
+            fl.pos(),
+            fl.vel(),
+            &sets,
+            self.params.par,
+            &mut self.drho,
+        );
+        drop(sets);
+        let dt = S::Real::from_f64(dt);
+        let cols = self.fluid.split_mut();
+        for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
+            *rho += *d * dt;
+        }
+    }
+
+    /// Dynamic walls: MLS density over the fluid and their own set.
+    fn update_dynamic_walls(&mut self) {
+        let par = self.params.par;
+        for w in &mut self.walls {
+            if w.treatment != WallTreatment::Dynamic {
+                continue;
+            }
+            w.rho_prev.clear();
+            w.rho_prev.extend_from_slice(w.particles.density());
+            let cols = w.particles.split_mut();
+            let fl = &self.fluid;
+            let sources = [
+                SourceSet { pos: fl.pos(), mass: fl.mass(), density: fl.density(), neighbors: &w.to_fluid },
+                SourceSet { pos: &*cols.pos, mass: &*cols.mass, density: &w.rho_prev, neighbors: &w.own },
+            ];
+            let hood =
+                Neighborhood { targets: &*cols.pos, sources: &sources, periodic: &self.params.periodic };
+            let _ = mls_density_into(&self.kernel, &hood, &self.params.mls, par, cols.density, &mut w.method);
+        }
+    }
+
+    pub(crate) fn update_pressure(&mut self) {
+        let cols = self.fluid.split_mut();
+        let (eos, params) = (&self.eos, &self.params);
+        self.params.par.for_each_mut(cols.pressure, |i, p| *p = pressure_of(eos, params, cols.density[i]));
+    }
+
+    pub(crate) fn update_walls(&mut self) {
+        let par = self.params.par;
+        let rho0 = self.eos.reference_density();
+        let background = S::Real::from_f64(self.params.background);
+        let volume = S::Real::from_f64(self.params.volume);
+        for w in &mut self.walls {
+            let cols = w.particles.split_mut();
+            if w.treatment == WallTreatment::Dynamic {
+                let (eos, params) = (&self.eos, &self.params);
+                par.for_each_mut(cols.pressure, |i, p| *p = pressure_of(eos, params, cols.density[i]));
+                w.visc_vel.fill(w.velocity);
+            } else {
+                let fl = &self.fluid;
+                let view = FluidView {
+                    pos: fl.pos(),
+                    vel: fl.vel(),
+                    density: fl.density(),
+                    pressure: fl.pressure(),
+                    neighbors: &w.to_fluid,
+                    periodic: &self.params.periodic,
+                };
+                let motion = WallMotion {
+                    gravity: self.params.gravity,
+                    acceleration: S::Vector::ZERO,
+                    velocity: w.velocity,
+                };
+                adami_extrapolate_into(
+                    &self.kernel,
+                    cols.pos,
+                    &view,
+                    &motion,
+                    par,
+                    cols.pressure,
+                    &mut w.visc_vel,
+                );
+                for k in 0..cols.pressure.len() {
+                    if self.params.negative == NegativePressure::ClampToZero {
+                        cols.pressure[k] = cols.pressure[k].max(S::Real::ZERO);
+                    }
+                    let rho = self.eos.density(cols.pressure[k] - background).unwrap_or(rho0);
+                    cols.density[k] = rho;
+                    cols.mass[k] = rho * volume;
+                }
+            }
+        }
+    }
+
+    pub(crate) fn update_accelerations(&mut self) {
+        let cols = self.fluid.split_mut();
+        let mut sets = Vec::with_capacity(1 + self.walls.len());
+        sets.push(SetView {
+            pos: &*cols.pos,
+            vel: &*cols.vel,
+            mass: &*cols.mass,
+            density: &*cols.density,
+            pressure: &*cols.pressure,
+            neighbors: &self.neighbors,
+            viscous: true,
+        });
+        for w in &self.walls {
+            let p = &w.particles;
+            sets.push(SetView {
+                pos: p.pos(),
+                vel: &w.visc_vel,
+                mass: p.mass(),
+                density: p.density(),
+                pressure: p.pressure(),
+                neighbors: &w.from_fluid,
+                viscous: w.slip == Slip::NoSlip,
+            });
+        }
+        let h = self.params.h;
+        let inputs = ForceInputs {
+            kernel: &self.kernel,
+            periodic: &self.params.periodic,
+            targets: &*cols.pos,
+            sets: &sets,
+            eta: S::Real::from_f64(self.params.eta),
+            eps: S::Real::from_f64(0.01 * h * h),
+            gravity: self.params.gravity,
+            external: &self.external,
+        };
+        accelerations_into(&inputs, self.params.par, cols.acc);
+    }
+}

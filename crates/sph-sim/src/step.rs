@@ -1,0 +1,120 @@
+//! Kick-drift-kick time integration and the step report (physics.md §A.6).
+
+use sph_core::{Pass, Real, Space, Vector};
+use sph_eos::EquationOfState;
+use sph_kernels::{DensityMethod, Kernel};
+
+use crate::sim::{Simulation, StepReport};
+use crate::{Limit, StepError, TimeStep};
+
+impl<S, K, E, P> Simulation<S, K, E, P>
+where
+    S: Space,
+    K: Kernel<S>,
+    E: EquationOfState<S::Real>,
+    P: Pass<S>,
+{
+    /// Advances the scene by one kick-drift-kick (velocity Verlet) step:
+    /// `v^{n+1/2} = v^n + dt/2 a^n`, `x^{n+1} = x^n + dt v^{n+1/2}`, state and `a^{n+1}` at
+    /// `x^{n+1}` (velocity-dependent terms with `v^{n+1/2}`), `v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}`.
+    ///
+    /// dt is the smallest stability limit of the current state (adaptive) or the fixed value,
+    /// which must not exceed those limits. Errors: [`StepError::TimeStepAboveLimit`] (nothing
+    /// moved), [`StepError::NonFinite`] naming the first particle and quantity that blew up,
+    /// [`StepError::ParticleLeftDomain`], and neighbor-search or pass failures.
+    pub fn step(&mut self) -> Result<StepReport, StepError> {
+        if !self.fresh {
+            self.refresh(None)?;
+            self.limits = self.evaluate_limits();
+        }
+        let step = self.steps + 1;
+        let (limit_dt, which) = self.limits.min();
+        let (dt, limit) = match self.params.time_step {
+            TimeStep::Fixed(dt) => {
+                if dt > limit_dt {
+                    return Err(StepError::TimeStepAboveLimit { step, dt, limit: limit_dt, which });
+                }
+                (dt, Limit::Fixed)
+            }
+            TimeStep::Adaptive { safety, max } => {
+                let dt = safety * limit_dt;
+                if max < dt { (max, Limit::Cap) } else { (dt, which) }
+            }
+        };
+        let dtr = S::Real::from_f64(dt);
+        let half = dtr * S::Real::HALF;
+        {
+            let periodic = self.params.periodic;
+            let cols = self.fluid.split_mut();
+            let acc = &*cols.acc;
+            self.params.par.for_each_mut2(cols.pos, cols.vel, |i, x, v| {
+                *v += acc[i] * half;
+                *x = periodic.wrap(*x + *v * dtr);
+            });
+        }
+        for w in &mut self.walls {
+            w.advance(dtr, &self.params);
+        }
+        self.time += dt;
+        self.steps = step;
+        if let Some((lo, hi)) = self.params.domain {
+            for (particle, x) in self.fluid.pos().iter().enumerate() {
+                if (0..S::DIM).any(|k| !(x[k] >= lo[k] && x[k] <= hi[k])) {
+                    let position = x.to_components().map(Real::to_f64);
+                    return Err(StepError::ParticleLeftDomain { step, particle, position });
+                }
+            }
+        }
+        self.refresh(Some(dt))?;
+        {
+            let cols = self.fluid.split_mut();
+            let acc = &*cols.acc;
+            self.params.par.for_each_mut(cols.vel, |i, v| *v += acc[i] * half);
+        }
+        self.check_finite(step)?;
+        self.limits = self.evaluate_limits();
+        Ok(self.report(step, dt, limit))
+    }
+
+    fn check_finite(&self, step: u64) -> Result<(), StepError> {
+        let f = &self.fluid;
+        for i in 0..f.len() {
+            let quantity = if !f.pos()[i].is_finite() {
+                "position"
+            } else if !f.vel()[i].is_finite() {
+                "velocity"
+            } else if !f.acc()[i].is_finite() {
+                "acceleration"
+            } else if !f.density()[i].is_finite() {
+                "density"
+            } else if !f.pressure()[i].is_finite() {
+                "pressure"
+            } else {
+                continue;
+            };
+            return Err(StepError::NonFinite { step, particle: i, quantity });
+        }
+        Ok(())
+    }
+
+    fn report(&self, step: u64, dt: f64, limit: Limit) -> StepReport {
+        let rho0 = self.eos.reference_density().to_f64();
+        let mut v2 = 0.0f64;
+        let mut drho = 0.0f64;
+        for i in 0..self.fluid.len() {
+            v2 = v2.max(self.fluid.vel()[i].length_squared().to_f64());
+            drho = drho.max((self.fluid.density()[i].to_f64() / rho0 - 1.0).abs());
+        }
+        let density_fallbacks = self.method.iter().filter(|m| !matches!(m, DensityMethod::Mls)).count();
+        StepReport {
+            step,
+            time: self.time,
+            dt,
+            limit,
+            limits: self.limits,
+            max_speed: v2.sqrt(),
+            max_density_error: drho,
+            density_fallbacks,
+        }
+    }
+}
