@@ -43,6 +43,7 @@ pub struct SimulationBuilder<S: Space, K = WendlandC2<S>, E = Tait<RealOf<S>>, P
     viscosity: f64,
     gravity: S::Vector,
     background: f64,
+    laplacian_correction: bool,
     negative: NegativePressure,
     density: DensityMode,
     mls: MlsConfig,
@@ -70,6 +71,7 @@ impl<S: Space> SimulationBuilder<S> {
             viscosity: 0.0,
             gravity: S::Vector::ZERO,
             background: 0.0,
+            laplacian_correction: true,
             negative: NegativePressure::default(),
             density: DensityMode::default(),
             mls: MlsConfig::default(),
@@ -118,6 +120,19 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
     /// closed or periodic scenes without a free surface (Taylor-Green, Poiseuille).
     pub fn background_pressure(mut self, p: f64) -> Self {
         self.background = p;
+        self
+    }
+    /// Lattice normalisation of the Morris viscous operator (default on).
+    ///
+    /// At h/d = 1.15 the Morris Laplacian of a quadratic on the initial lattice is 3.2 % low in
+    /// 2D (1.9358 instead of 2 for Wendland C2, physics.md §A.1), so a steady viscous profile
+    /// comes out 3.3 % too fast. With the correction on, the viscous sum is scaled by the
+    /// constant `kappa = D / (-sum_j V_j F(r_j) r_j^2 r_j^2/(r_j^2 + 0.01 h^2))`, evaluated once
+    /// on the lattice of spacing d (`F = (1/r) dW/dr`), so the operator is exact for quadratics
+    /// there. A constant keeps the viscous forces pairwise antisymmetric. Off reproduces the
+    /// paper's plain operator.
+    pub fn viscous_lattice_correction(mut self, on: bool) -> Self {
+        self.laplacian_correction = on;
         self
     }
     /// Negative-pressure handling (default [`NegativePressure::Allow`]).
@@ -213,6 +228,7 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             viscosity,
             gravity,
             background,
+            laplacian_correction,
             negative,
             density,
             mls,
@@ -234,6 +250,7 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             viscosity,
             gravity,
             background,
+            laplacian_correction,
             negative,
             density,
             mls,
@@ -258,6 +275,7 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             viscosity: self.viscosity,
             gravity: self.gravity,
             background: self.background,
+            laplacian_correction: self.laplacian_correction,
             negative: self.negative,
             density: self.density,
             mls: self.mls,
@@ -345,10 +363,16 @@ where
             return Err(BuildError::UnmetNeed { pass: self.extra.name(), missing });
         }
         let support = kernel.support_radius();
+        let kappa = if self.laplacian_correction {
+            crate::forces::lattice_laplacian_factor(&kernel, self.spacing)
+        } else {
+            1.0
+        };
         let params = Params {
             spacing: self.spacing,
             h,
             eta: self.viscosity,
+            viscous_factor: kappa,
             gravity: self.gravity,
             background: self.background,
             negative: self.negative,

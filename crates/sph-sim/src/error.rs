@@ -1,7 +1,7 @@
 //! The errors of building a scene and of stepping it.
 
 use sph_boundary::GeometryError;
-use sph_core::{Needs, ParticleError, PassError};
+use sph_core::{Needs, ParticleError, PassError, PeriodicError};
 use sph_eos::EosError;
 use sph_neighbors::NeighborError;
 
@@ -159,6 +159,9 @@ pub enum BuildError {
     /// Invalid particle data.
     #[error(transparent)]
     Particles(#[from] ParticleError),
+    /// An invalid periodic box.
+    #[error(transparent)]
+    Periodic(#[from] PeriodicError),
     /// Neighbor search refused the setup (periodic box too small, too many particles).
     #[error(transparent)]
     Neighbors(#[from] NeighborError),

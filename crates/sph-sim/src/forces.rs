@@ -1,6 +1,6 @@
 //! The pair sums of the momentum and continuity equations (physics.md §A.3, Eq. 6).
 
-use sph_core::{Csr, NeighborList, Par, Periodicity, Real, Space, Vector};
+use sph_core::{Csr, NeighborList, Par, Periodicity, Real, Space, Vector, lattice};
 use sph_kernels::Kernel;
 
 /// One contributing particle set seen by the fluid: fluid itself or a wall.
@@ -107,4 +107,24 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
         }
         *d = sum;
     });
+}
+
+/// `D / (-sum_j V_j F(r_j) r_j^2 r_j^2/(r_j^2 + 0.01 h^2))` over the lattice of spacing `d` (m)
+/// around a particle: the factor that makes the regularised Morris operator exact for
+/// quadratic fields on that lattice.
+pub(crate) fn lattice_laplacian_factor<S: Space, K: Kernel<S>>(kernel: &K, spacing: f64) -> f64 {
+    let d = S::Real::from_f64(spacing);
+    let n = (kernel.support_radius() / d).to_f64().ceil() as usize + 1;
+    let h = kernel.smoothing_length().to_f64();
+    let eps = 0.01 * h * h;
+    let volume = spacing.powi(S::DIM as i32);
+    let mut sum = 0.0;
+    for x in lattice::centred_block::<S>(n, d) {
+        let r2 = x.length_squared().to_f64();
+        if r2 > 0.0 && r2.sqrt() < kernel.support_radius().to_f64() {
+            let f = kernel.grad_factor(x.length()).to_f64();
+            sum += volume * f * r2 * r2 / (r2 + eps);
+        }
+    }
+    S::DIM as f64 / -sum
 }

@@ -3,9 +3,11 @@
 use core::ops::ControlFlow;
 
 use sph_boundary::{WallSet, WallTreatment};
-use sph_core::{Csr, Par, ParticleInit, Particles, ParticlesMut, Pass, Periodicity, Real, Space, Vector};
-use sph_eos::EquationOfState;
-use sph_kernels::{DensityMethod, Kernel, MlsConfig};
+use sph_core::{
+    Csr, Par, ParticleInit, Particles, ParticlesMut, Pass, Periodicity, Real, RealOf, Space, Vector,
+};
+use sph_eos::{EquationOfState, Tait};
+use sph_kernels::{DensityMethod, Kernel, MlsConfig, WendlandC2};
 use sph_neighbors::CellGrid;
 
 use crate::builder::{push_fluid, validate_fluid};
@@ -18,6 +20,8 @@ pub(crate) struct Params<S: Space> {
     pub spacing: f64,
     pub h: f64,
     pub eta: f64,
+    /// Lattice normalisation of the viscous operator (1 when off).
+    pub viscous_factor: f64,
     pub gravity: S::Vector,
     pub background: f64,
     pub negative: NegativePressure,
@@ -40,7 +44,7 @@ pub(crate) struct Params<S: Space> {
 /// (pressure, viscous, gravity, external forces), then the extra passes, which may add their
 /// own accelerations.
 #[derive(Debug)]
-pub struct Simulation<S: Space, K, E, P> {
+pub struct Simulation<S: Space, K = WendlandC2<S>, E = Tait<RealOf<S>>, P = ()> {
     pub(crate) params: Params<S>,
     pub(crate) kernel: K,
     pub(crate) eos: E,
@@ -319,6 +323,12 @@ where
     /// Dynamic viscosity, Pa s.
     pub fn viscosity(&self) -> f64 {
         self.params.eta
+    }
+
+    /// The constant the viscous sum is scaled by (1 without the lattice correction); see
+    /// [`SimulationBuilder::viscous_lattice_correction`](crate::SimulationBuilder::viscous_lattice_correction).
+    pub fn viscous_factor(&self) -> f64 {
+        self.params.viscous_factor
     }
 
     /// Periodic axes.

@@ -225,7 +225,7 @@ where
             periodic: &self.params.periodic,
             targets: &*cols.pos,
             sets: &sets,
-            eta: S::Real::from_f64(self.params.eta),
+            eta: S::Real::from_f64(self.params.eta * self.params.viscous_factor),
             eps: S::Real::from_f64(0.01 * h * h),
             gravity: self.params.gravity,
             external: &self.external,

@@ -1,8 +1,10 @@
 //! The registered cases.
 
+mod flow;
 mod kernels;
 mod mls;
 mod neighbors;
+mod poiseuille;
 
 use crate::Case;
 
@@ -27,5 +29,15 @@ pub(crate) const ALL: &[Case] = &[
         name: "neighbor-search",
         description: "cell-grid neighbor lists equal brute force on a jittered block, Seq = Rayon",
         run: neighbors::brute_force,
+    },
+    Case {
+        name: "poiseuille",
+        description: "B.3: plane Poiseuille start-up (Morris 1997), e_inf < 2 % of the centreline at 0.0225/0.225/1 s",
+        run: poiseuille::poiseuille,
+    },
+    Case {
+        name: "couette",
+        description: "B.3: Couette start-up with a moving upper plate, e_inf < 2 % of the plate speed",
+        run: poiseuille::couette,
     },
 ];
