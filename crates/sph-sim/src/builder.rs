@@ -10,7 +10,7 @@ use sph_neighbors::CellGrid;
 
 use crate::sim::{Params, Simulation};
 use crate::wall::Wall;
-use crate::{BuildError, DensityMode, NegativePressure, TimeStep};
+use crate::{BuildError, DensityMode, NegativePressure, Shifting, TimeStep};
 
 /// Builds a [`Simulation`]: a weakly compressible SPH scene with fluid, walls and the scheme's
 /// parameters, each validated by [`SimulationBuilder::build`] with a typed [`BuildError`].
@@ -44,6 +44,7 @@ pub struct SimulationBuilder<S: Space, K = WendlandC2<S>, E = Tait<RealOf<S>>, P
     gravity: S::Vector,
     background: f64,
     laplacian_correction: bool,
+    shifting: Shifting,
     negative: NegativePressure,
     density: DensityMode,
     mls: MlsConfig,
@@ -60,7 +61,7 @@ pub struct SimulationBuilder<S: Space, K = WendlandC2<S>, E = Tait<RealOf<S>>, P
 
 impl<S: Space> SimulationBuilder<S> {
     /// A builder for fluid at initial particle spacing `spacing` (d, m), with the defaults:
-    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, MLS density,
+    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, continuity density with MLS re-initialisation every 20 steps,
     /// adaptive dt, no periodic axes, no domain box, [`Par::Rayon`].
     pub fn new(spacing: f64) -> Self {
         Self {
@@ -72,6 +73,7 @@ impl<S: Space> SimulationBuilder<S> {
             gravity: S::Vector::ZERO,
             background: 0.0,
             laplacian_correction: true,
+            shifting: Shifting::Off,
             negative: NegativePressure::default(),
             density: DensityMode::default(),
             mls: MlsConfig::default(),
@@ -135,12 +137,17 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
         self.laplacian_correction = on;
         self
     }
+    /// Particle shifting (default [`Shifting::Off`]).
+    pub fn shifting(mut self, shifting: Shifting) -> Self {
+        self.shifting = shifting;
+        self
+    }
     /// Negative-pressure handling (default [`NegativePressure::Allow`]).
     pub fn negative_pressure(mut self, mode: NegativePressure) -> Self {
         self.negative = mode;
         self
     }
-    /// Density estimate (default [`DensityMode::Mls`]).
+    /// Density estimate (default continuity with MLS every 20 steps, [`DensityMode::default`]).
     pub fn density_mode(mut self, mode: DensityMode) -> Self {
         self.density = mode;
         self
@@ -229,6 +236,7 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             gravity,
             background,
             laplacian_correction,
+            shifting,
             negative,
             density,
             mls,
@@ -251,6 +259,7 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             gravity,
             background,
             laplacian_correction,
+            shifting,
             negative,
             density,
             mls,
@@ -276,6 +285,7 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             gravity: self.gravity,
             background: self.background,
             laplacian_correction: self.laplacian_correction,
+            shifting: self.shifting,
             negative: self.negative,
             density: self.density,
             mls: self.mls,
@@ -340,6 +350,11 @@ where
         if let DensityMode::Continuity { reinit_every: 0 } = self.density {
             return Err(BuildError::ReinitIntervalZero);
         }
+        if let Shifting::Fickian { coefficient } = self.shifting {
+            if !(coefficient.is_finite() && coefficient >= 0.0) {
+                return Err(BuildError::ShiftingCoefficientInvalid { coefficient });
+            }
+        }
         match self.time_step {
             TimeStep::Fixed(dt) if !positive(dt) => return Err(BuildError::TimeStepNotPositive { dt }),
             TimeStep::Adaptive { safety, .. } if !(safety > 0.0 && safety <= 1.0) => {
@@ -373,6 +388,7 @@ where
             h,
             eta: self.viscosity,
             viscous_factor: kappa,
+            shifting: self.shifting,
             gravity: self.gravity,
             background: self.background,
             negative: self.negative,

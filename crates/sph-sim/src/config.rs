@@ -3,22 +3,33 @@
 use core::fmt;
 
 /// How fluid density is obtained each step (physics.md §A.2).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+///
+/// The first-order MLS (CLS) estimate `rho_i = sum_j m_j W~_ij`, with the volumes
+/// `V_j = m_j / rho_j` of the previous densities in its moment matrix, is the MLS
+/// *interpolant of the previous density field*: for a uniform previous field it returns that
+/// field whatever the particles did (a uniformly compressed block keeps rho0). Used alone every
+/// step it therefore freezes the density, and no pressure ever builds. It is used here as
+/// Colagrossi & Landrini (2003) use it: as a periodic re-initialisation (a filter that is exact
+/// for linear fields) of a density integrated by the continuity equation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum DensityMode {
     /// Plain summation `rho_i = sum_j m_j W_ij` over fluid and walls (Natsui et al. 2020,
-    /// Eq. 3); biased low by about 18 % at a free surface.
+    /// Eq. 3); biased low by about 18 % at a free surface, 2 % high in the bulk at h/d = 1.15.
     Summation,
-    /// First-order MLS (CLS) density every step, Shepard fallback (default; Dilts 1999,
-    /// Colagrossi & Landrini 2003).
-    #[default]
-    Mls,
-    /// Continuity equation `d rho_i/dt = sum_j m_j v_ij . grad_i W_ij`, re-initialised by MLS
-    /// every `reinit_every` steps (>= 1; Colagrossi & Landrini 2003 use about 20).
+    /// Continuity equation `d rho_i/dt = -rho_i (div v)_i` with the gradient-corrected
+    /// divergence, re-initialised by MLS every `reinit_every` steps (>= 1; default 20;
+    /// Colagrossi & Landrini 2003 use about 20). The initial densities are the ones given.
     Continuity {
         /// Steps between MLS re-initialisations, >= 1.
         reinit_every: u32,
     },
+}
+
+impl Default for DensityMode {
+    fn default() -> Self {
+        DensityMode::Continuity { reinit_every: 20 }
+    }
 }
 
 /// What happens to negative pressures from the equation of state (physics.md §A.4).
@@ -116,4 +127,24 @@ impl Limits {
         }
         best
     }
+}
+
+/// Particle shifting: a small displacement down the particle-concentration gradient after each
+/// drift that keeps the particle distribution regular (physics.md §B.6 notes plain WCSPH
+/// develops disorder along the stagnation lines of a Taylor-Green vortex).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub enum Shifting {
+    /// No shifting (default; the paper's scheme).
+    #[default]
+    Off,
+    /// Fickian shifting of Lind et al. (2012), J. Comput. Phys. 231:1499, with the diffusion
+    /// coefficient of Skillen et al. (2013), CMAME 265:163:
+    /// `dr_i = -A h |v_i| dt sum_j V_j (1 + 0.2 (W_ij / W(d))^4) grad_i W_ij`.
+    /// Applied only to particles with a full neighbourhood (Shepard sum `sum_j V_j W_ij >=
+    /// 0.95`, walls included), so free surfaces are not smeared; each shift is capped at 0.1 d.
+    Fickian {
+        /// Dimensionless coefficient A, typically 1..6 (Skillen et al. use 2).
+        coefficient: f64,
+    },
 }

@@ -133,6 +133,12 @@ pub enum BuildError {
         /// Which limit.
         which: Limit,
     },
+    /// A negative or non-finite shifting coefficient.
+    #[error("shifting coefficient {coefficient} must be finite and non-negative")]
+    ShiftingCoefficientInvalid {
+        /// The offending coefficient.
+        coefficient: f64,
+    },
     /// `DensityMode::Continuity` with `reinit_every = 0`.
     #[error("continuity-density re-initialisation interval must be at least one step")]
     ReinitIntervalZero,

@@ -1,6 +1,6 @@
 //! The pair sums of the momentum and continuity equations (physics.md §A.3, Eq. 6).
 
-use sph_core::{Csr, NeighborList, Par, Periodicity, Real, Space, Vector, lattice};
+use sph_core::{Csr, Matrix, NeighborList, Par, Periodicity, Real, Space, Vector, lattice};
 use sph_kernels::Kernel;
 
 /// One contributing particle set seen by the fluid: fluid itself or a wall.
@@ -83,29 +83,61 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
     });
 }
 
-/// `d rho_i / dt = sum_j m_j v_ij . grad_i W_ij` over fluid and walls (walls at their
-/// prescribed velocity), kg/(m^D s).
+/// `d rho_i / dt = -rho_i (div v)_i`, `(div v)_i = sum_j V_j (v_j - v_i) . (L_i grad_i W_ij)`
+/// over fluid and walls (walls at their prescribed velocity), kg/(m^D s).
+///
+/// `L_i = M_i^-1`, `M_i = sum_j V_j grad_i W_ij (x_j - x_i)^T` (Bonet & Lok 1999), makes the
+/// divergence exact for linear velocity fields on any particle arrangement; it falls back to
+/// the identity (the plain SPH divergence) when `M_i` is singular or its Frobenius condition
+/// exceeds `max_condition`. Without the correction a strained, anisotropic neighbourhood (a
+/// stagnation point) sees a spurious divergence that at h/d = 1.15 feeds a pressure
+/// instability.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
     kernel: &K,
     periodic: &Periodicity<S>,
     targets: &[S::Vector],
     target_vel: &[S::Vector],
+    target_density: &[S::Real],
     sets: &[(SetView<'_, S>, &[S::Vector])],
+    max_condition: Option<f64>,
     par: Par,
     out: &mut [S::Real],
 ) {
     par.for_each_mut(out, |i, d| {
         let x_i = targets[i];
-        let mut sum = S::Real::ZERO;
+        let mut m = S::Matrix::ZERO;
+        let mut g = S::Matrix::ZERO;
         for (set, vel) in sets {
             for &j in set.neighbors.neighbors(i) {
                 let j = j as usize;
                 let x_ij = periodic.displacement(x_i, set.pos[j]);
-                let fac = kernel.grad_factor(x_ij.length());
-                sum += set.mass[j] * fac * (target_vel[i] - vel[j]).dot(x_ij);
+                let grad = x_ij * kernel.grad_factor(x_ij.length());
+                let vol = set.mass[j] / set.density[j];
+                m = m + S::Matrix::outer(grad, -x_ij).scale(vol);
+                g = g + S::Matrix::outer(vel[j] - target_vel[i], grad).scale(vol);
             }
         }
-        *d = sum;
+        let l = max_condition
+            .and_then(|max| {
+                let det = m.determinant();
+                if det == S::Real::ZERO || !det.is_finite() {
+                    return None;
+                }
+                let inv = m.inverse();
+                let cond = (m.frobenius_norm() * inv.frobenius_norm()).to_f64();
+                (inv.is_finite() && cond <= max).then_some(inv)
+            })
+            .unwrap_or(S::Matrix::IDENTITY);
+        // div v = sum_ab (v_j - v_i)_a L_ab grad_b = sum_ab G_ab L^T_ab ... with G = dv (x) grad:
+        // (v_j - v_i) . (L grad) = sum_a dv_a sum_b L_ab grad_b = sum_ab L_ab G_ab.
+        let mut div = S::Real::ZERO;
+        for a in 0..S::DIM {
+            for b in 0..S::DIM {
+                div += l.entry(a, b) * g.entry(a, b);
+            }
+        }
+        *d = -target_density[i] * div;
     });
 }
 

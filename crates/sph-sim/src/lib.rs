@@ -5,8 +5,8 @@
 //! kick-drift-kick step and returns a [`StepReport`]. Every crate is re-exported as a module,
 //! and a [`prelude`] holds the names most programs need.
 //!
-//! The scheme (physics.md §A): summation density with the first-order MLS (CLS) correction
-//! every step ([`DensityMode`]), the Tait equation of state, the pressure and Morris viscous
+//! The scheme (physics.md §A): density from the continuity equation (gradient-corrected
+//! divergence) re-initialised by the first-order MLS (CLS) estimate ([`DensityMode`]), the Tait equation of state, the pressure and Morris viscous
 //! terms of Eq. 6 in the volume form of Hu & Adams (2006), gravity and per-particle external
 //! forces, walls of Adami, Hu & Adams (2012) or dynamic boundary particles
 //! ([`boundary::WallTreatment`]), and a time step set by the acoustic, viscous and body-force
@@ -64,7 +64,7 @@ mod step;
 mod wall;
 
 pub use builder::SimulationBuilder;
-pub use config::{DensityMode, Limit, Limits, NegativePressure, TimeStep};
+pub use config::{DensityMode, Limit, Limits, NegativePressure, Shifting, TimeStep};
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StepReport};
 pub use sph_core::glam;

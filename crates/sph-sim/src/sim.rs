@@ -22,6 +22,7 @@ pub(crate) struct Params<S: Space> {
     pub eta: f64,
     /// Lattice normalisation of the viscous operator (1 when off).
     pub viscous_factor: f64,
+    pub shifting: crate::Shifting,
     pub gravity: S::Vector,
     pub background: f64,
     pub negative: NegativePressure,
@@ -56,6 +57,7 @@ pub struct Simulation<S: Space, K = WendlandC2<S>, E = Tait<RealOf<S>>, P = ()> 
     pub(crate) method: Vec<DensityMethod>,
     pub(crate) rho_prev: Vec<S::Real>,
     pub(crate) drho: Vec<S::Real>,
+    pub(crate) shift: Vec<S::Vector>,
     pub(crate) external: Vec<S::Vector>,
     pub(crate) time: f64,
     pub(crate) steps: u64,
@@ -113,6 +115,7 @@ where
             method: Vec::new(),
             rho_prev: Vec::new(),
             drho: Vec::new(),
+            shift: Vec::new(),
             external: Vec::new(),
             time: 0.0,
             steps: 0,

@@ -32,7 +32,6 @@ where
     pub(crate) fn update_density(&mut self, dt: Option<f64>) {
         let par = self.params.par;
         let mls = match self.params.density {
-            DensityMode::Mls => true,
             DensityMode::Summation => false,
             DensityMode::Continuity { reinit_every } => {
                 if let Some(dt) = dt {
@@ -104,12 +103,15 @@ where
             };
             sets.push((view, p.vel()));
         }
+        let correction = Some(sph_kernels::DEFAULT_MAX_GRADIENT_CONDITION);
         continuity_into(
             &self.kernel,
             &self.params.periodic,
             fl.pos(),
             fl.vel(),
+            fl.density(),
             &sets,
+            correction,
             self.params.par,
             &mut self.drho,
         );

@@ -52,6 +52,9 @@ where
                 *x = periodic.wrap(*x + *v * dtr);
             });
         }
+        if let crate::Shifting::Fickian { coefficient } = self.params.shifting {
+            self.shift_particles(coefficient, dt);
+        }
         for w in &mut self.walls {
             w.advance(dtr, &self.params);
         }
@@ -115,6 +118,69 @@ where
             max_speed: v2.sqrt(),
             max_density_error: drho,
             density_fallbacks,
+        }
+    }
+}
+
+impl<S, K, E, P> Simulation<S, K, E, P>
+where
+    S: Space,
+    K: Kernel<S>,
+    E: EquationOfState<S::Real>,
+    P: Pass<S>,
+{
+    /// Fickian shifting (see [`Shifting::Fickian`](crate::Shifting::Fickian)) with the
+    /// neighbor lists of the previous evaluation (particles moved less than a spacing since).
+    fn shift_particles(&mut self, coefficient: f64, dt: f64) {
+        let n = self.fluid.len();
+        self.shift.resize(n, S::Vector::ZERO);
+        let kernel = &self.kernel;
+        let periodic = &self.params.periodic;
+        let d = S::Real::from_f64(self.params.spacing);
+        let w_d = kernel.w(d);
+        let h = S::Real::from_f64(self.params.h);
+        let a = S::Real::from_f64(coefficient * dt);
+        let cap = d * S::Real::from_f64(0.1);
+        let full = S::Real::from_f64(0.95);
+        let fl = &self.fluid;
+        let walls = &self.walls;
+        let neighbors = &self.neighbors;
+        self.params.par.for_each_mut(&mut self.shift, |i, out| {
+            let x_i = fl.pos()[i];
+            let mut grad_c = S::Vector::ZERO;
+            let mut shepard = S::Real::ZERO;
+            let mut add = |x_j: S::Vector, vol: S::Real| {
+                let x_ij = periodic.displacement(x_i, x_j);
+                let r = x_ij.length();
+                let w = kernel.w(r);
+                shepard += vol * w;
+                let ratio = (w / w_d).powi(4);
+                grad_c +=
+                    x_ij * (kernel.grad_factor(r) * vol * (S::Real::ONE + S::Real::from_f64(0.2) * ratio));
+            };
+            for &j in sph_core::NeighborList::neighbors(neighbors, i) {
+                let j = j as usize;
+                add(fl.pos()[j], fl.mass()[j] / fl.density()[j]);
+            }
+            for w in walls {
+                let p = &w.particles;
+                for &j in sph_core::NeighborList::neighbors(&w.from_fluid, i) {
+                    let j = j as usize;
+                    add(p.pos()[j], p.mass()[j] / p.density()[j]);
+                }
+            }
+            *out = if shepard >= full {
+                let dr = grad_c * (-(a * h * fl.vel()[i].length()));
+                let len = dr.length();
+                if len > cap { dr * (cap / len) } else { dr }
+            } else {
+                S::Vector::ZERO
+            };
+        });
+        let periodic = self.params.periodic;
+        let cols = self.fluid.split_mut();
+        for (x, dr) in cols.pos.iter_mut().zip(&self.shift) {
+            *x = periodic.wrap(*x + *dr);
         }
     }
 }

@@ -5,6 +5,7 @@ mod kernels;
 mod mls;
 mod neighbors;
 mod poiseuille;
+mod taylor_green;
 
 use crate::Case;
 
@@ -39,5 +40,10 @@ pub(crate) const ALL: &[Case] = &[
         name: "couette",
         description: "B.3: Couette start-up with a moving upper plate, e_inf < 2 % of the plate speed",
         run: poiseuille::couette,
+    },
+    Case {
+        name: "taylor-green",
+        description: "B.6: periodic Taylor-Green vortex at Re = 100, fitted decay rate within 5 % of -8 pi^2 nu/L^2",
+        run: taylor_green::run,
     },
 ];

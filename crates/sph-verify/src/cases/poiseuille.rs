@@ -122,7 +122,7 @@ fn profile_errors(flow: Flow, n: usize) -> Result<(Vec<f64>, usize, u64), Box<dy
         errors.push(e / centre.abs());
     }
     let particles =
-        sim.fluid().len() + (0..sim.num_walls()).filter_map(|k| sim.wall(k)).map(|w| w.len()).sum::<usize>();
+        sim.fluid().len() + (0..sim.num_walls()).filter_map(|k| sim.wall(k)).map(sph_sim::core::Particles::len).sum::<usize>();
     Ok((errors, particles, sim.steps()))
 }
 
