@@ -30,6 +30,8 @@ pub(crate) struct ForceInputs<'a, S: Space, K> {
     pub eta: S::Real,
     /// Morris regulariser 0.01 h^2, m^2.
     pub eps: S::Real,
+    /// Lattice normalisation of the pressure sum.
+    pub pressure_factor: S::Real,
     pub gravity: S::Vector,
     /// External force per fluid particle, N (empty: none).
     pub external: &'a [S::Vector],
@@ -75,7 +77,7 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
                 }
             }
         }
-        let mut a = (a_v * f.eta - a_p) / m_i + f.gravity;
+        let mut a = (a_v * f.eta - a_p * f.pressure_factor) / m_i + f.gravity;
         if !f.external.is_empty() {
             a += f.external[i] / m_i;
         }
@@ -141,22 +143,25 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
     });
 }
 
-/// `D / (-sum_j V_j F(r_j) r_j^2 r_j^2/(r_j^2 + 0.01 h^2))` over the lattice of spacing `d` (m)
-/// around a particle: the factor that makes the regularised Morris operator exact for
+/// `(D / (-sum_j V_j F r_j^2), D / (-sum_j V_j F r_j^2 r_j^2/(r_j^2 + 0.01 h^2)))` over the
+/// lattice of spacing `d` (m) around a particle, `F = (1/r) dW/dr`: the factors that make the
+/// pressure-gradient sum exact for linear fields and the regularised Morris operator exact for
 /// quadratic fields on that lattice.
-pub(crate) fn lattice_laplacian_factor<S: Space, K: Kernel<S>>(kernel: &K, spacing: f64) -> f64 {
+pub(crate) fn lattice_factors<S: Space, K: Kernel<S>>(kernel: &K, spacing: f64) -> (f64, f64) {
     let d = S::Real::from_f64(spacing);
     let n = (kernel.support_radius() / d).to_f64().ceil() as usize + 1;
     let h = kernel.smoothing_length().to_f64();
     let eps = 0.01 * h * h;
     let volume = spacing.powi(S::DIM as i32);
-    let mut sum = 0.0;
+    let (mut grad, mut lap) = (0.0, 0.0);
     for x in lattice::centred_block::<S>(n, d) {
         let r2 = x.length_squared().to_f64();
         if r2 > 0.0 && r2.sqrt() < kernel.support_radius().to_f64() {
             let f = kernel.grad_factor(x.length()).to_f64();
-            sum += volume * f * r2 * r2 / (r2 + eps);
+            grad += volume * f * r2;
+            lap += volume * f * r2 * r2 / (r2 + eps);
         }
     }
-    S::DIM as f64 / -sum
+    let dim = S::DIM as f64;
+    (dim / -grad, dim / -lap)
 }

@@ -7,7 +7,7 @@ use sph_core::{
     Csr, Par, ParticleInit, Particles, ParticlesMut, Pass, Periodicity, Real, RealOf, Space, Vector,
 };
 use sph_eos::{EquationOfState, Tait};
-use sph_kernels::{DensityMethod, Kernel, MlsConfig, WendlandC2};
+use sph_kernels::{DensityMethod, Kernel, MlsConfig, WendlandC4};
 use sph_neighbors::CellGrid;
 
 use crate::builder::{push_fluid, validate_fluid};
@@ -22,6 +22,8 @@ pub(crate) struct Params<S: Space> {
     pub eta: f64,
     /// Lattice normalisation of the viscous operator (1 when off).
     pub viscous_factor: f64,
+    /// Lattice normalisation of the pressure sum (1 when off).
+    pub pressure_factor: f64,
     pub shifting: crate::Shifting,
     pub gravity: S::Vector,
     pub background: f64,
@@ -45,7 +47,7 @@ pub(crate) struct Params<S: Space> {
 /// (pressure, viscous, gravity, external forces), then the extra passes, which may add their
 /// own accelerations.
 #[derive(Debug)]
-pub struct Simulation<S: Space, K = WendlandC2<S>, E = Tait<RealOf<S>>, P = ()> {
+pub struct Simulation<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P = ()> {
     pub(crate) params: Params<S>,
     pub(crate) kernel: K,
     pub(crate) eos: E,
@@ -328,10 +330,11 @@ where
         self.params.eta
     }
 
-    /// The constant the viscous sum is scaled by (1 without the lattice correction); see
-    /// [`SimulationBuilder::viscous_lattice_correction`](crate::SimulationBuilder::viscous_lattice_correction).
-    pub fn viscous_factor(&self) -> f64 {
-        self.params.viscous_factor
+    /// The constants `(kappa_p, kappa_v)` the pressure and viscous sums are scaled by (1 and 1
+    /// without the lattice correction); see
+    /// [`SimulationBuilder::lattice_correction`](crate::SimulationBuilder::lattice_correction).
+    pub fn lattice_factors(&self) -> (f64, f64) {
+        (self.params.pressure_factor, self.params.viscous_factor)
     }
 
     /// Periodic axes.

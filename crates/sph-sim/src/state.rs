@@ -229,6 +229,7 @@ where
             sets: &sets,
             eta: S::Real::from_f64(self.params.eta * self.params.viscous_factor),
             eps: S::Real::from_f64(0.01 * h * h),
+            pressure_factor: S::Real::from_f64(self.params.pressure_factor),
             gravity: self.params.gravity,
             external: &self.external,
         };

@@ -1,6 +1,7 @@
 //! The registered cases.
 
 mod flow;
+mod hydrostatic;
 mod kernels;
 mod mls;
 mod neighbors;
@@ -45,5 +46,15 @@ pub(crate) const ALL: &[Case] = &[
         name: "taylor-green",
         description: "B.6: periodic Taylor-Green vortex at Re = 100, fitted decay rate within 5 % of -8 pi^2 nu/L^2",
         run: taylor_green::run,
+    },
+    Case {
+        name: "hydrostatic",
+        description: "B.2: 2D water column at rest after 2 s: pressure e_2 < 2 %, spurious speed < 1e-3 sqrt(gH), no wall penetration",
+        run: hydrostatic::run_2d,
+    },
+    Case {
+        name: "hydrostatic-3d",
+        description: "B.2 in 3D: water column in a square tank after 1 s, same checks",
+        run: hydrostatic::run_3d,
     },
 ];

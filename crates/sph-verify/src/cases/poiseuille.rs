@@ -121,8 +121,8 @@ fn profile_errors(flow: Flow, n: usize) -> Result<(Vec<f64>, usize, u64), Box<dy
         let e = f.pos().iter().zip(f.vel()).map(|(x, v)| (v.x - exact(x.y, time)).abs()).fold(0.0, f64::max);
         errors.push(e / centre.abs());
     }
-    let particles =
-        sim.fluid().len() + (0..sim.num_walls()).filter_map(|k| sim.wall(k)).map(sph_sim::core::Particles::len).sum::<usize>();
+    let particles = sim.fluid().len()
+        + (0..sim.num_walls()).filter_map(|k| sim.wall(k)).map(sph_sim::core::Particles::len).sum::<usize>();
     Ok((errors, particles, sim.steps()))
 }
 

@@ -22,8 +22,9 @@ const U: f64 = 1.0;
 const NU: f64 = 0.01;
 const RHO0: f64 = 1.0;
 const SOUND: f64 = 10.0;
-/// Shifting coefficient A (Skillen et al. 2013). Without shifting the vortex decays 1.9x too
-/// fast at n = 30 (particle disorder along the stagnation lines); see docs/verification.md.
+/// Shifting coefficient A (Skillen et al. 2013). Without shifting the fitted decay rate is
+/// 2.3x the analytic one at n = 30 (Wendland C4; particle disorder along the stagnation
+/// lines); see docs/verification.md.
 const SHIFTING: f64 = 2.0;
 /// End of the fit window, s.
 const T_END: f64 = 1.0;
