@@ -83,7 +83,7 @@ fn run_at<S: Space>(n: usize, width: f64, t_end: f64) -> Result<Outcome, Box<dyn
     let max_speed = f.vel().iter().map(|v| v.length().to_f64()).fold(0.0, f64::max);
     let top = f.pos().iter().map(|x| x[up].to_f64()).fold(f64::MIN, f64::max);
     // Smallest distance from a fluid particle to a wall particle, against the 0.5 d guard.
-    let wall = sim.wall(0).map(|w| w.pos()).unwrap_or(&walls);
+    let wall = sim.wall(0).map_or(&walls[..], sph_sim::core::Particles::pos);
     let mut closest = f64::INFINITY;
     for x in f.pos() {
         for y in wall {
