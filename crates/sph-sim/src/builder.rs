@@ -51,6 +51,8 @@ pub struct SimulationBuilder<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P
     background: f64,
     lattice_correction: bool,
     shifting: Shifting,
+    artificial: f64,
+    max_density_error: f64,
     negative: NegativePressure,
     density: DensityMode,
     mls: MlsConfig,
@@ -80,6 +82,8 @@ impl<S: Space> SimulationBuilder<S> {
             background: 0.0,
             lattice_correction: true,
             shifting: Shifting::Off,
+            artificial: 0.0,
+            max_density_error: 0.5,
             negative: NegativePressure::default(),
             density: DensityMode::default(),
             mls: MlsConfig::default(),
@@ -144,6 +148,23 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
     /// operators.
     pub fn lattice_correction(mut self, on: bool) -> Self {
         self.lattice_correction = on;
+        self
+    }
+    /// Monaghan (1992) artificial viscosity coefficient alpha (dimensionless, default 0 = off,
+    /// typical 0.01..0.1): for approaching pairs (`v_ij . x_ij < 0`)
+    /// `Pi_ij = -alpha c0 h (v_ij . x_ij) / (rho_mean (r^2 + 0.01 h^2))` adds
+    /// `-sum_j m_j Pi_ij grad_i W_ij` to the acceleration. Pairwise antisymmetric. For
+    /// near-inviscid free-surface flows (dam breaks) where the physical viscosity cannot damp
+    /// the acoustic noise at the resolution used.
+    pub fn artificial_viscosity(mut self, alpha: f64) -> Self {
+        self.artificial = alpha;
+        self
+    }
+    /// Blow-up band: a step that leaves a fluid density outside `rho0 (1 +- band)` stops with
+    /// [`StepError::DensityBlowUp`](crate::StepError::DensityBlowUp) (dimensionless, default
+    /// 0.5, range (0, 1]; weakly compressible flow stays within about 0.01).
+    pub fn max_density_error(mut self, band: f64) -> Self {
+        self.max_density_error = band;
         self
     }
     /// Particle shifting (default [`Shifting::Off`]).
@@ -246,6 +267,8 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             background,
             lattice_correction,
             shifting,
+            artificial,
+            max_density_error,
             negative,
             density,
             mls,
@@ -269,6 +292,8 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             background,
             lattice_correction,
             shifting,
+            artificial,
+            max_density_error,
             negative,
             density,
             mls,
@@ -295,6 +320,8 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             background: self.background,
             lattice_correction: self.lattice_correction,
             shifting: self.shifting,
+            artificial: self.artificial,
+            max_density_error: self.max_density_error,
             negative: self.negative,
             density: self.density,
             mls: self.mls,
@@ -347,6 +374,55 @@ where
             }
             E::from_reference(S::Real::from_f64(self.rho0), S::Real::from_f64(self.c0))?
         };
+        self.validate_settings()?;
+        let missing = self.extra.needs().difference(provided());
+        if !missing.is_empty() {
+            return Err(BuildError::UnmetNeed { pass: self.extra.name(), missing });
+        }
+        let support = kernel.support_radius();
+        let (kappa_p, kappa) = if self.lattice_correction {
+            crate::forces::lattice_factors(&kernel, self.spacing)
+        } else {
+            (1.0, 1.0)
+        };
+        let params = Params {
+            spacing: self.spacing,
+            h,
+            eta: self.viscosity,
+            viscous_factor: kappa,
+            pressure_factor: kappa_p,
+            shifting: self.shifting,
+            artificial: self.artificial,
+            gravity: self.gravity,
+            background: self.background,
+            negative: self.negative,
+            density: self.density,
+            mls: self.mls,
+            time_step: self.time_step,
+            periodic: self.periodic,
+            domain: self.domain,
+            par: self.par,
+            max_density_error: self.max_density_error,
+            volume: self.spacing.powi(S::DIM as i32),
+        };
+        let mut walls = Vec::with_capacity(self.walls.len());
+        for spec in self.walls {
+            walls.push(Wall::new(spec, &params, eos.reference_density(), support)?);
+        }
+        let grid = CellGrid::new(support, self.periodic)?;
+        let mut sim = Simulation::assemble(params, kernel, eos, self.extra, grid, walls);
+        if self.fluid.is_empty() {
+            return Err(BuildError::EmptyFluid);
+        }
+        sim.add_fluid(&self.fluid)?;
+        sim.initialise()?;
+        Ok(sim)
+    }
+}
+
+impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
+    /// Checks the physical and numerical settings that do not need the kernel or the EOS.
+    fn validate_settings(&self) -> Result<(), BuildError> {
         if !(self.viscosity.is_finite() && self.viscosity >= 0.0) {
             return Err(BuildError::ViscosityNegative { viscosity: self.viscosity });
         }
@@ -358,6 +434,12 @@ where
         }
         if let DensityMode::Continuity { reinit_every: 0 } = self.density {
             return Err(BuildError::ReinitIntervalZero);
+        }
+        if !(self.max_density_error > 0.0 && self.max_density_error <= 1.0) {
+            return Err(BuildError::DensityBandOutOfRange { band: self.max_density_error });
+        }
+        if !(self.artificial.is_finite() && self.artificial >= 0.0) {
+            return Err(BuildError::ArtificialViscosityInvalid { alpha: self.artificial });
         }
         if let Shifting::Fickian { coefficient } = self.shifting {
             if !(coefficient.is_finite() && coefficient >= 0.0) {
@@ -382,46 +464,7 @@ where
                 }
             }
         }
-        let missing = self.extra.needs().difference(provided());
-        if !missing.is_empty() {
-            return Err(BuildError::UnmetNeed { pass: self.extra.name(), missing });
-        }
-        let support = kernel.support_radius();
-        let (kappa_p, kappa) = if self.lattice_correction {
-            crate::forces::lattice_factors(&kernel, self.spacing)
-        } else {
-            (1.0, 1.0)
-        };
-        let params = Params {
-            spacing: self.spacing,
-            h,
-            eta: self.viscosity,
-            viscous_factor: kappa,
-            pressure_factor: kappa_p,
-            shifting: self.shifting,
-            gravity: self.gravity,
-            background: self.background,
-            negative: self.negative,
-            density: self.density,
-            mls: self.mls,
-            time_step: self.time_step,
-            periodic: self.periodic,
-            domain: self.domain,
-            par: self.par,
-            volume: self.spacing.powi(S::DIM as i32),
-        };
-        let mut walls = Vec::with_capacity(self.walls.len());
-        for spec in self.walls {
-            walls.push(Wall::new(spec, &params, eos.reference_density(), support)?);
-        }
-        let grid = CellGrid::new(support, self.periodic)?;
-        let mut sim = Simulation::assemble(params, kernel, eos, self.extra, grid, walls);
-        if self.fluid.is_empty() {
-            return Err(BuildError::EmptyFluid);
-        }
-        sim.add_fluid(&self.fluid)?;
-        sim.initialise()?;
-        Ok(sim)
+        Ok(())
     }
 }
 

@@ -39,7 +39,10 @@ pub enum NegativePressure {
     /// Keep them (default): tension is allowed.
     #[default]
     Allow,
-    /// Clamp them to zero (no tension; suppresses tensile clumping at free surfaces).
+    /// No tension: pressures are clamped to zero and fluid densities floored at rho0, so a
+    /// particle that separates from the bulk (spray, a thinning front) keeps the rest density
+    /// instead of drifting to a low density whose large volume would disturb its neighbours.
+    /// For free-surface flows of liquids without surface tension (dam breaks).
     ClampToZero,
 }
 

@@ -133,6 +133,18 @@ pub enum BuildError {
         /// Which limit.
         which: Limit,
     },
+    /// A blow-up density band outside (0, 1].
+    #[error("blow-up density band {band} is outside (0, 1]")]
+    DensityBandOutOfRange {
+        /// The offending band.
+        band: f64,
+    },
+    /// A negative or non-finite artificial-viscosity coefficient.
+    #[error("artificial-viscosity coefficient {alpha} must be finite and non-negative")]
+    ArtificialViscosityInvalid {
+        /// The offending alpha.
+        alpha: f64,
+    },
     /// A negative or non-finite shifting coefficient.
     #[error("shifting coefficient {coefficient} must be finite and non-negative")]
     ShiftingCoefficientInvalid {
@@ -201,6 +213,28 @@ pub enum StepError {
         limit: f64,
         /// Which limit.
         which: Limit,
+    },
+    /// A fluid density left the band `rho0 (1 +- max_density_error)`: the weakly compressible
+    /// assumption has failed (numerical blow-up, or a sound speed far too low).
+    #[error("step {step}: fluid particle {particle} has density {ratio} rho0, beyond the blow-up band")]
+    DensityBlowUp {
+        /// The step.
+        step: u64,
+        /// The first offending particle.
+        particle: usize,
+        /// Its density over rho0.
+        ratio: f64,
+    },
+    /// The adaptive dt collapsed below 1e-6 of the first step's limit (runaway velocities or
+    /// accelerations).
+    #[error("step {step}: time step {dt} s collapsed below 1e-6 of the initial {initial} s")]
+    TimeStepCollapsed {
+        /// The step.
+        step: u64,
+        /// The dt the limits now allow, s.
+        dt: f64,
+        /// The first step's limit, s.
+        initial: f64,
     },
     /// A fluid particle left the domain box.
     #[error("step {step}: fluid particle {particle} left the domain at {position:?} m")]

@@ -30,6 +30,8 @@ pub(crate) struct ForceInputs<'a, S: Space, K> {
     pub eta: S::Real,
     /// Morris regulariser 0.01 h^2, m^2.
     pub eps: S::Real,
+    /// `alpha c0 h` of the Monaghan artificial viscosity, m^2/s (zero: off).
+    pub alpha_ch: S::Real,
     /// Lattice normalisation of the pressure sum.
     pub pressure_factor: S::Real,
     pub gravity: S::Vector,
@@ -39,7 +41,7 @@ pub(crate) struct ForceInputs<'a, S: Space, K> {
 
 /// `a_i = -(1/m_i) sum_j (p_i V_i^2 + p_j V_j^2) grad_i W_ij
 ///        + (eta/m_i) sum_j (V_i^2 + V_j^2) (x_ij . grad_i W_ij / (r^2 + 0.01 h^2)) v_ij
-///        + g + F_ext,i / m_i`
+///        - sum_j m_j Pi_ij grad_i W_ij + g + F_ext,i / m_i`
 /// (Hu & Adams 2006 volume form of Natsui et al. 2020 Eq. 6; Morris et al. 1997 viscous
 /// operator). Pairwise antisymmetric, so fluid-fluid forces conserve linear momentum.
 pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
@@ -49,6 +51,7 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
 ) {
     let fluid = &f.sets[0];
     let viscous = f.eta > S::Real::ZERO;
+    let artificial = f.alpha_ch > S::Real::ZERO;
     par.for_each_mut(acc, |i, a_out| {
         let x_i = f.targets[i];
         let m_i = fluid.mass[i];
@@ -58,6 +61,7 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
         let vv_i = vol_i * vol_i;
         let mut a_p = S::Vector::ZERO;
         let mut a_v = S::Vector::ZERO;
+        let mut a_av = S::Vector::ZERO;
         for set in f.sets {
             let use_visc = viscous && set.viscous;
             for &j in set.neighbors.neighbors(i) {
@@ -75,9 +79,18 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
                     let k = (vv_i + vv_j) * fac * r2 / (r2 + f.eps);
                     a_v += (v_i - set.vel[j]) * k;
                 }
+                if artificial {
+                    let vx = (v_i - set.vel[j]).dot(x_ij);
+                    if vx < S::Real::ZERO {
+                        // Pi_ij = -alpha c h (v_ij . x_ij) / (rho_mean (r^2 + 0.01 h^2)) >= 0.
+                        let rho_mean = (fluid.density[i] + set.density[j]) * S::Real::HALF;
+                        let pi = -(f.alpha_ch * vx) / (rho_mean * (r2 + f.eps));
+                        a_av += x_ij * (set.mass[j] * pi * fac);
+                    }
+                }
             }
         }
-        let mut a = (a_v * f.eta - a_p * f.pressure_factor) / m_i + f.gravity;
+        let mut a = (a_v * f.eta - a_p * f.pressure_factor) / m_i - a_av + f.gravity;
         if !f.external.is_empty() {
             a += f.external[i] / m_i;
         }

@@ -25,6 +25,8 @@ pub(crate) struct Params<S: Space> {
     /// Lattice normalisation of the pressure sum (1 when off).
     pub pressure_factor: f64,
     pub shifting: crate::Shifting,
+    /// Monaghan artificial-viscosity coefficient alpha (0: off).
+    pub artificial: f64,
     pub gravity: S::Vector,
     pub background: f64,
     pub negative: NegativePressure,
@@ -34,6 +36,8 @@ pub(crate) struct Params<S: Space> {
     pub periodic: Periodicity<S>,
     pub domain: Option<(S::Vector, S::Vector)>,
     pub par: Par,
+    /// Blow-up band on |rho/rho0 - 1|.
+    pub max_density_error: f64,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
     pub volume: f64,
 }
@@ -66,6 +70,8 @@ pub struct Simulation<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P = ()> 
     /// Accelerations are those of the current positions and velocities.
     pub(crate) fresh: bool,
     pub(crate) limits: Limits,
+    /// The smallest stability limit of the initial state, s.
+    pub(crate) initial_dt: f64,
 }
 
 /// What one step did.
@@ -123,6 +129,7 @@ where
             steps: 0,
             fresh: false,
             limits: Limits { acoustic: f64::INFINITY, viscous: f64::INFINITY, body_force: f64::INFINITY },
+            initial_dt: f64::INFINITY,
         }
     }
 
@@ -133,6 +140,7 @@ where
             self.refresh(None).map_err(|e| BuildError::Initial(Box::new(e)))?;
         }
         self.limits = self.evaluate_limits();
+        self.initial_dt = self.limits.min().0;
         if let TimeStep::Fixed(dt) = self.params.time_step {
             let (limit, which) = self.limits.min();
             if dt > limit {

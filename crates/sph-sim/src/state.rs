@@ -30,6 +30,16 @@ where
     P: Pass<S>,
 {
     pub(crate) fn update_density(&mut self, dt: Option<f64>) {
+        self.estimate_density(dt);
+        if self.params.negative == NegativePressure::ClampToZero {
+            let rho0 = self.eos.reference_density();
+            for rho in self.fluid.split_mut().density.iter_mut() {
+                *rho = rho.max(rho0);
+            }
+        }
+    }
+
+    fn estimate_density(&mut self, dt: Option<f64>) {
         let par = self.params.par;
         let mls = match self.params.density {
             DensityMode::Summation => false,
@@ -230,6 +240,9 @@ where
             eta: S::Real::from_f64(self.params.eta * self.params.viscous_factor),
             eps: S::Real::from_f64(0.01 * h * h),
             pressure_factor: S::Real::from_f64(self.params.pressure_factor),
+            alpha_ch: S::Real::from_f64(
+                self.params.artificial * self.eos.reference_sound_speed().to_f64() * h,
+            ),
             gravity: self.params.gravity,
             external: &self.external,
         };

@@ -29,6 +29,9 @@ where
         }
         let step = self.steps + 1;
         let (limit_dt, which) = self.limits.min();
+        if limit_dt < 1e-6 * self.initial_dt {
+            return Err(StepError::TimeStepCollapsed { step, dt: limit_dt, initial: self.initial_dt });
+        }
         let (dt, limit) = match self.params.time_step {
             TimeStep::Fixed(dt) => {
                 if dt > limit_dt {
@@ -75,6 +78,7 @@ where
             self.params.par.for_each_mut(cols.vel, |i, v| *v += acc[i] * half);
         }
         self.check_finite(step)?;
+        self.check_density(step)?;
         self.limits = self.evaluate_limits();
         Ok(self.report(step, dt, limit))
     }
@@ -96,6 +100,18 @@ where
                 continue;
             };
             return Err(StepError::NonFinite { step, particle: i, quantity });
+        }
+        Ok(())
+    }
+
+    fn check_density(&self, step: u64) -> Result<(), StepError> {
+        let rho0 = self.eos.reference_density().to_f64();
+        let band = self.params.max_density_error;
+        for (particle, rho) in self.fluid.density().iter().enumerate() {
+            let ratio = rho.to_f64() / rho0;
+            if (ratio - 1.0).abs() > band {
+                return Err(StepError::DensityBlowUp { step, particle, ratio });
+            }
         }
         Ok(())
     }

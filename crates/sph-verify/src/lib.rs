@@ -4,16 +4,18 @@
 //! stated tolerance, and a runner that prints the measured error against each:
 //!
 //! ```text
-//! cargo run --release -p sph-verify -- [CASE...] [--resolution N] [--json] [--list]
+//! cargo run --release -p sph-verify -- [CASE...] [--resolution N] [--quick] [--json | --markdown] [--list]
 //! ```
 //!
 //! With `--json` every result is one JSON object per line with the keys `case`, `metric`,
 //! `value`, `tolerance`, `passed`, `particles`, `steps`, `wall_s` (plus `reference` and
 //! `measured` where the metric compares a quantity with a reference value).
 //!
-//! The cases so far are the kernel and operator checks of §B.1 (no time stepping); the flow
-//! cases join as the solver lands. Each case is a plain function, so tests run the quick tier
-//! with the same code as the binary.
+//! The cases: the kernel and operator checks of §B.1 (no time stepping), and the flow cases
+//! of the WCSPH solver: `poiseuille`, `couette` (§B.3), `taylor-green` (§B.6), `hydrostatic`
+//! and `hydrostatic-3d` (§B.2), `dam-break` against Martin & Moyce 1952 (§B.7) and
+//! `momentum` (§B.10). Each case is a plain function, so the tests run the quick tier with the
+//! same code as the binary.
 
 use std::time::Instant;
 
@@ -97,6 +99,8 @@ pub struct Case {
     pub description: &'static str,
     /// Runs the case and returns one result per metric.
     pub run: fn(&RunOptions) -> Vec<CaseResult>,
+    /// Resolution of the quick tier (`cargo test`, `--quick`); `None` runs the default.
+    pub quick: Option<usize>,
 }
 
 /// Every registered case, in report order.

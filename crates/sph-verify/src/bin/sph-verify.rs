@@ -1,4 +1,5 @@
-//! The verification runner: `sph-verify [CASE...] [--resolution N] [--json] [--list]`.
+//! The verification runner:
+//! `sph-verify [CASE...] [--resolution N] [--quick] [--json | --markdown] [--list]`.
 
 use std::process::ExitCode;
 
@@ -15,9 +16,15 @@ struct Cli {
     /// Resolution of each case (particles along its reference length; cases document it).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     resolution: Option<u32>,
+    /// Runs every case at its quick (test-tier) resolution instead of its default.
+    #[arg(long, conflicts_with = "resolution")]
+    quick: bool,
     /// One JSON object per result line instead of a table.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "markdown")]
     json: bool,
+    /// A Markdown table (the format of docs/verification.md).
+    #[arg(long)]
+    markdown: bool,
     /// Lists the cases and exits.
     #[arg(long)]
     list: bool,
@@ -43,37 +50,69 @@ fn main() -> ExitCode {
     if selected.is_empty() {
         selected.extend(registry());
     }
-    let options = RunOptions { resolution: cli.resolution.map(|r| r as usize) };
+    let format = if cli.json {
+        Format::Json
+    } else if cli.markdown {
+        Format::Markdown
+    } else {
+        Format::Table
+    };
     let mut failed = 0;
     let mut total = 0;
-    if !cli.json {
-        println!(
-            "{:<22} {:<38} {:>12} {:>10} {:>6} {:>9} {:>6} {:>8}",
+    match format {
+        Format::Table => println!(
+            "{:<22} {:<42} {:>12} {:>10} {:>6} {:>9} {:>6} {:>8}",
             "case", "metric", "value", "tolerance", "pass", "particles", "steps", "wall_s"
-        );
+        ),
+        Format::Markdown => {
+            println!("| case | metric | value | tolerance | pass | particles | steps | wall s |");
+            println!("|---|---|---:|---:|---|---:|---:|---:|");
+        }
+        Format::Json => {}
     }
     for case in selected {
+        let resolution = if cli.quick { case.quick } else { cli.resolution.map(|r| r as usize) };
+        let options = RunOptions { resolution };
         for r in run_case(case, &options) {
             total += 1;
             failed += usize::from(!r.passed);
-            print_result(&r, cli.json);
+            print_result(&r, format);
         }
     }
-    if !cli.json {
-        println!("{} passed, {} failed", total - failed, failed);
+    match format {
+        Format::Table => println!("{} passed, {} failed", total - failed, failed),
+        Format::Markdown => println!("\n{} passed, {} failed.", total - failed, failed),
+        Format::Json => {}
     }
     if failed == 0 { ExitCode::SUCCESS } else { ExitCode::from(1) }
 }
 
-fn print_result(r: &CaseResult, json: bool) {
-    if json {
-        match serde_json::to_string(r) {
+#[derive(Clone, Copy)]
+enum Format {
+    Table,
+    Json,
+    Markdown,
+}
+
+fn print_result(r: &CaseResult, format: Format) {
+    match format {
+        Format::Json => match serde_json::to_string(r) {
             Ok(line) => println!("{line}"),
             Err(e) => eprintln!("error: cannot serialise result of {}: {e}", r.case),
-        }
-    } else {
-        println!(
-            "{:<22} {:<38} {:>12.3e} {:>10.1e} {:>6} {:>9} {:>6} {:>8.3}",
+        },
+        Format::Markdown => println!(
+            "| {} | {} | {:.3e} | {:.1e} | {} | {} | {} | {:.2} |",
+            r.case,
+            r.metric,
+            r.value,
+            r.tolerance,
+            if r.passed { "ok" } else { "**FAIL**" },
+            r.particles,
+            r.steps,
+            r.wall_s
+        ),
+        Format::Table => println!(
+            "{:<22} {:<42} {:>12.3e} {:>10.1e} {:>6} {:>9} {:>6} {:>8.3}",
             r.case,
             r.metric,
             r.value,
@@ -82,6 +121,6 @@ fn print_result(r: &CaseResult, json: bool) {
             r.particles,
             r.steps,
             r.wall_s
-        );
+        ),
     }
 }

@@ -1,9 +1,11 @@
 //! The registered cases.
 
+mod dam_break;
 mod flow;
 mod hydrostatic;
 mod kernels;
 mod mls;
+mod momentum;
 mod neighbors;
 mod poiseuille;
 mod taylor_green;
@@ -16,45 +18,66 @@ pub(crate) const ALL: &[Case] = &[
         name: "kernel-normalisation",
         description: "B.1: integral of W = 1 for Wendland C2/C4 and the cubic spline, 2D and 3D",
         run: kernels::normalisation,
+        quick: None,
     },
     Case {
         name: "lattice-sums",
         description: "A.1/B.1: plain density sum, gradient consistency, Morris Laplacian at h/d = 1.15",
         run: kernels::lattice,
+        quick: None,
     },
     Case {
         name: "mls-density",
         description: "A.2/B.1: MLS density = rho0 on a uniform block (bulk, free surface, corner); plain-sum bias",
         run: mls::density,
+        quick: None,
     },
     Case {
         name: "neighbor-search",
         description: "cell-grid neighbor lists equal brute force on a jittered block, Seq = Rayon",
         run: neighbors::brute_force,
+        quick: None,
     },
     Case {
         name: "poiseuille",
         description: "B.3: plane Poiseuille start-up (Morris 1997), e_inf < 2 % of the centreline at 0.0225/0.225/1 s",
         run: poiseuille::poiseuille,
+        quick: Some(20),
     },
     Case {
         name: "couette",
         description: "B.3: Couette start-up with a moving upper plate, e_inf < 2 % of the plate speed",
         run: poiseuille::couette,
+        quick: Some(20),
     },
     Case {
         name: "taylor-green",
         description: "B.6: periodic Taylor-Green vortex at Re = 100, fitted decay rate within 5 % of -8 pi^2 nu/L^2",
         run: taylor_green::run,
+        quick: Some(20),
     },
     Case {
         name: "hydrostatic",
         description: "B.2: 2D water column at rest after 2 s: pressure e_2 < 2 %, spurious speed < 1e-3 sqrt(gH), no wall penetration",
         run: hydrostatic::run_2d,
+        quick: Some(20),
     },
     Case {
         name: "hydrostatic-3d",
         description: "B.2 in 3D: water column in a square tank after 1 s, same checks",
         run: hydrostatic::run_3d,
+        quick: Some(8),
+    },
+    Case {
+        name: "dam-break",
+        description: "B.7: 2D dam break (a = 0.05715 m, height 2a), surge front within 10 % of Martin & Moyce 1952 for 1 <= T <= 3",
+        run: dam_break::run,
+        quick: Some(20),
+    },
+    Case {
+        name: "momentum",
+        description: "B.10: a free droplet (no gravity, no walls, all pair forces) conserves linear momentum to 1e-12 per step",
+        run: momentum::run,
+        quick: Some(20),
     },
 ];

@@ -1,0 +1,113 @@
+//! 2D dam break against Martin & Moyce (1952) (physics.md §B.7).
+
+use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
+use sph_sim::boundary::{Slip, WallSet};
+use sph_sim::core::{D2, ParticleInit, lattice};
+use sph_sim::eos::{EquationOfState, Tait};
+use sph_sim::glam::DVec2;
+use sph_sim::{NegativePressure, SimulationBuilder};
+
+use super::flow::{failure, stamp};
+use crate::{CaseResult, RunOptions};
+
+type S = D2<f64>;
+
+const CASE: &str = "dam-break";
+/// Column width a, m (2.25 in); height 2a.
+pub(crate) const A: f64 = 0.05715;
+const G: f64 = 9.81;
+const RHO0: f64 = 1000.0;
+/// Water, m^2/s.
+const NU: f64 = 1e-6;
+/// Monaghan artificial viscosity. Without it (and without the no-tension clamp) the run blows
+/// up at T ~ 2 at a/20: separating front particles drift to low continuity densities whose
+/// tension pulls them back violently.
+const ALPHA: f64 = 0.02;
+/// Tank length in units of a.
+const TANK: f64 = 5.0;
+/// The tolerance on |Z_sim - Z_exp| / Z_exp for 1 <= T <= 3.
+const TOL: f64 = 0.10;
+
+/// Martin & Moyce (1952) Fig. 3, n^2 = 2: (T, Z), from `shared/data/martin_moyce_1952.csv`.
+pub(crate) const MARTIN_MOYCE: [(f64, f64); 15] = [
+    (0.832, 1.217),
+    (1.219, 1.474),
+    (1.997, 2.292),
+    (2.547, 2.995),
+    (3.345, 4.134),
+    (4.034, 4.944),
+    (4.418, 5.881),
+    (5.091, 6.980),
+    (5.685, 7.945),
+    (6.306, 8.966),
+    (6.822, 9.986),
+    (7.439, 10.963),
+    (8.031, 11.977),
+    (8.633, 13.005),
+    (9.237, 13.970),
+];
+
+/// Front positions Z at the experimental times with 1 <= T <= 3, for `n` particles across
+/// the column; also (particles, steps).
+/// (T, Z_exp, Z_sim) per comparison time.
+type Fronts = Vec<(f64, f64, f64)>;
+
+fn fronts(n: usize) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> {
+    let d = A / n as f64;
+    let sound = 10.0 * (2.0 * G * 2.0 * A).sqrt();
+    let eos = Tait::new(RHO0, sound)?;
+    let pos = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [n, 2 * n, 1], d);
+    let mut fluid = Vec::with_capacity(pos.len());
+    for &x in &pos {
+        let rho = eos.density(RHO0 * G * (2.0 * A - x.y))?;
+        fluid.push(ParticleInit { pos: x, vel: DVec2::ZERO, mass: rho * d * d, density: rho });
+    }
+    let tank = DVec2::new(TANK * A, 3.0 * A);
+    let layers = layers_for_support(2.0 * 1.15 * d, d)?;
+    let walls = box_walls::<S>(DVec2::ZERO, tank, d, layers, Faces::open_top::<S>())?;
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .reference_density(RHO0)
+        .sound_speed(sound)
+        .viscosity(NU * RHO0)
+        .gravity(DVec2::new(0.0, -G))
+        .artificial_viscosity(ALPHA)
+        .negative_pressure(NegativePressure::ClampToZero)
+        .fluid_particles(&fluid)
+        .wall(WallSet::new(walls)?.with_slip(Slip::FreeSlip))
+        .build()?;
+    let scale = (2.0 * G / A).sqrt();
+    let mut out = Vec::new();
+    for &(t_exp, z_exp) in MARTIN_MOYCE.iter().filter(|(t, _)| (1.0..=3.0).contains(t)) {
+        sim.run_until(t_exp / scale, |_, _| core::ops::ControlFlow::Continue(()))?;
+        // Leading particle centre plus half a spacing, so that Z(0) = 1.
+        let front = sim.fluid().pos().iter().map(|x| x.x).fold(f64::MIN, f64::max) + 0.5 * d;
+        out.push((t_exp, z_exp, front / A));
+    }
+    let particles = sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len);
+    Ok((out, particles, sim.steps()))
+}
+
+/// The case: front position within 10 % of the experiment for 1 <= T <= 3, and the change of
+/// Z between `n/2` and `n` particles across the column.
+pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
+    let n = opts.resolution.unwrap_or(40).clamp(8, 160);
+    let (fine, particles, steps) = match fronts(n) {
+        Ok(r) => r,
+        Err(e) => return failure(CASE, "simulation", &*e),
+    };
+    let (coarse, _, coarse_steps) = match fronts(n / 2) {
+        Ok(r) => r,
+        Err(e) => return failure(CASE, "coarse simulation", &*e),
+    };
+    let mut out = Vec::new();
+    for &(t, z_exp, z) in &fine {
+        let mut r =
+            CaseResult::new(CASE, &format!("front_rel_error_T{t}_n{n}"), (z - z_exp).abs() / z_exp, TOL);
+        r.reference = Some(z_exp);
+        r.measured = Some(z);
+        out.push(r);
+    }
+    let change = fine.iter().zip(&coarse).map(|(f, c)| (f.2 - c.2).abs() / f.2).fold(0.0, f64::max);
+    out.push(CaseResult::new(CASE, &format!("front_change_n{}_to_n{n}", n / 2), change, 0.05));
+    stamp(out, particles, steps + coarse_steps)
+}
