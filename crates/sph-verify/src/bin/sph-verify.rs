@@ -10,6 +10,7 @@ use sph_verify::{CaseResult, RunOptions, find, registry, run_case};
 /// reference and tolerance. Exits with status 1 if any metric fails, 2 on a usage error.
 #[derive(Parser, Debug)]
 #[command(name = "sph-verify", version, about)]
+#[allow(clippy::struct_excessive_bools)] // independent command-line switches
 struct Cli {
     /// Cases to run (all when none is given); see --list.
     cases: Vec<String>,
