@@ -1,0 +1,111 @@
+//! Properties of the scheme: rest, determinism, conservation, blow-up detection.
+
+use proptest::prelude::*;
+use sph_sim::core::{D3, Par, ParticleInit, lattice};
+use sph_sim::glam::{DVec2, DVec3};
+use sph_sim::{SimulationBuilder, StepError};
+
+use crate::{S, tank, tank_builder};
+
+#[test]
+fn a_column_in_a_tank_stays_near_rest() {
+    let mut sim = tank();
+    for _ in 0..200 {
+        let r = sim.step().unwrap();
+        assert!(r.max_density_error < 0.01, "density error {}", r.max_density_error);
+    }
+    // Free fall over 200 steps (~0.03 s) would reach ~0.3 m/s; the walls hold the column.
+    let vmax = sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
+    assert!(vmax < 0.05, "max speed {vmax}");
+    assert!(sim.fluid().pos().iter().all(|x| x.y > 0.0 && x.x > 0.0 && x.x < 0.1));
+}
+
+#[test]
+fn sequential_and_parallel_runs_are_bitwise_identical() {
+    let mut a = tank_builder().par(Par::Seq).build().unwrap();
+    let mut b = tank_builder().par(Par::Rayon).build().unwrap();
+    for _ in 0..50 {
+        let (ra, rb) = (a.step().unwrap(), b.step().unwrap());
+        assert_eq!(ra.dt.to_bits(), rb.dt.to_bits());
+    }
+    assert_eq!(a.fluid().pos(), b.fluid().pos());
+    assert_eq!(a.fluid().vel(), b.fluid().vel());
+    assert_eq!(a.fluid().density(), b.fluid().density());
+}
+
+#[test]
+fn a_far_too_low_sound_speed_is_reported_as_blow_up() {
+    // c = 0.3 m/s: gravity compresses the 0.1 m column by rho g H / (rho c^2) ~ 10: the weakly
+    // compressible band is left, and the step says which particle and when.
+    let mut sim = tank_builder().sound_speed(0.3).build().unwrap();
+    let err = (0..20_000).find_map(|_| sim.step().err()).expect("blow-up detected");
+    match err {
+        StepError::DensityBlowUp { step, ratio, .. } => {
+            assert!(step > 1);
+            assert!((ratio - 1.0).abs() > 0.5, "ratio {ratio}");
+        }
+        other => panic!("unexpected {other:?}"),
+    }
+}
+
+fn droplet(velocities: &[(f64, f64)]) -> sph_sim::Simulation<S> {
+    let d = 0.001;
+    let pos = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [8, 8, 1], d);
+    let fluid: Vec<ParticleInit<S>> = pos
+        .iter()
+        .zip(velocities.iter().cycle())
+        .map(|(&p, &(u, v))| ParticleInit {
+            pos: p,
+            vel: DVec2::new(u, v),
+            mass: 1000.0 * d * d,
+            density: 1000.0,
+        })
+        .collect();
+    SimulationBuilder::<S>::new(d)
+        .reference_density(1000.0)
+        .sound_speed(20.0)
+        .viscosity(1e-2)
+        .artificial_viscosity(0.1)
+        .fluid_particles(&fluid)
+        .build()
+        .unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+    /// Pair forces are antisymmetric: total momentum changes by round-off only.
+    #[test]
+    fn momentum_is_conserved_for_any_velocity_field(
+        v in proptest::collection::vec((-0.5f64..0.5, -0.5f64..0.5), 64)
+    ) {
+        let mut sim = droplet(&v);
+        let p = |s: &sph_sim::Simulation<S>| {
+            s.fluid().vel().iter().zip(s.fluid().mass()).fold(DVec2::ZERO, |p, (v, m)| p + *v * *m)
+        };
+        let m: f64 = sim.fluid().mass().iter().sum();
+        let p0 = p(&sim);
+        for _ in 0..20 {
+            sim.step().unwrap();
+        }
+        prop_assert!((p(&sim) - p0).length() / (m * 0.5) < 20.0 * 1e-13);
+    }
+}
+
+#[test]
+fn three_dimensional_block_steps() {
+    type S3 = D3<f64>;
+    let d = 0.01;
+    let pos = lattice::cell_centred_lattice::<S3>(DVec3::ZERO, [6, 6, 6], d);
+    let mut sim = SimulationBuilder::<S3>::new(d)
+        .sound_speed(10.0)
+        .viscosity(1e-3)
+        .fluid_positions(&pos)
+        .build()
+        .unwrap();
+    for _ in 0..20 {
+        let r = sim.step().unwrap();
+        assert!(r.max_density_error < 1e-3, "{}", r.max_density_error);
+    }
+    // At rest and without gravity, nothing moves.
+    assert!(sim.fluid().vel().iter().all(|v| v.length() < 1e-9));
+}
