@@ -11,6 +11,7 @@ use sph_sim::core::{D2, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::{Simulation, SimulationBuilder};
 
+/// The space of the test scenes.
 pub type S = D2<f64>;
 
 /// Spacing of the test scenes, m.
