@@ -1,5 +1,9 @@
 //! Tests of wall sampling: particle counts, no wall particle inside the fluid, spacing, the
-//! kernel support covered (a fluid particle at a wall sees the bulk lattice sum), errors.
+//! kernel support covered (a fluid particle at a wall sees the bulk lattice sum), errors;
+//! the curved shapes; wall sets and the Adami extrapolation.
+
+mod shapes;
+mod walls;
 
 use sph_boundary::GeometryError;
 use sph_boundary::sample::{Faces, box_walls, layers_for_support};
