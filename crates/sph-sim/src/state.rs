@@ -48,7 +48,7 @@ where
                     self.integrate_continuity(dt);
                 }
                 if dt.is_none() || self.steps % u64::from(reinit_every) != 0 {
-                    self.update_dynamic_walls();
+                    self.update_dynamic_walls(dt, false);
                     return;
                 }
                 true
@@ -82,7 +82,7 @@ where
             let _ = summation_density_into(&self.kernel, &hood, par, cols.density);
         }
         drop(sources);
-        self.update_dynamic_walls();
+        self.update_dynamic_walls(dt, mls);
     }
 
     fn integrate_continuity(&mut self, dt: f64) {
@@ -133,24 +133,49 @@ where
         }
     }
 
-    /// Dynamic walls: MLS density over the fluid and their own set.
-    fn update_dynamic_walls(&mut self) {
+    /// Dynamic walls: continuity equation over the fluid, `d rho_w/dt = sum_f m_f (v_w - v_f)
+    /// . grad_w W_wf` (Crespo et al. 2007), floored at rho0 so a wall never pulls fluid; MLS
+    /// over the fluid and the wall set itself on the re-initialisation steps.
+    fn update_dynamic_walls(&mut self, dt: Option<f64>, filter: bool) {
         let par = self.params.par;
+        let rho0 = self.eos.reference_density();
         for w in &mut self.walls {
             if w.treatment != WallTreatment::Dynamic {
                 continue;
             }
-            w.rho_prev.clear();
-            w.rho_prev.extend_from_slice(w.particles.density());
-            let cols = w.particles.split_mut();
             let fl = &self.fluid;
-            let sources = [
-                SourceSet { pos: fl.pos(), mass: fl.mass(), density: fl.density(), neighbors: &w.to_fluid },
-                SourceSet { pos: &*cols.pos, mass: &*cols.mass, density: &w.rho_prev, neighbors: &w.own },
-            ];
-            let hood =
-                Neighborhood { targets: &*cols.pos, sources: &sources, periodic: &self.params.periodic };
-            let _ = mls_density_into(&self.kernel, &hood, &self.params.mls, par, cols.density, &mut w.method);
+            let periodic = &self.params.periodic;
+            let kernel = &self.kernel;
+            let cols = w.particles.split_mut();
+            if let Some(dt) = dt {
+                let dt = S::Real::from_f64(dt);
+                let (pos, vel, to_fluid) = (&*cols.pos, &*cols.vel, &w.to_fluid);
+                par.for_each_mut(cols.density, |k, rho| {
+                    let mut sum = S::Real::ZERO;
+                    for &f in sph_core::NeighborList::neighbors(to_fluid, k) {
+                        let f = f as usize;
+                        let x_wf = periodic.displacement(pos[k], fl.pos()[f]);
+                        let grad = x_wf * kernel.grad_factor(x_wf.length());
+                        sum += fl.mass()[f] * (vel[k] - fl.vel()[f]).dot(grad);
+                    }
+                    *rho = (*rho + sum * dt).max(rho0);
+                });
+            }
+            if filter {
+                w.rho_prev.clear();
+                w.rho_prev.extend_from_slice(cols.density);
+                let sources = [
+                    SourceSet {
+                        pos: fl.pos(),
+                        mass: fl.mass(),
+                        density: fl.density(),
+                        neighbors: &w.to_fluid,
+                    },
+                    SourceSet { pos: &*cols.pos, mass: &*cols.mass, density: &w.rho_prev, neighbors: &w.own },
+                ];
+                let hood = Neighborhood { targets: &*cols.pos, sources: &sources, periodic };
+                let _ = mls_density_into(kernel, &hood, &self.params.mls, par, cols.density, &mut w.method);
+            }
         }
     }
 

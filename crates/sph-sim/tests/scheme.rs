@@ -109,3 +109,35 @@ fn three_dimensional_block_steps() {
     // At rest and without gravity, nothing moves.
     assert!(sim.fluid().vel().iter().all(|v| v.length() < 1e-9));
 }
+
+#[test]
+fn dynamic_boundary_walls_hold_the_column_too() {
+    use sph_sim::boundary::sample::{Faces, box_walls};
+    use sph_sim::boundary::{WallSet, WallTreatment};
+    let d = crate::D;
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [10, 10, 1], d);
+    let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(0.1, 0.2), d, 3, Faces::open_top::<S>()).unwrap();
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .sound_speed(15.0)
+        .viscosity(1e-3)
+        .gravity(DVec2::new(0.0, -9.81))
+        .fluid_positions(&fluid)
+        .wall(WallSet::new(walls).unwrap().with_treatment(WallTreatment::Dynamic))
+        .build()
+        .unwrap();
+    for _ in 0..400 {
+        let r = sim.step().unwrap();
+        assert!(r.max_density_error < 0.02, "density error {}", r.max_density_error);
+    }
+    // The wall density rose where the column presses on it: the floor carries pressure.
+    let wall = sim.wall(0).unwrap();
+    let floor_p = wall
+        .pos()
+        .iter()
+        .zip(wall.pressure())
+        .filter(|(x, _)| x.y < 0.0 && x.y > -0.01)
+        .map(|(_, p)| *p)
+        .fold(0.0, f64::max);
+    assert!(floor_p > 0.3 * 1000.0 * 9.81 * 0.1, "floor pressure {floor_p}");
+    assert!(sim.fluid().pos().iter().all(|x| x.y > 0.0));
+}
