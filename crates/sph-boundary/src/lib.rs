@@ -1,12 +1,18 @@
 //! # sph-boundary
 //!
-//! Wall and solid particle sets. So far: geometry sampling of box-shaped container walls
-//! ([`sample::box_walls`]) with enough layers to cover the kernel
-//! support ([`sample::layers_for_support`]), so that a fluid particle next to a wall sees a full
-//! neighbourhood (physics.md §A.3: fixed particles filling >= 2h inside every solid surface).
+//! Wall and solid particle sets (physics.md §A.3: fixed particles filling >= 2h inside every
+//! solid surface, included in the density, pressure and viscous sums):
 //!
-//! Still to come with the WCSPH solver: fixed and moving wall sets, the no-slip treatment of
-//! Adami, Hu & Adams (2012), planes, cylinders, spheres and cones, STL import and packed-bed generation.
+//! - [`WallSet`]: a wall's particle positions, its prescribed translation velocity (a moving
+//!   plate), its pressure treatment ([`WallTreatment::Adami2012`], the default, or
+//!   [`WallTreatment::Dynamic`] boundary particles) and its slip condition ([`Slip`]).
+//! - [`adami_extrapolate_into`]: the wall pressure and mirrored viscous velocity of Adami, Hu &
+//!   Adams (2012), J. Comput. Phys. 231:7057.
+//! - Sampling with enough layers to cover the kernel support
+//!   ([`sample::layers_for_support`]): box-shaped containers ([`sample::box_walls`], continuing
+//!   the fluid lattice) and planes, spheres, cylinders and cones ([`shapes`]).
+//!
+//! STL import and packed-bed generation come with the coke-bed work.
 //!
 //! ## Example
 //!
