@@ -69,7 +69,7 @@ pub struct SimulationBuilder<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P
 
 impl<S: Space> SimulationBuilder<S> {
     /// A builder for fluid at initial particle spacing `spacing` (d, m), with the defaults:
-    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, continuity density with MLS re-initialisation every 20 steps,
+    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, continuity density with MLS re-initialisation every 100 steps,
     /// adaptive dt, no periodic axes, no domain box, [`Par::Rayon`].
     pub fn new(spacing: f64) -> Self {
         Self {
@@ -177,7 +177,7 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
         self.negative = mode;
         self
     }
-    /// Density estimate (default continuity with MLS every 20 steps, [`DensityMode::default`]).
+    /// Density estimate (default continuity with MLS every 100 steps, [`DensityMode::default`]).
     pub fn density_mode(mut self, mode: DensityMode) -> Self {
         self.density = mode;
         self

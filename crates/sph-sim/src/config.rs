@@ -18,8 +18,12 @@ pub enum DensityMode {
     /// Eq. 3); biased low by about 18 % at a free surface, 2 % high in the bulk at h/d = 1.15.
     Summation,
     /// Continuity equation `d rho_i/dt = -rho_i (div v)_i` with the gradient-corrected
-    /// divergence, re-initialised by MLS every `reinit_every` steps (>= 1; default 20;
+    /// divergence, re-initialised by MLS every `reinit_every` steps (>= 1; default 100;
     /// Colagrossi & Landrini 2003 use about 20). The initial densities are the ones given.
+    /// Each re-initialisation feeds a slow instability next to side walls (a resting 2D
+    /// column at H/20 grows spurious currents at ~1.5 /s with every 20 steps, ~0.3 /s with
+    /// none), while filtering helps free-surface flows; 100 is the compromise measured in
+    /// docs/verification.md.
     Continuity {
         /// Steps between MLS re-initialisations, >= 1.
         reinit_every: u32,
@@ -28,7 +32,7 @@ pub enum DensityMode {
 
 impl Default for DensityMode {
     fn default() -> Self {
-        DensityMode::Continuity { reinit_every: 20 }
+        DensityMode::Continuity { reinit_every: 100 }
     }
 }
 

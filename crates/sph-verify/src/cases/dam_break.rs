@@ -5,7 +5,7 @@ use sph_sim::boundary::{Slip, WallSet};
 use sph_sim::core::{D2, ParticleInit, lattice};
 use sph_sim::eos::{EquationOfState, Tait};
 use sph_sim::glam::DVec2;
-use sph_sim::{NegativePressure, SimulationBuilder};
+use sph_sim::{DensityMode, NegativePressure, SimulationBuilder};
 
 use super::flow::{failure, stamp};
 use crate::{CaseResult, RunOptions};
@@ -23,6 +23,10 @@ const NU: f64 = 1e-6;
 /// up at T ~ 2 at a/20: separating front particles drift to low continuity densities whose
 /// tension pulls them back violently.
 const ALPHA: f64 = 0.02;
+/// MLS re-initialisation interval, steps. The splashing front needs frequent filtering: at
+/// a/40 every 100 steps (the scheme default) the front error at T = 2.55 is 16 %, every 20
+/// steps 9.6 %.
+const REINIT: u32 = 20;
 /// Tank length in units of a.
 const TANK: f64 = 5.0;
 /// The tolerance on |Z_sim - Z_exp| / Z_exp for 1 <= T <= 3.
@@ -71,6 +75,7 @@ fn fronts(n: usize) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> 
         .viscosity(NU * RHO0)
         .gravity(DVec2::new(0.0, -G))
         .artificial_viscosity(ALPHA)
+        .density_mode(DensityMode::Continuity { reinit_every: REINIT })
         .negative_pressure(NegativePressure::ClampToZero)
         .fluid_particles(&fluid)
         .wall(WallSet::new(walls)?.with_slip(Slip::FreeSlip))
