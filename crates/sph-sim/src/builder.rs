@@ -10,14 +10,17 @@ use sph_neighbors::CellGrid;
 
 use crate::sim::{Params, Simulation};
 use crate::wall::Wall;
-use crate::{BuildError, DensityMode, NegativePressure, Shifting, TimeStep};
+use crate::{BuildError, DensityMode, NegativePressure, Shifting, TimeStep, VelocityGradient, ViscosityMean};
+use sph_rheology::{Newtonian, Rheology};
 
 /// Builds a [`Simulation`]: a weakly compressible SPH scene with fluid, walls and the scheme's
 /// parameters, each validated by [`SimulationBuilder::build`] with a typed [`BuildError`].
 ///
 /// Type parameters pick the kernel `K` (default [`WendlandC4`]), the equation of state `E`
-/// (default [`Tait`], gamma = 7) and the extra passes `P` (default `()`, none); switch them
-/// with [`kernel`](Self::kernel), [`eos`](Self::eos) and [`pass`](Self::pass).
+/// (default [`Tait`], gamma = 7), the extra passes `P` (default `()`, none) and the
+/// rheology `R` (default [`Newtonian`], set by [`viscosity`](Self::viscosity)); switch them
+/// with [`kernel`](Self::kernel), [`eos`](Self::eos), [`pass`](Self::pass) and
+/// [`rheology`](Self::rheology).
 ///
 /// Why Wendland C4 rather than the C2 of physics.md: at the paper's h/d = 1.15 a resting 2D
 /// water column (the `hydrostatic` verification case, d = H/20, after 2 s) keeps spurious
@@ -41,12 +44,21 @@ use crate::{BuildError, DensityMode, NegativePressure, Shifting, TimeStep};
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug)]
-pub struct SimulationBuilder<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P = ()> {
+pub struct SimulationBuilder<
+    S: Space,
+    K = WendlandC4<S>,
+    E = Tait<RealOf<S>>,
+    P = (),
+    R = Newtonian<RealOf<S>>,
+> {
     spacing: f64,
     ratio: f64,
     rho0: f64,
     c0: f64,
-    viscosity: f64,
+    rheology: R,
+    viscosity_mean: ViscosityMean,
+    gradient: VelocityGradient,
+    deferred: Option<BuildError>,
     gravity: S::Vector,
     background: f64,
     lattice_correction: bool,
@@ -77,7 +89,10 @@ impl<S: Space> SimulationBuilder<S> {
             ratio: 1.15,
             rho0: 1000.0,
             c0: 10.0,
-            viscosity: 0.0,
+            rheology: Newtonian::inviscid(),
+            viscosity_mean: ViscosityMean::default(),
+            gradient: VelocityGradient::default(),
+            deferred: None,
             gravity: S::Vector::ZERO,
             background: 0.0,
             lattice_correction: true,
@@ -100,7 +115,40 @@ impl<S: Space> SimulationBuilder<S> {
     }
 }
 
-impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
+impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P, Newtonian<RealOf<S>>> {
+    /// A constant dynamic viscosity eta, Pa s (default 0: no viscous term, and no cost;
+    /// finite, >= 0). Morris et al. (1997) laminar operator (physics.md §A.3).
+    pub fn viscosity(mut self, eta: f64) -> Self {
+        if eta == 0.0 {
+            self.rheology = Newtonian::inviscid();
+        } else {
+            match Newtonian::new(S::Real::from_f64(eta)) {
+                Ok(n) => self.rheology = n,
+                Err(_) => {
+                    self.deferred.get_or_insert(BuildError::ViscosityNegative { viscosity: eta });
+                }
+            }
+        }
+        self
+    }
+}
+
+impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
+    /// A viscosity model (physics.md §A.5): the viscosity of each particle follows from its
+    /// shear rate every step; the viscous time-step limit uses [`Rheology::max_viscosity`].
+    pub fn rheology<R2: Rheology<RealOf<S>>>(self, model: R2) -> SimulationBuilder<S, K, E, P, R2> {
+        self.map(PhantomData, |b| b.eos.take(), |b| b.extra, |_| model)
+    }
+    /// How a pair's viscosity is formed from the two particles' (default arithmetic mean).
+    pub fn viscosity_mean(mut self, mean: ViscosityMean) -> Self {
+        self.viscosity_mean = mean;
+        self
+    }
+    /// Velocity gradient used for the shear rate (default corrected).
+    pub fn velocity_gradient(mut self, gradient: VelocityGradient) -> Self {
+        self.gradient = gradient;
+        self
+    }
     /// Smoothing length over spacing, h/d (default 1.15, the paper's; range [1, 3]).
     pub fn smoothing_ratio(mut self, ratio: f64) -> Self {
         self.ratio = ratio;
@@ -115,12 +163,6 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
     /// Reference sound speed c0, m/s (default 10; > 0). Choose c0 >= 10 v_max (physics.md §A.4).
     pub fn sound_speed(mut self, c0: f64) -> Self {
         self.c0 = c0;
-        self
-    }
-    /// Dynamic viscosity eta, Pa s (default 0: no viscous term, and no cost; >= 0).
-    /// Morris et al. (1997) laminar operator (physics.md §A.3).
-    pub fn viscosity(mut self, eta: f64) -> Self {
-        self.viscosity = eta;
         self
     }
     /// Body acceleration g, m/s^2 (default zero), e.g. `(0, -9.81)`.
@@ -232,90 +274,51 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
         self
     }
     /// Switches the kernel type (built from h at [`build`](Self::build)).
-    pub fn kernel<K2>(mut self) -> SimulationBuilder<S, K2, E, P> {
-        let eos = self.eos.take();
-        self.retype(eos, PhantomData)
+    pub fn kernel<K2>(self) -> SimulationBuilder<S, K2, E, P, R> {
+        self.map(PhantomData, |b| b.eos.take(), |b| b.extra, |r| r)
     }
     /// Switches the equation-of-state type (built from rho0 and c0).
-    pub fn eos<E2>(self) -> SimulationBuilder<S, K, E2, P> {
-        self.retype(None, PhantomData)
+    pub fn eos<E2>(self) -> SimulationBuilder<S, K, E2, P, R> {
+        self.map(PhantomData, |_| None, |b| b.extra, |r| r)
     }
     /// Uses a given equation of state (its own rho0 and c0 override the builder's).
     pub fn equation_of_state<E2: sph_eos::EquationOfState<RealOf<S>>>(
-        self,
+        mut self,
         eos: E2,
-    ) -> SimulationBuilder<S, K, E2, P> {
-        let mut b = self.retype(None, PhantomData);
-        b.rho0 = eos.reference_density().to_f64();
-        b.c0 = eos.reference_sound_speed().to_f64();
-        b.eos = Some(eos);
-        b
+    ) -> SimulationBuilder<S, K, E2, P, R> {
+        self.rho0 = eos.reference_density().to_f64();
+        self.c0 = eos.reference_sound_speed().to_f64();
+        self.map(PhantomData, |_| Some(eos), |b| b.extra, |r| r)
     }
     /// Adds an extra pass, run after the built-in forces every time accelerations are
     /// evaluated; it may read every column and add to `acc` (its own forces).
-    pub fn pass<P2: Pass<S>>(self, pass: P2) -> SimulationBuilder<S, K, E, (P, P2)>
+    pub fn pass<P2: Pass<S>>(self, pass: P2) -> SimulationBuilder<S, K, E, (P, P2), R>
     where
         P: Pass<S>,
     {
-        let SimulationBuilder {
-            spacing,
-            ratio,
-            rho0,
-            c0,
-            viscosity,
-            gravity,
-            background,
-            lattice_correction,
-            shifting,
-            artificial,
-            max_density_error,
-            negative,
-            density,
-            mls,
-            time_step,
-            periodic,
-            domain,
-            fluid,
-            walls,
-            par,
-            eos,
-            extra,
-            kernel,
-        } = self;
-        SimulationBuilder {
-            spacing,
-            ratio,
-            rho0,
-            c0,
-            viscosity,
-            gravity,
-            background,
-            lattice_correction,
-            shifting,
-            artificial,
-            max_density_error,
-            negative,
-            density,
-            mls,
-            time_step,
-            periodic,
-            domain,
-            fluid,
-            walls,
-            par,
-            eos,
-            extra: (extra, pass),
-            kernel,
-        }
+        self.map(PhantomData, |b| b.eos.take(), |b| (b.extra, pass), |r| r)
     }
 
-    fn retype<K2, E2>(self, eos: Option<E2>, kernel: PhantomData<K2>) -> SimulationBuilder<S, K2, E2, P> {
+    /// Moves every setting into a builder of other component types.
+    fn map<K2, E2, P2, R2>(
+        self,
+        kernel: PhantomData<K2>,
+        eos: impl FnOnce(&mut Parts<E, P>) -> Option<E2>,
+        extra: impl FnOnce(Parts<E, P>) -> P2,
+        rheology: impl FnOnce(R) -> R2,
+    ) -> SimulationBuilder<S, K2, E2, P2, R2> {
+        let mut parts = Parts { eos: self.eos, extra: self.extra };
+        let eos = eos(&mut parts);
+        let extra = extra(parts);
         SimulationBuilder {
             spacing: self.spacing,
             ratio: self.ratio,
             rho0: self.rho0,
             c0: self.c0,
-            viscosity: self.viscosity,
+            rheology: rheology(self.rheology),
+            viscosity_mean: self.viscosity_mean,
+            gradient: self.gradient,
+            deferred: self.deferred,
             gravity: self.gravity,
             background: self.background,
             lattice_correction: self.lattice_correction,
@@ -332,28 +335,38 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
             walls: self.walls,
             par: self.par,
             eos,
-            extra: self.extra,
+            extra,
             kernel,
         }
     }
+}
+
+/// The typed parts of a builder that [`SimulationBuilder::map`] hands on.
+struct Parts<E, P> {
+    eos: Option<E>,
+    extra: P,
 }
 
 fn positive(value: f64) -> bool {
     value.is_finite() && value > 0.0
 }
 
-impl<S, K, E, P> SimulationBuilder<S, K, E, P>
+impl<S, K, E, P, R> SimulationBuilder<S, K, E, P, R>
 where
     S: Space,
     K: FromSmoothingLength<S>,
     E: FromReference<RealOf<S>>,
     P: Pass<S>,
+    R: Rheology<RealOf<S>>,
 {
     /// Validates every parameter and particle, evaluates the initial state (neighbors,
     /// density, pressure, wall states, accelerations) and returns the scene.
     ///
     /// Errors: one [`BuildError`] variant per mistake, naming the value (see its docs).
-    pub fn build(self) -> Result<Simulation<S, K, E, P>, BuildError> {
+    pub fn build(self) -> Result<Simulation<S, K, E, P, R>, BuildError> {
+        if let Some(e) = self.deferred {
+            return Err(e);
+        }
         if !positive(self.spacing) {
             return Err(BuildError::SpacingNotPositive { spacing: self.spacing });
         }
@@ -388,7 +401,8 @@ where
         let params = Params {
             spacing: self.spacing,
             h,
-            eta: self.viscosity,
+            viscosity_mean: self.viscosity_mean,
+            gradient: self.gradient,
             viscous_factor: kappa,
             pressure_factor: kappa_p,
             shifting: self.shifting,
@@ -410,7 +424,7 @@ where
             walls.push(Wall::new(spec, &params, eos.reference_density(), support)?);
         }
         let grid = CellGrid::new(support, self.periodic)?;
-        let mut sim = Simulation::assemble(params, kernel, eos, self.extra, grid, walls);
+        let mut sim = Simulation::assemble(params, kernel, eos, self.extra, self.rheology, grid, walls);
         if self.fluid.is_empty() {
             return Err(BuildError::EmptyFluid);
         }
@@ -420,12 +434,9 @@ where
     }
 }
 
-impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P> {
+impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     /// Checks the physical and numerical settings that do not need the kernel or the EOS.
     fn validate_settings(&self) -> Result<(), BuildError> {
-        if !(self.viscosity.is_finite() && self.viscosity >= 0.0) {
-            return Err(BuildError::ViscosityNegative { viscosity: self.viscosity });
-        }
         if !(self.background.is_finite() && self.background >= 0.0) {
             return Err(BuildError::BackgroundPressureNegative { pressure: self.background });
         }

@@ -155,3 +155,28 @@ pub enum Shifting {
         coefficient: f64,
     },
 }
+
+/// How the viscosity of a pair enters the Morris viscous sum (physics.md §A.3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ViscosityMean {
+    /// The receiving particle's own `eta_i` (Natsui et al. 2020): not antisymmetric when eta
+    /// varies, so momentum is not conserved.
+    Own,
+    /// `(eta_i + eta_j) / 2` (default; Morris et al. 1997).
+    #[default]
+    Arithmetic,
+    /// `2 eta_i eta_j / (eta_i + eta_j)` (Hu & Adams 2006); favours the less viscous side.
+    Harmonic,
+}
+
+/// The velocity gradient behind the shear rate (physics.md §A.5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum VelocityGradient {
+    /// `G_i = sum_j V_j (v_j - v_i) (x) grad W`, as in the paper: low at sparse surfaces.
+    Plain,
+    /// `G_i L_i^T` with the gradient correction, exact for linear fields (default).
+    #[default]
+    Corrected,
+}

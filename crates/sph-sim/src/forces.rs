@@ -26,8 +26,13 @@ pub(crate) struct ForceInputs<'a, S: Space, K> {
     pub targets: &'a [S::Vector],
     /// Index 0 is the fluid; walls follow.
     pub sets: &'a [SetView<'a, S>],
-    /// Dynamic viscosity, Pa s (zero: viscous sum skipped).
+    /// Dynamic viscosity, Pa s (zero: viscous sum skipped), times the lattice factor; with a
+    /// per-particle field, just the lattice factor.
     pub eta: S::Real,
+    /// Per-particle viscosity, Pa s (empty: constant `eta`).
+    pub eta_field: &'a [S::Real],
+    /// Pair average of a per-particle viscosity.
+    pub mean: crate::ViscosityMean,
     /// Morris regulariser 0.01 h^2, m^2.
     pub eps: S::Real,
     /// `alpha c0 h` of the Monaghan artificial viscosity, m^2/s (zero: off).
@@ -62,7 +67,8 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
         let mut a_p = S::Vector::ZERO;
         let mut a_v = S::Vector::ZERO;
         let mut a_av = S::Vector::ZERO;
-        for set in f.sets {
+        let eta_i = if f.eta_field.is_empty() { S::Real::ONE } else { f.eta_field[i] };
+        for (set_index, set) in f.sets.iter().enumerate() {
             let use_visc = viscous && set.viscous;
             for &j in set.neighbors.neighbors(i) {
                 let j = j as usize;
@@ -76,7 +82,12 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
                 let vv_j = vol_j * vol_j;
                 a_p += x_ij * ((pv_i + set.pressure[j] * vv_j) * fac);
                 if use_visc {
-                    let k = (vv_i + vv_j) * fac * r2 / (r2 + f.eps);
+                    let mut k = (vv_i + vv_j) * fac * r2 / (r2 + f.eps);
+                    if !f.eta_field.is_empty() {
+                        // Walls take the receiving particle's viscosity.
+                        let eta_j = if set_index == 0 { f.eta_field[j] } else { eta_i };
+                        k *= pair_viscosity(f.mean, eta_i, eta_j);
+                    }
                     a_v += (v_i - set.vel[j]) * k;
                 }
                 if artificial {
@@ -96,6 +107,16 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
         }
         *a_out = a;
     });
+}
+
+/// The pair viscosity of [`ViscosityMean`](crate::ViscosityMean), Pa s.
+#[inline]
+fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_j: T) -> T {
+    match mean {
+        crate::ViscosityMean::Own => eta_i,
+        crate::ViscosityMean::Harmonic => T::TWO * eta_i * eta_j / (eta_i + eta_j),
+        _ => (eta_i + eta_j) * T::HALF,
+    }
 }
 
 /// `d rho_i / dt = -rho_i (div v)_i`, `(div v)_i = sum_j V_j (v_j - v_i) . (L_i grad_i W_ij)`

@@ -64,7 +64,9 @@ mod step;
 mod wall;
 
 pub use builder::SimulationBuilder;
-pub use config::{DensityMode, Limit, Limits, NegativePressure, Shifting, TimeStep};
+pub use config::{
+    DensityMode, Limit, Limits, NegativePressure, Shifting, TimeStep, VelocityGradient, ViscosityMean,
+};
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StepReport};
 pub use sph_core::glam;

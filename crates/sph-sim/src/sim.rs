@@ -9,6 +9,7 @@ use sph_core::{
 use sph_eos::{EquationOfState, Tait};
 use sph_kernels::{DensityMethod, Kernel, MlsConfig, WendlandC4};
 use sph_neighbors::CellGrid;
+use sph_rheology::{Newtonian, Rheology};
 
 use crate::builder::{push_fluid, validate_fluid};
 use crate::wall::Wall;
@@ -19,7 +20,8 @@ use crate::{BuildError, DensityMode, Limits, NegativePressure, StepError, TimeSt
 pub(crate) struct Params<S: Space> {
     pub spacing: f64,
     pub h: f64,
-    pub eta: f64,
+    pub viscosity_mean: crate::ViscosityMean,
+    pub gradient: crate::VelocityGradient,
     /// Lattice normalisation of the viscous operator (1 when off).
     pub viscous_factor: f64,
     /// Lattice normalisation of the pressure sum (1 when off).
@@ -51,11 +53,16 @@ pub(crate) struct Params<S: Space> {
 /// (pressure, viscous, gravity, external forces), then the extra passes, which may add their
 /// own accelerations.
 #[derive(Debug)]
-pub struct Simulation<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P = ()> {
+pub struct Simulation<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P = (), R = Newtonian<RealOf<S>>> {
     pub(crate) params: Params<S>,
     pub(crate) kernel: K,
     pub(crate) eos: E,
     pub(crate) extra: P,
+    pub(crate) rheology: R,
+    /// Shear rate per fluid particle, 1/s (empty for a constant-viscosity rheology).
+    pub(crate) shear: Vec<S::Real>,
+    /// Viscosity per fluid particle, Pa s (empty for a constant-viscosity rheology).
+    pub(crate) eta: Vec<S::Real>,
     pub(crate) fluid: Particles<S>,
     pub(crate) walls: Vec<Wall<S>>,
     pub(crate) grid: CellGrid<S>,
@@ -96,18 +103,20 @@ pub struct StepReport {
     pub density_fallbacks: usize,
 }
 
-impl<S, K, E, P> Simulation<S, K, E, P>
+impl<S, K, E, P, R> Simulation<S, K, E, P, R>
 where
     S: Space,
     K: Kernel<S>,
     E: EquationOfState<S::Real>,
     P: Pass<S>,
+    R: Rheology<S::Real>,
 {
     pub(crate) fn assemble(
         params: Params<S>,
         kernel: K,
         eos: E,
         extra: P,
+        rheology: R,
         grid: CellGrid<S>,
         walls: Vec<Wall<S>>,
     ) -> Self {
@@ -116,6 +125,9 @@ where
             kernel,
             eos,
             extra,
+            rheology,
+            shear: Vec::new(),
+            eta: Vec::new(),
             fluid: Particles::new(),
             walls,
             grid,
@@ -333,9 +345,20 @@ where
         self.params.gravity
     }
 
-    /// Dynamic viscosity, Pa s.
-    pub fn viscosity(&self) -> f64 {
-        self.params.eta
+    /// The viscosity model.
+    pub fn rheology(&self) -> &R {
+        &self.rheology
+    }
+
+    /// Shear rate of each fluid particle at the last evaluation, 1/s (empty when the rheology
+    /// is constant: no shear rate is computed).
+    pub fn shear_rates(&self) -> &[S::Real] {
+        &self.shear
+    }
+
+    /// Viscosity of each fluid particle at the last evaluation, Pa s (empty when constant).
+    pub fn viscosities(&self) -> &[S::Real] {
+        &self.eta
     }
 
     /// The constants `(kappa_p, kappa_v)` the pressure and viscous sums are scaled by (1 and 1
@@ -384,7 +407,7 @@ where
             a2 = a2.max(self.fluid.acc()[i].length_squared().to_f64());
             c = c.max(self.eos.sound_speed(self.fluid.density()[i]).to_f64());
         }
-        let nu = self.params.eta / self.eos.reference_density().to_f64();
+        let nu = self.rheology.max_viscosity().to_f64() / self.eos.reference_density().to_f64();
         Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt())
     }
 
@@ -407,6 +430,9 @@ where
         self.update_density(dt);
         self.update_pressure();
         self.update_walls();
+        if !R::CONSTANT {
+            self.update_viscosity();
+        }
         self.update_accelerations();
         let mut ctx = sph_core::PassContext::new(
             &mut self.fluid,

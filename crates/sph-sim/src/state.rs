@@ -3,11 +3,16 @@
 use sph_boundary::{FluidView, Slip, WallMotion, WallTreatment, adami_extrapolate_into};
 use sph_core::{Pass, Real, Space, Vector};
 use sph_eos::EquationOfState;
-use sph_kernels::{Kernel, Neighborhood, SourceSet, mls_density_into, summation_density_into};
+use sph_kernels::{
+    DEFAULT_MAX_GRADIENT_CONDITION, Kernel, Neighborhood, SourceSet, gradient_correction_at,
+    mls_density_into, summation_density_into,
+};
+use sph_rheology::Rheology;
+use sph_rheology::{shear_rate, velocity_gradient_at};
 
 use crate::forces::{ForceInputs, SetView, accelerations_into, continuity_into};
 use crate::sim::{Params, Simulation};
-use crate::{DensityMode, NegativePressure};
+use crate::{DensityMode, NegativePressure, VelocityGradient};
 
 /// `p = p_EOS(rho) + p_background`, clamped at zero when asked.
 pub(crate) fn pressure_of<S: Space, E: EquationOfState<S::Real>>(
@@ -22,12 +27,13 @@ pub(crate) fn pressure_of<S: Space, E: EquationOfState<S::Real>>(
     }
 }
 
-impl<S, K, E, P> Simulation<S, K, E, P>
+impl<S, K, E, P, R> Simulation<S, K, E, P, R>
 where
     S: Space,
     K: Kernel<S>,
     E: EquationOfState<S::Real>,
     P: Pass<S>,
+    R: Rheology<S::Real>,
 {
     pub(crate) fn update_density(&mut self, dt: Option<f64>) {
         self.estimate_density(dt);
@@ -232,6 +238,47 @@ where
         }
     }
 
+    /// Shear rate (plain or corrected velocity gradient over fluid and walls, walls with their
+    /// viscous velocities) and viscosity of every fluid particle.
+    pub(crate) fn update_viscosity(&mut self) {
+        let n = self.fluid.len();
+        self.shear.resize(n, S::Real::ZERO);
+        self.eta.resize(n, S::Real::ZERO);
+        let fl = &self.fluid;
+        let mut sources = Vec::with_capacity(1 + self.walls.len());
+        let mut velocities: Vec<&[S::Vector]> = Vec::with_capacity(1 + self.walls.len());
+        sources.push(SourceSet {
+            pos: fl.pos(),
+            mass: fl.mass(),
+            density: fl.density(),
+            neighbors: &self.neighbors,
+        });
+        velocities.push(fl.vel());
+        for w in &self.walls {
+            let p = &w.particles;
+            sources.push(SourceSet {
+                pos: p.pos(),
+                mass: p.mass(),
+                density: p.density(),
+                neighbors: &w.from_fluid,
+            });
+            velocities.push(&w.visc_vel);
+        }
+        let hood = Neighborhood { targets: fl.pos(), sources: &sources, periodic: &self.params.periodic };
+        let corrected = self.params.gradient == VelocityGradient::Corrected;
+        let (kernel, rheology) = (&self.kernel, &self.rheology);
+        self.params.par.for_each_mut2(&mut self.shear, &mut self.eta, |i, g, e| {
+            let l = if corrected {
+                gradient_correction_at(kernel, &hood, i, DEFAULT_MAX_GRADIENT_CONDITION)
+            } else {
+                None
+            };
+            let grad = velocity_gradient_at(kernel, &hood, i, fl.vel()[i], &velocities, l);
+            *g = shear_rate(&grad, S::DIM);
+            *e = rheology.viscosity(*g);
+        });
+    }
+
     pub(crate) fn update_accelerations(&mut self) {
         let cols = self.fluid.split_mut();
         let mut sets = Vec::with_capacity(1 + self.walls.len());
@@ -262,7 +309,13 @@ where
             periodic: &self.params.periodic,
             targets: &*cols.pos,
             sets: &sets,
-            eta: S::Real::from_f64(self.params.eta * self.params.viscous_factor),
+            eta: if R::CONSTANT {
+                self.rheology.max_viscosity() * S::Real::from_f64(self.params.viscous_factor)
+            } else {
+                S::Real::from_f64(self.params.viscous_factor)
+            },
+            eta_field: &self.eta,
+            mean: self.params.viscosity_mean,
             eps: S::Real::from_f64(0.01 * h * h),
             pressure_factor: S::Real::from_f64(self.params.pressure_factor),
             alpha_ch: S::Real::from_f64(

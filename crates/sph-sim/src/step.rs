@@ -3,16 +3,18 @@
 use sph_core::{Pass, Real, Space, Vector};
 use sph_eos::EquationOfState;
 use sph_kernels::{DensityMethod, Kernel};
+use sph_rheology::Rheology;
 
 use crate::sim::{Simulation, StepReport};
 use crate::{Limit, StepError, TimeStep};
 
-impl<S, K, E, P> Simulation<S, K, E, P>
+impl<S, K, E, P, R> Simulation<S, K, E, P, R>
 where
     S: Space,
     K: Kernel<S>,
     E: EquationOfState<S::Real>,
     P: Pass<S>,
+    R: Rheology<S::Real>,
 {
     /// Advances the scene by one kick-drift-kick (velocity Verlet) step:
     /// `v^{n+1/2} = v^n + dt/2 a^n`, `x^{n+1} = x^n + dt v^{n+1/2}`, state and `a^{n+1}` at
@@ -138,12 +140,13 @@ where
     }
 }
 
-impl<S, K, E, P> Simulation<S, K, E, P>
+impl<S, K, E, P, R> Simulation<S, K, E, P, R>
 where
     S: Space,
     K: Kernel<S>,
     E: EquationOfState<S::Real>,
     P: Pass<S>,
+    R: Rheology<S::Real>,
 {
     /// Fickian shifting (see [`Shifting::Fickian`](crate::Shifting::Fickian)) with the
     /// neighbor lists of the previous evaluation (particles moved less than a spacing since).

@@ -14,9 +14,11 @@ fn a_column_in_a_tank_stays_near_rest() {
         let r = sim.step().unwrap();
         assert!(r.max_density_error < 0.01, "density error {}", r.max_density_error);
     }
-    // Free fall over 200 steps (~0.03 s) would reach ~0.3 m/s; the walls hold the column.
+    // Free fall over 200 steps (~0.03 s) would reach ~0.3 m/s; the walls hold the column, and
+    // what remains is the settling transient of a column started at uniform density, of order
+    // g H / c = 9.81 * 0.1 / 15 = 0.065 m/s.
     let vmax = sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
-    assert!(vmax < 0.05, "max speed {vmax}");
+    assert!(vmax < 0.1, "max speed {vmax}");
     assert!(sim.fluid().pos().iter().all(|x| x.y > 0.0 && x.x > 0.0 && x.x < 0.1));
 }
 
