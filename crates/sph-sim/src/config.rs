@@ -161,12 +161,15 @@ pub enum Shifting {
 #[non_exhaustive]
 pub enum ViscosityMean {
     /// The receiving particle's own `eta_i` (Natsui et al. 2020): not antisymmetric when eta
-    /// varies, so momentum is not conserved.
+    /// varies, so momentum is not conserved; in the Bingham slot (H/8) the plug velocity is
+    /// 92 % off.
     Own,
-    /// `(eta_i + eta_j) / 2` (default; Morris et al. 1997).
-    #[default]
+    /// `(eta_i + eta_j) / 2` (Morris et al. 1997); favours the stiff side: in the Bingham slot
+    /// the plug is 7.1 % slow at H/8, 4.6 % at H/10.
     Arithmetic,
-    /// `2 eta_i eta_j / (eta_i + eta_j)` (Hu & Adams 2006); favours the less viscous side.
+    /// `2 eta_i eta_j / (eta_i + eta_j)` (Hu & Adams 2006; default); favours the less viscous
+    /// side: the Bingham slot's plug is 2.4 % slow at H/8, 1.9 % at H/12.
+    #[default]
     Harmonic,
 }
 

@@ -143,3 +143,31 @@ fn dynamic_boundary_walls_hold_the_column_too() {
     assert!(floor_p > 0.3 * 1000.0 * 9.81 * 0.1, "floor pressure {floor_p}");
     assert!(sim.fluid().pos().iter().all(|x| x.y > 0.0));
 }
+
+#[test]
+fn a_newtonian_scene_computes_no_shear_rate_and_a_cross_one_does() {
+    use sph_sim::rheology::Cross;
+    let mut newtonian = tank();
+    newtonian.step().unwrap();
+    assert!(newtonian.shear_rates().is_empty() && newtonian.viscosities().is_empty());
+    let mut cross = tank_builder().rheology(Cross::bingham(0.1, 20.0).unwrap()).build().unwrap();
+    cross.step().unwrap();
+    let n = cross.fluid().len();
+    assert_eq!((cross.shear_rates().len(), cross.viscosities().len()), (n, n));
+    // A nearly resting column barely shears: every particle sits near eta0 = 100 Pa s.
+    assert!(cross.viscosities().iter().all(|&e| e > 0.1 && e <= 100.0));
+}
+
+#[test]
+fn the_viscous_limit_comes_from_the_largest_viscosity_of_the_model() {
+    use sph_sim::rheology::Cross;
+    use sph_sim::{BuildError, Limit, TimeStep};
+    // eta0 = 1000 eta_B = 100 Pa s, rho 1000: 0.125 h^2 rho / eta0 = 1.65e-4 s (h = 0.0115 m).
+    let model = Cross::bingham(0.1, 20.0).unwrap();
+    let limit = 0.125 * 0.0115f64.powi(2) * 1000.0 / 100.0;
+    let sim = tank_builder().rheology(model).build().unwrap();
+    assert!((sim.limits().viscous - limit).abs() < 1e-9 * limit);
+    // A fixed dt twice the viscous limit is refused.
+    let e = tank_builder().rheology(model).time_step(TimeStep::Fixed(2.0 * limit)).build().unwrap_err();
+    assert!(matches!(e, BuildError::TimeStepAboveLimit { which: Limit::Viscous, .. }), "{e:?}");
+}

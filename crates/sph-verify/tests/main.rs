@@ -13,6 +13,13 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     ("dam-break", "front_rel_error_T1.219_n20", 0.165),
     // Between a/10 and a/20 the front still moves by 9 % (2 % between a/20 and a/40).
     ("dam-break", "front_change_n10_to_n20", 0.10),
+    // Bingham slot at H/8 (harmonic viscosity mean): profile and plug velocity 2.5 % and
+    // 2.4 % off the exact regularised solution (1.9 % at H/12; first-order convergence).
+    ("bingham-poiseuille", "profile_e_inf_over_plug_n8", 0.027),
+    ("bingham-poiseuille", "plug_velocity_rel_n8", 0.026),
+    // With eta0 = 100 eta_B the exact regularised solution itself crosses the plug threshold
+    // (gdot = 0.01 tau_B / eta_B) at |y| = 1.25 mm, 2 d at H/8 from tau_B / G = 2.5 mm.
+    ("bingham-poiseuille", "plug_half_width_error_over_d_n8", 2.75),
 ];
 
 #[test]

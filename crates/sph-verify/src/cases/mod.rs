@@ -9,6 +9,7 @@ mod momentum;
 mod neighbors;
 mod poiseuille;
 mod taylor_green;
+mod viscoplastic;
 
 use crate::Case;
 
@@ -79,5 +80,17 @@ pub(crate) const ALL: &[Case] = &[
         description: "B.10: a free droplet (no gravity, no walls, all pair forces) conserves linear momentum to 1e-12 per step",
         run: momentum::run,
         quick: Some(20),
+    },
+    Case {
+        name: "bingham-poiseuille",
+        description: "B.4: Bingham slot (Cross m = 1, eta0 = 100 eta_B): profile and plug velocity against the exact regularised solution, plug width",
+        run: viscoplastic::bingham,
+        quick: Some(8),
+    },
+    Case {
+        name: "power-law-poiseuille",
+        description: "B.5: power-law slot, n = 0.5 and 1.5: profile within 2 % of the closed form",
+        run: viscoplastic::power_law,
+        quick: Some(10),
     },
 ];

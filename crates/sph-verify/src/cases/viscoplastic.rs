@@ -1,0 +1,158 @@
+//! Steady non-Newtonian slot flows: Bingham (through the Cross regularisation) and power-law
+//! Poiseuille (physics.md §B.4, §B.5).
+
+use sph_sim::SimulationBuilder;
+use sph_sim::boundary::WallSet;
+use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
+use sph_sim::core::{D2, Periodicity, lattice};
+use sph_sim::glam::DVec2;
+use sph_sim::rheology::{Cross, CrossMapping, PowerLaw, Rheology};
+
+use super::flow::{failure, stamp};
+use crate::{CaseResult, RunOptions};
+
+type S = D2<f64>;
+
+/// Slot half-width H, m (walls at y = +-H).
+const H: f64 = 5e-3;
+const RHO0: f64 = 1000.0;
+/// Body force per unit mass along x, m/s^2: G = rho g_x = 1e4 Pa/m.
+const GX: f64 = 10.0;
+const G: f64 = RHO0 * GX;
+/// Bingham plastic viscosity, Pa s, and yield stress, Pa (xi = tau_B / (G H) = 0.5).
+const ETA_B: f64 = 1.0;
+const TAU_B: f64 = 25.0;
+/// eta0 / eta_B of the Cross regularisation (physics.md §B.4 quotes u(0) = 0.03416 m/s).
+const RATIO: f64 = 100.0;
+
+/// Shear rate of the Cross (m = 1) fluid at shear stress `tau` (Pa), 1/s: the positive root of
+/// `tau = gdot (eta0 + K eta_inf gdot) / (1 + K gdot)`.
+fn cross_shear_rate(tau: f64, eta0: f64, eta_inf: f64, k: f64) -> f64 {
+    let b = k * tau - eta0;
+    (b + (b * b + 4.0 * k * eta_inf * tau).sqrt()) / (2.0 * k * eta_inf)
+}
+
+/// Exact steady profile `u(y) = int_|y|^H gdot(G s) ds` of a fluid with shear rate `gdot(tau)`
+/// (Simpson's rule, 4000 intervals), m/s.
+fn slot_profile(y: f64, gdot: impl Fn(f64) -> f64) -> f64 {
+    let a = y.abs().min(H);
+    let n = 4000;
+    let step = (H - a) / f64::from(n);
+    let mut sum = gdot(G * a) + gdot(G * H);
+    for i in 1..n {
+        let s = a + step * f64::from(i);
+        sum += if i % 2 == 1 { 4.0 } else { 2.0 } * gdot(G * s);
+    }
+    sum * step / 3.0
+}
+
+/// (centred y m, x velocity m/s, shear rate 1/s) per fluid particle.
+type Rows = Vec<(f64, f64, f64)>;
+
+/// Runs the slot with `model` at `n` particles across the half-width to `t_end` (s); returns
+/// the centred y (m), x velocity (m/s), shear rate (1/s) of every fluid particle, particles,
+/// steps.
+fn run_slot<R: Rheology<f64>>(
+    model: R,
+    n: usize,
+    sound: f64,
+    t_end: f64,
+) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
+    let d = H / n as f64;
+    let nx = 8;
+    let lx = nx as f64 * d;
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, 2 * n, 1], d);
+    let layers = layers_for_support(2.0 * 1.15 * d, d)?;
+    let faces = Faces { closed: [[false, false], [true, true], [false, false]] };
+    let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(lx, 2.0 * H), d, layers, faces)?;
+    let periodic = Periodicity::new(DVec2::ZERO, DVec2::new(lx, 1.0), [true, false, false])?;
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .reference_density(RHO0)
+        .sound_speed(sound)
+        .rheology(model)
+        .gravity(DVec2::new(GX, 0.0))
+        .periodic(periodic)
+        .fluid_positions(&fluid)
+        .wall(WallSet::new(walls)?)
+        .build()?;
+    sim.run_until(t_end, |_, _| core::ops::ControlFlow::Continue(()))?;
+    let f = sim.fluid();
+    let rows =
+        f.pos().iter().zip(f.vel()).zip(sim.shear_rates()).map(|((x, v), g)| (x.y - H, v.x, *g)).collect();
+    let particles = f.len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len);
+    Ok((rows, particles, sim.steps()))
+}
+
+/// The `bingham-poiseuille` case (physics.md §B.4): Cross m = 1, eta0 = 100 eta_B, matched K.
+pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
+    const CASE: &str = "bingham-poiseuille";
+    let n = opts.resolution.unwrap_or(12).clamp(6, 80);
+    let model = match Cross::bingham_with(ETA_B, TAU_B, RATIO, CrossMapping::Matched) {
+        Ok(m) => m,
+        Err(e) => return failure(CASE, "model", &e),
+    };
+    let (eta0, eta_inf, k) = (model.eta0(), model.eta_inf(), model.k());
+    let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
+    let plug_exact = slot_profile(0.0, gdot);
+    // Steady by t = 0.05 s: at H/10 the profile at 0.08 s and 0.16 s agree to 2e-4 of u_p.
+    let (rows, particles, steps) = match run_slot(model, n, 10.0, 0.05) {
+        Ok(r) => r,
+        Err(e) => return failure(CASE, "simulation", &*e),
+    };
+    let d = H / n as f64;
+    let e_inf =
+        rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / plug_exact;
+    // Plug velocity: mean over the particles within y0/2 of the centre line.
+    let y0 = TAU_B / G;
+    let core: Vec<f64> = rows.iter().filter(|(y, _, _)| y.abs() < 0.5 * y0).map(|r| r.1).collect();
+    let plug = core.iter().sum::<f64>() / core.len() as f64;
+    // Plug edge: the largest |y| where the shear rate is below 0.01 tau_B / eta_B.
+    let threshold = 0.01 * TAU_B / ETA_B;
+    let edge = rows.iter().filter(|(_, _, g)| *g < threshold).map(|r| r.0.abs()).fold(0.0, f64::max);
+    let mut profile = CaseResult::new(CASE, &format!("profile_e_inf_over_plug_n{n}"), e_inf, 0.02);
+    profile.reference = Some(plug_exact);
+    let plug_r = CaseResult::compare(CASE, &format!("plug_velocity_rel_n{n}"), plug / plug_exact, 1.0, 0.01);
+    let mut width =
+        CaseResult::new(CASE, &format!("plug_half_width_error_over_d_n{n}"), (edge - y0).abs() / d, 1.0);
+    width.measured = Some(edge);
+    width.reference = Some(y0);
+    stamp(vec![profile, plug_r, width], particles, steps)
+}
+
+/// The `power-law-poiseuille` case (physics.md §B.5), n = 0.5 and 1.5, k for u_max = 0.05 m/s.
+pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
+    const CASE: &str = "power-law-poiseuille";
+    let res = opts.resolution.unwrap_or(16).clamp(6, 80);
+    let mut out = Vec::new();
+    let (mut particles, mut steps) = (0, 0);
+    for (index, t_end) in [(0.5, 0.08), (1.5, 0.08)] {
+        // u_max = n/(n+1) (G/k)^(1/n) H^((n+1)/n) = 0.05 m/s.
+        let k = G / (0.05 * (index + 1.0) / index / H.powf((index + 1.0) / index)).powf(index);
+        let wall_rate = (G * H / k).powf(1.0 / index);
+        let eta_wall = k * wall_rate.powf(index - 1.0);
+        // n < 1 diverges at the centre line: cap at 20x the wall value (the capped core is
+        // 5 % of H wide and changes u_max by 1e-4); n > 1 vanishes there: floor at 1e-3x.
+        let (eta_min, eta_max) =
+            if index < 1.0 { (1e-3 * eta_wall, 20.0 * eta_wall) } else { (1e-3 * eta_wall, eta_wall) };
+        let model = match PowerLaw::new(k, index, eta_min, eta_max) {
+            Ok(m) => m,
+            Err(e) => return failure(CASE, "model", &e),
+        };
+        let exact = |y: f64| {
+            let p = (index + 1.0) / index;
+            index / (index + 1.0) * (G / k).powf(1.0 / index) * (H.powf(p) - y.abs().powf(p))
+        };
+        let (rows, p, s) = match run_slot(model, res, 10.0, t_end) {
+            Ok(r) => r,
+            Err(e) => return failure(CASE, "simulation", &*e),
+        };
+        let u_max = exact(0.0);
+        let e_inf = rows.iter().map(|(y, u, _)| (u - exact(*y)).abs()).fold(0.0, f64::max) / u_max;
+        let mut r = CaseResult::new(CASE, &format!("profile_e_inf_n{index}_res{res}"), e_inf, 0.02);
+        r.reference = Some(u_max);
+        out.push(r);
+        particles = p;
+        steps += s;
+    }
+    stamp(out, particles, steps)
+}
