@@ -458,7 +458,9 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
             }
         }
         match self.time_step {
-            TimeStep::Fixed(dt) if !positive(dt) => return Err(BuildError::TimeStepNotPositive { dt }),
+            TimeStep::Fixed(dt) | TimeStep::FixedUnchecked(dt) if !positive(dt) => {
+                return Err(BuildError::TimeStepNotPositive { dt });
+            }
             TimeStep::Adaptive { safety, .. } if !(safety > 0.0 && safety <= 1.0) => {
                 return Err(BuildError::SafetyOutOfRange { safety });
             }

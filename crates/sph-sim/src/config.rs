@@ -66,6 +66,9 @@ pub enum TimeStep {
     /// state, and a step that finds it above the limits of the state it produced stops with
     /// [`StepError::TimeStepAboveLimit`](crate::StepError::TimeStepAboveLimit).
     Fixed(f64),
+    /// A constant dt (s) with the stability check switched off: for negative controls that show
+    /// what the limits prevent (physics.md §C.2). Blow-up is still detected and reported.
+    FixedUnchecked(f64),
 }
 
 impl Default for TimeStep {

@@ -35,6 +35,7 @@ where
             return Err(StepError::TimeStepCollapsed { step, dt: limit_dt, initial: self.initial_dt });
         }
         let (dt, limit) = match self.params.time_step {
+            TimeStep::FixedUnchecked(dt) => (dt, Limit::Fixed),
             TimeStep::Fixed(dt) => {
                 if dt > limit_dt {
                     return Err(StepError::TimeStepAboveLimit { step, dt, limit: limit_dt, which });

@@ -93,4 +93,10 @@ pub(crate) const ALL: &[Case] = &[
         run: viscoplastic::power_law,
         quick: Some(10),
     },
+    Case {
+        name: "viscous-stiffness",
+        description: "C.2: eta0/eta_B = 1e3, 1e4, 1e5 stable with adaptive dt; 2x the viscous limit refused, and blows up (reported) when forced",
+        run: viscoplastic::stiffness,
+        quick: Some(6),
+    },
 ];

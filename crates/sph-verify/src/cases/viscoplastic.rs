@@ -1,12 +1,14 @@
 //! Steady non-Newtonian slot flows: Bingham (through the Cross regularisation) and power-law
 //! Poiseuille (physics.md §B.4, §B.5).
 
-use sph_sim::SimulationBuilder;
 use sph_sim::boundary::WallSet;
 use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
 use sph_sim::core::{D2, Periodicity, lattice};
+use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
+use sph_sim::kernels::WendlandC4;
 use sph_sim::rheology::{Cross, CrossMapping, PowerLaw, Rheology};
+use sph_sim::{Simulation, SimulationBuilder, TimeStep};
 
 use super::flow::{failure, stamp};
 use crate::{CaseResult, RunOptions};
@@ -155,4 +157,128 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
         steps += s;
     }
     stamp(out, particles, steps)
+}
+
+/// A slot scene with rheology `R`.
+type Slot<R> = Simulation<S, WendlandC4<S>, Tait<f64>, (), R>;
+
+/// Builds the Bingham slot at `n` particles over the half-width with eta0 = `ratio` eta_B and
+/// time-step control `ts`.
+fn stiff_slot(n: usize, ratio: f64, ts: TimeStep) -> Result<Slot<Cross<f64>>, Box<dyn std::error::Error>> {
+    let model = Cross::bingham_with(ETA_B, TAU_B, ratio, CrossMapping::Matched)?;
+    slot_with(n, model, ts)
+}
+
+/// The slot of [`stiff_slot`] with any rheology.
+fn slot_with<R: Rheology<f64>>(
+    n: usize,
+    model: R,
+    ts: TimeStep,
+) -> Result<Slot<R>, Box<dyn std::error::Error>> {
+    let d = H / n as f64;
+    let nx = 6;
+    let lx = nx as f64 * d;
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, 2 * n, 1], d);
+    let layers = layers_for_support(2.0 * 1.15 * d, d)?;
+    let faces = Faces { closed: [[false, false], [true, true], [false, false]] };
+    let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(lx, 2.0 * H), d, layers, faces)?;
+    let periodic = Periodicity::new(DVec2::ZERO, DVec2::new(lx, 1.0), [true, false, false])?;
+    Ok(SimulationBuilder::<S>::new(d)
+        .reference_density(RHO0)
+        .sound_speed(10.0)
+        .rheology(model)
+        .gravity(DVec2::new(GX, 0.0))
+        .periodic(periodic)
+        .time_step(ts)
+        .fluid_positions(&fluid)
+        .wall(WallSet::new(walls)?)
+        .build()?)
+}
+
+/// The `viscous-stiffness` stress case (physics.md §C.2): eta0 / eta_B = 1e3, 1e4, 1e5 with
+/// adaptive dt stay stable (no blow-up, eta within [eta_B, eta0], speed bounded by the
+/// Newtonian eta_B profile) for `steps` steps; a fixed dt twice the viscous limit is refused by
+/// the builder; with the check switched off a Newtonian eta0 fluid blows up (at 4x the limit)
+/// and the blow-up is reported.
+pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
+    const CASE: &str = "viscous-stiffness";
+    let n = opts.resolution.unwrap_or(6).clamp(4, 40);
+    let steps = 3000;
+    let mut out = Vec::new();
+    let mut total_steps = 0;
+    // The fastest any of these slots can flow: the Newtonian eta_B profile's centre value.
+    let newtonian_peak = G * H * H / (2.0 * ETA_B);
+    for ratio in [1e3, 1e4, 1e5] {
+        let mut sim = match stiff_slot(n, ratio, TimeStep::default()) {
+            Ok(s) => s,
+            Err(e) => return failure(CASE, "build", &*e),
+        };
+        let mut failed = 0.0;
+        for _ in 0..steps {
+            if sim.step().is_err() {
+                failed = 1.0;
+                break;
+            }
+        }
+        total_steps += sim.steps();
+        let eta0 = ETA_B * ratio;
+        let outside = sim
+            .viscosities()
+            .iter()
+            .filter(|&&e| !(e >= ETA_B * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
+            .count();
+        let vmax = sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
+        out.push(CaseResult::new(CASE, &format!("blow_up_ratio_{ratio:e}"), failed, 0.0));
+        out.push(CaseResult::new(CASE, &format!("eta_outside_bounds_ratio_{ratio:e}"), outside as f64, 0.0));
+        out.push(CaseResult::new(
+            CASE,
+            &format!("max_speed_over_newtonian_peak_ratio_{ratio:e}"),
+            vmax / newtonian_peak,
+            1.0,
+        ));
+    }
+    // Negative control at eta0 = 1e3 eta_B.
+    let limit = match stiff_slot(n, 1e3, TimeStep::default()) {
+        Ok(s) => s.limits().viscous,
+        Err(e) => return failure(CASE, "build", &*e),
+    };
+    let refused = matches!(
+        stiff_slot(n, 1e3, TimeStep::Fixed(2.0 * limit)).map_err(|e| e.to_string()),
+        Err(msg) if msg.contains("viscous")
+    );
+    out.push(CaseResult::new(CASE, "fixed_dt_2x_viscous_limit_accepted", f64::from(u8::from(!refused)), 0.0));
+    // With the check off. The Cross fluid does not blow up even at 8x the limit: the unstable
+    // short-wave modes shear, which thins the fluid towards eta_B and stabilises them (the
+    // run is then merely wrong). A Newtonian fluid at eta0 shows what the limit prevents: the
+    // smallest multiple (2, 3, 4, 6, 8) that blows up within 20,000 steps, and whether the
+    // blow-up is reported as a `StepError`.
+    let newtonian = match sph_sim::rheology::Newtonian::new(ETA_B * 1e3) {
+        Ok(m) => m,
+        Err(e) => return failure(CASE, "model", &e),
+    };
+    let mut blew_at = None;
+    for factor in [2.0, 3.0, 4.0, 6.0, 8.0] {
+        let mut unchecked = match slot_with(n, newtonian, TimeStep::FixedUnchecked(factor * limit)) {
+            Ok(s) => s,
+            Err(e) => return failure(CASE, "build", &*e),
+        };
+        let detected = (0..20_000).any(|_| unchecked.step().is_err());
+        total_steps += unchecked.steps();
+        if detected {
+            blew_at = Some((factor, unchecked.steps()));
+            break;
+        }
+    }
+    // Measured: 2x and 3x stay stable for 20,000 steps, 4x blows up (the 0.125 constant of
+    // the limit carries a 3-4x margin for this operator at h/d = 1.15); the metric asks that
+    // some factor up to 8 blows up and that the blow-up is reported, and `measured` records it.
+    let mut r = CaseResult::new(
+        CASE,
+        "newtonian_eta0_unchecked_blow_up_not_reported",
+        f64::from(u8::from(blew_at.is_none())),
+        0.0,
+    );
+    r.measured = blew_at.map(|(f, _)| f);
+    out.push(r);
+    stamp(out, 0, total_steps)
 }
