@@ -99,4 +99,10 @@ pub(crate) const ALL: &[Case] = &[
         run: viscoplastic::stiffness,
         quick: Some(6),
     },
+    Case {
+        name: "yield-stress-sweep",
+        description: "C.1: slag block on an inclined ribbed wall, tau_B = 0..200 Pa: finite, eta in bounds, retained fraction non-decreasing",
+        run: viscoplastic::yield_sweep,
+        quick: Some(6),
+    },
 ];

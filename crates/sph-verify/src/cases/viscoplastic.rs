@@ -282,3 +282,92 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     out.push(r);
     stamp(out, 0, total_steps)
 }
+
+/// The `yield-stress-sweep` stress case (physics.md §C.1): a 2D slag block (rho 2600, eta_B
+/// 0.1 Pa s, Cross with eta0 = 1000 eta_B, no surface tension) released on a ribbed floor
+/// under gravity tilted 30 degrees (an inclined ribbed wall; ribs 3 d square, every 1.5 block
+/// widths), for tau_B = 0, 0.2, 2, 20, 50,
+/// 200 Pa. Each run must stay finite with eta in [eta_B, eta0]; the retained fraction (fluid
+/// still behind the first rib after 0.1 s) must not decrease as tau_B grows.
+pub(crate) fn yield_sweep(opts: &RunOptions) -> Vec<CaseResult> {
+    const CASE: &str = "yield-stress-sweep";
+    let n = opts.resolution.unwrap_or(12).clamp(4, 60);
+    let mut out = Vec::new();
+    let mut retained = Vec::new();
+    let mut total_steps = 0;
+    let mut particles = 0;
+    for tau in [0.0, 0.2, 2.0, 20.0, 50.0, 200.0] {
+        match ribbed_drop(n, tau) {
+            Ok((fraction, outside, p, s)) => {
+                out.push(CaseResult::new(CASE, &format!("eta_outside_bounds_tau{tau}"), outside as f64, 0.0));
+                retained.push((tau, fraction));
+                total_steps += s;
+                particles = p;
+            }
+            Err(e) => {
+                out.push(CaseResult::new(CASE, &format!("run_failed_tau{tau}: {e}"), f64::INFINITY, 0.0));
+            }
+        }
+    }
+    let decreases = retained.windows(2).filter(|w| w[1].1 < w[0].1).count();
+    let mut r = CaseResult::new(CASE, "retained_fraction_decreases_with_tau", decreases as f64, 0.0);
+    r.measured = retained.last().map(|l| l.1);
+    r.reference = retained.first().map(|f| f.1);
+    out.push(r);
+    stamp(out, particles, total_steps)
+}
+
+/// One ribbed-floor run at `n` particles over the block width; returns (retained fraction,
+/// particles with eta outside [eta_B, eta0], particles, steps).
+fn ribbed_drop(n: usize, tau_b: f64) -> Result<(f64, usize, usize, u64), Box<dyn std::error::Error>> {
+    let width = 5e-3;
+    let d = width / n as f64;
+    let (eta_b, rho) = (0.1, 2600.0);
+    let block = lattice::cell_centred_lattice::<S>(DVec2::new(0.0, 0.0), [n, n / 2 + 1, 1], d);
+    let length = 6.0 * width;
+    let floor = box_walls::<S>(
+        DVec2::ZERO,
+        DVec2::new(length, 4.0 * width),
+        d,
+        3,
+        Faces { closed: [[true, false], [true, false], [false, false]] },
+    )?;
+    // Ribs: 3 d high and long (solid to the kernel support), every 1.5 block widths.
+    let mut ribs = Vec::new();
+    let mut x0 = 1.5 * width;
+    while x0 + 3.0 * d < length {
+        for i in 0..3 {
+            for j in 0..3 {
+                ribs.push(DVec2::new(x0 + (f64::from(i) + 0.5) * d, (f64::from(j) + 0.5) * d));
+            }
+        }
+        x0 += 1.5 * width;
+    }
+    let first_rib_end = 1.5 * width + 3.0 * d;
+    let model = Cross::bingham_with(eta_b, tau_b, 1000.0, CrossMapping::Matched)?;
+    let g = 9.81;
+    let angle = 30f64.to_radians();
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .reference_density(rho)
+        .sound_speed(20.0)
+        .rheology(model)
+        .gravity(DVec2::new(g * angle.sin(), -g * angle.cos()))
+        .negative_pressure(sph_sim::NegativePressure::ClampToZero)
+        // The impacts on the ribs need it as the dam break does (without it tau_B = 0 blows up
+        // at step 5896 at 6 particles across).
+        .artificial_viscosity(0.02)
+        .fluid_positions(&block)
+        .wall(WallSet::new(floor)?)
+        .wall(WallSet::new(ribs)?)
+        .build()?;
+    sim.run_until(0.1, |_, _| core::ops::ControlFlow::Continue(()))?;
+    let f = sim.fluid();
+    let kept = f.pos().iter().filter(|x| x.x < first_rib_end).count();
+    let eta0 = eta_b * 1000.0;
+    let outside = sim
+        .viscosities()
+        .iter()
+        .filter(|&&e| !(e >= eta_b * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
+        .count();
+    Ok((kept as f64 / f.len() as f64, outside, f.len(), sim.steps()))
+}
