@@ -12,6 +12,7 @@ use sph_rheology::{shear_rate, velocity_gradient_at};
 
 use crate::forces::{ForceInputs, SetView, accelerations_into, continuity_into};
 use crate::sim::{Params, Simulation};
+use crate::wall::Wall;
 use crate::{DensityMode, NegativePressure, VelocityGradient};
 
 /// `p = p_EOS(rho) + p_background`, clamped at zero when asked.
@@ -70,15 +71,7 @@ where
             density: &self.rho_prev,
             neighbors: &self.neighbors,
         });
-        for w in &self.walls {
-            let p = &w.particles;
-            sources.push(SourceSet {
-                pos: p.pos(),
-                mass: p.mass(),
-                density: p.density(),
-                neighbors: &w.from_fluid,
-            });
-        }
+        sources.extend(self.walls.iter().map(Wall::source));
         let hood = Neighborhood { targets: &*cols.pos, sources: &sources, periodic: &self.params.periodic };
         // Lengths agree by construction, so these sweeps cannot fail.
         if mls {
@@ -255,13 +248,7 @@ where
         });
         velocities.push(fl.vel());
         for w in &self.walls {
-            let p = &w.particles;
-            sources.push(SourceSet {
-                pos: p.pos(),
-                mass: p.mass(),
-                density: p.density(),
-                neighbors: &w.from_fluid,
-            });
+            sources.push(w.source());
             velocities.push(&w.visc_vel);
         }
         let hood = Neighborhood { targets: fl.pos(), sources: &sources, periodic: &self.params.periodic };

@@ -139,16 +139,7 @@ where
             density_fallbacks,
         }
     }
-}
 
-impl<S, K, E, P, R> Simulation<S, K, E, P, R>
-where
-    S: Space,
-    K: Kernel<S>,
-    E: EquationOfState<S::Real>,
-    P: Pass<S>,
-    R: Rheology<S::Real>,
-{
     /// Fickian shifting (see [`Shifting::Fickian`](crate::Shifting::Fickian)) with the
     /// neighbor lists of the previous evaluation (particles moved less than a spacing since).
     fn shift_particles(&mut self, coefficient: f64, dt: f64) {

@@ -2,7 +2,7 @@
 
 use sph_boundary::{Slip, WallSet, WallTreatment};
 use sph_core::{Csr, Particles, Real, Space};
-use sph_kernels::DensityMethod;
+use sph_kernels::{DensityMethod, SourceSet};
 use sph_neighbors::CellGrid;
 
 use crate::BuildError;
@@ -72,6 +72,12 @@ impl<S: Space> Wall<S> {
             method: vec![DensityMethod::Mls; if treatment == WallTreatment::Dynamic { n } else { 0 }],
             rho_prev: Vec::new(),
         })
+    }
+
+    /// This wall as a source set for sums over fluid targets.
+    pub fn source(&self) -> SourceSet<'_, S> {
+        let p = &self.particles;
+        SourceSet { pos: p.pos(), mass: p.mass(), density: p.density(), neighbors: &self.from_fluid }
     }
 
     /// Moves a translating wall by `dt` (s), wrapping periodic axes.

@@ -51,32 +51,16 @@ fn slot_profile(y: f64, gdot: impl Fn(f64) -> f64) -> f64 {
 /// (centred y m, x velocity m/s, shear rate 1/s) per fluid particle.
 type Rows = Vec<(f64, f64, f64)>;
 
-/// Runs the slot with `model` at `n` particles across the half-width to `t_end` (s); returns
+/// Runs the slot (8 particles long) with `model` at `n` particles across the half-width to
+/// `t_end` (s); returns
 /// the centred y (m), x velocity (m/s), shear rate (1/s) of every fluid particle, particles,
 /// steps.
 fn run_slot<R: Rheology<f64>>(
     model: R,
     n: usize,
-    sound: f64,
     t_end: f64,
 ) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
-    let d = H / n as f64;
-    let nx = 8;
-    let lx = nx as f64 * d;
-    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, 2 * n, 1], d);
-    let layers = layers_for_support(2.0 * 1.15 * d, d)?;
-    let faces = Faces { closed: [[false, false], [true, true], [false, false]] };
-    let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(lx, 2.0 * H), d, layers, faces)?;
-    let periodic = Periodicity::new(DVec2::ZERO, DVec2::new(lx, 1.0), [true, false, false])?;
-    let mut sim = SimulationBuilder::<S>::new(d)
-        .reference_density(RHO0)
-        .sound_speed(sound)
-        .rheology(model)
-        .gravity(DVec2::new(GX, 0.0))
-        .periodic(periodic)
-        .fluid_positions(&fluid)
-        .wall(WallSet::new(walls)?)
-        .build()?;
+    let mut sim = slot_with(n, 8, model, TimeStep::default())?;
     sim.run_until(t_end, |_, _| core::ops::ControlFlow::Continue(()))?;
     let f = sim.fluid();
     let rows =
@@ -97,7 +81,7 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let plug_exact = slot_profile(0.0, gdot);
     // Steady by t = 0.05 s: at H/10 the profile at 0.08 s and 0.16 s agree to 2e-4 of u_p.
-    let (rows, particles, steps) = match run_slot(model, n, 10.0, 0.05) {
+    let (rows, particles, steps) = match run_slot(model, n, 0.05) {
         Ok(r) => r,
         Err(e) => return failure(CASE, "simulation", &*e),
     };
@@ -144,7 +128,7 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
             let p = (index + 1.0) / index;
             index / (index + 1.0) * (G / k).powf(1.0 / index) * (H.powf(p) - y.abs().powf(p))
         };
-        let (rows, p, s) = match run_slot(model, res, 10.0, t_end) {
+        let (rows, p, s) = match run_slot(model, res, t_end) {
             Ok(r) => r,
             Err(e) => return failure(CASE, "simulation", &*e),
         };
@@ -166,17 +150,18 @@ type Slot<R> = Simulation<S, WendlandC4<S>, Tait<f64>, (), R>;
 /// time-step control `ts`.
 fn stiff_slot(n: usize, ratio: f64, ts: TimeStep) -> Result<Slot<Cross<f64>>, Box<dyn std::error::Error>> {
     let model = Cross::bingham_with(ETA_B, TAU_B, ratio, CrossMapping::Matched)?;
-    slot_with(n, model, ts)
+    slot_with(n, 6, model, ts)
 }
 
-/// The slot of [`stiff_slot`] with any rheology.
+/// The periodic slot, `n` particles over the half-width and `nx` along x, with any rheology,
+/// c = 10 m/s, driven by G.
 fn slot_with<R: Rheology<f64>>(
     n: usize,
+    nx: usize,
     model: R,
     ts: TimeStep,
 ) -> Result<Slot<R>, Box<dyn std::error::Error>> {
     let d = H / n as f64;
-    let nx = 6;
     let lx = nx as f64 * d;
     let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, 2 * n, 1], d);
     let layers = layers_for_support(2.0 * 1.15 * d, d)?;
@@ -258,7 +243,7 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     };
     let mut blew_at = None;
     for factor in [2.0, 3.0, 4.0, 6.0, 8.0] {
-        let mut unchecked = match slot_with(n, newtonian, TimeStep::FixedUnchecked(factor * limit)) {
+        let mut unchecked = match slot_with(n, 6, newtonian, TimeStep::FixedUnchecked(factor * limit)) {
             Ok(s) => s,
             Err(e) => return failure(CASE, "build", &*e),
         };
