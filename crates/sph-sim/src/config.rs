@@ -36,6 +36,17 @@ impl Default for DensityMode {
     }
 }
 
+/// Largest Frobenius condition number of the moment matrix `M_i` for which the continuity
+/// equation uses the gradient-corrected divergence; above it the plain divergence is used.
+///
+/// The bulk of a lattice has a condition number of about D; free-surface particles tens. A
+/// sparse particle (spray, a film over an obstacle) can have a nearly singular `M_i` whose
+/// inverse amplifies its divergence: with the kernels' general limit of 1e6, a slag particle
+/// crossing a rib in the `yield-stress-sweep` case was compressed to 1.5 rho0 (blow-up) at 12
+/// particles across; with 100 every run of that sweep stays finite, and the Taylor-Green and
+/// dam-break figures do not change (to 4 digits and 1e-3 respectively).
+pub const CONTINUITY_MAX_CONDITION: f64 = 100.0;
+
 /// What happens to negative pressures from the equation of state (physics.md §A.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[non_exhaustive]

@@ -112,7 +112,7 @@ where
             };
             sets.push((view, p.vel()));
         }
-        let correction = Some(sph_kernels::DEFAULT_MAX_GRADIENT_CONDITION);
+        let correction = Some(crate::CONTINUITY_MAX_CONDITION);
         continuity_into(
             &self.kernel,
             &self.params.periodic,
