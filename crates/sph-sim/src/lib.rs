@@ -65,7 +65,8 @@ mod wall;
 
 pub use builder::SimulationBuilder;
 pub use config::{
-    DensityMode, Limit, Limits, NegativePressure, Shifting, TimeStep, VelocityGradient, ViscosityMean,
+    CONTINUITY_MAX_CONDITION, DensityMode, Limit, Limits, NegativePressure, Shifting, TimeStep,
+    VelocityGradient, ViscosityMean,
 };
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StepReport};
