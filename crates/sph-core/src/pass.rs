@@ -149,6 +149,13 @@ pub trait Pass<S: Space>: Send {
     fn provides(&self) -> Needs {
         Needs::NONE
     }
+    /// The first pass (by name) whose needs are not met when `available` is provided before it
+    /// runs, with what it lacks; `None` when every need is met. Compositions report the member,
+    /// not themselves.
+    fn unmet(&self, available: Needs) -> Option<(&'static str, Needs)> {
+        let missing = self.needs().difference(available);
+        (!missing.is_empty()).then(|| (self.name(), missing))
+    }
     /// The particle count changed to `n`: resize the pass's own fields.
     fn resize(&mut self, n: usize) {
         let _ = n;
@@ -173,6 +180,9 @@ impl<S: Space> Pass<S> for () {
 impl<S: Space, P: Pass<S>> Pass<S> for Option<P> {
     fn name(&self) -> &'static str {
         self.as_ref().map_or("none", Pass::name)
+    }
+    fn unmet(&self, available: Needs) -> Option<(&'static str, Needs)> {
+        self.as_ref().and_then(|p| p.unmet(available))
     }
     fn needs(&self) -> Needs {
         self.as_ref().map_or(Needs::NONE, Pass::needs)
@@ -201,6 +211,9 @@ impl<S: Space, P: Pass<S>> Pass<S> for Option<P> {
 impl<S: Space> Pass<S> for Box<dyn Pass<S>> {
     fn name(&self) -> &'static str {
         (**self).name()
+    }
+    fn unmet(&self, available: Needs) -> Option<(&'static str, Needs)> {
+        (**self).unmet(available)
     }
     fn needs(&self) -> Needs {
         (**self).needs()
@@ -237,6 +250,16 @@ macro_rules! impl_tuple_pass {
             }
             fn provides(&self) -> Needs {
                 Needs::NONE $(| self.$idx.provides())+
+            }
+            fn unmet(&self, available: Needs) -> Option<(&'static str, Needs)> {
+                let mut available = available;
+                $(
+                    if let Some(m) = self.$idx.unmet(available) {
+                        return Some(m);
+                    }
+                    available |= self.$idx.provides();
+                )+
+                None
             }
             fn resize(&mut self, n: usize) {
                 $(self.$idx.resize(n);)+

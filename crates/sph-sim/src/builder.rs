@@ -388,9 +388,8 @@ where
             E::from_reference(S::Real::from_f64(self.rho0), S::Real::from_f64(self.c0))?
         };
         self.validate_settings()?;
-        let missing = self.extra.needs().difference(provided());
-        if !missing.is_empty() {
-            return Err(BuildError::UnmetNeed { pass: self.extra.name(), missing });
+        if let Some((pass, missing)) = self.extra.unmet(provided()) {
+            return Err(BuildError::UnmetNeed { pass, missing });
         }
         let support = kernel.support_radius();
         let (kappa_p, kappa) = if self.lattice_correction {

@@ -112,7 +112,10 @@ fn passes_add_forces_and_unmet_needs_are_refused() {
         assert!((v.x - 3.0 * r.dt).abs() < 1e-12, "{v}");
     }
     let e = tank_builder().pass(NeedsShearRate).build().unwrap_err();
-    assert!(matches!(e, BuildError::UnmetNeed { missing, .. } if missing == Needs::SHEAR_RATE), "{e:?}");
+    assert!(
+        matches!(e, BuildError::UnmetNeed { pass: "needs-shear-rate", missing } if missing == Needs::SHEAR_RATE),
+        "{e:?}"
+    );
 }
 
 #[test]
