@@ -9,8 +9,9 @@
 //! divergence) re-initialised by the first-order MLS (CLS) estimate ([`DensityMode`]), the Tait equation of state, the pressure and Morris viscous
 //! terms of Eq. 6 in the volume form of Hu & Adams (2006), gravity and per-particle external
 //! forces, walls of Adami, Hu & Adams (2012) or dynamic boundary particles
-//! ([`boundary::WallTreatment`]), and a time step set by the acoustic, viscous and body-force
-//! limits ([`Limits`]). Components a scene does not use cost nothing: zero viscosity skips the
+//! ([`boundary::WallTreatment`]), non-Newtonian viscosity from any [`rheology::Rheology`]
+//! model (Cross/Bingham and others, [`SimulationBuilder::rheology`]), and a time step set by the
+//! acoustic, viscous (from the model's largest viscosity) and body-force limits ([`Limits`]). Components a scene does not use cost nothing: zero viscosity skips the
 //! viscous sum, no walls means no wall lists, and extra passes default to `()`.
 //!
 //! | module | crate | what it holds |
