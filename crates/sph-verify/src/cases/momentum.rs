@@ -1,8 +1,11 @@
 //! Linear momentum of a free droplet (physics.md §B.10).
 
-use sph_sim::SimulationBuilder;
 use sph_sim::core::{D2, ParticleInit, lattice};
+use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
+use sph_sim::kernels::WendlandC4;
+use sph_sim::rheology::{Cross, Rheology};
+use sph_sim::{Simulation, SimulationBuilder, ViscosityMean};
 
 use super::flow::{failure, stamp};
 use crate::{CaseResult, RunOptions};
@@ -18,54 +21,100 @@ const U_REF: f64 = 0.1;
 const OMEGA: f64 = 5.0;
 const STEPS: usize = 200;
 
+/// The viscosity of a droplet run.
+#[derive(Clone, Copy)]
+enum Viscous {
+    /// Newtonian, 1e-3 Pa s.
+    Newtonian,
+    /// Cross/Bingham slag (eta_B 0.1 Pa s, tau_B 20 Pa) with the given pair mean.
+    Bingham(ViscosityMean),
+}
+
 /// Largest per-step change of total momentum, relative to `M U_ref`, over `STEPS` steps of a
 /// rotating, translating droplet with pressure, viscous and artificial-viscosity forces.
-fn drift(n: usize) -> Result<(f64, usize), Box<dyn std::error::Error>> {
+fn drift(n: usize, viscous: Viscous) -> Result<(f64, usize), Box<dyn std::error::Error>> {
     let d = 2.0 * RADIUS / n as f64;
     let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-RADIUS), [n, n, 1], d);
     let fluid: Vec<ParticleInit<S>> = block
         .into_iter()
         .filter(|x| x.length() < RADIUS)
         .map(|x| {
-            // Translation + rigid rotation + a shear, so every pair force is exercised.
-            let vel =
-                DVec2::new(U_REF, 0.5 * U_REF) + OMEGA * DVec2::new(-x.y, x.x) + DVec2::new(20.0 * x.y, 0.0);
+            // Translation + rigid rotation + a shear varying across the drop (gdot = 4000 |y|,
+            // up to 40 1/s), so every pair force is exercised and the Bingham viscosity varies.
+            let vel = DVec2::new(U_REF, 0.5 * U_REF)
+                + OMEGA * DVec2::new(-x.y, x.x)
+                + DVec2::new(2000.0 * x.y * x.y, 0.0);
             ParticleInit { pos: x, vel, mass: RHO0 * d * d, density: RHO0 }
         })
         .collect();
-    let mut sim = SimulationBuilder::<S>::new(d)
+    let builder = SimulationBuilder::<S>::new(d)
         .reference_density(RHO0)
         .sound_speed(10.0)
-        .viscosity(1e-3)
         .artificial_viscosity(0.05)
-        .fluid_particles(&fluid)
-        .build()?;
-    let momentum = |s: &sph_sim::Simulation<S>| {
+        .fluid_particles(&fluid);
+    match viscous {
+        Viscous::Newtonian => worst_change(&mut builder.viscosity(1e-3).build()?),
+        Viscous::Bingham(mean) => {
+            let slag = Cross::bingham(0.1, 20.0)?;
+            worst_change(&mut builder.rheology(slag).viscosity_mean(mean).build()?)
+        }
+    }
+}
+
+fn worst_change<R: Rheology<f64>>(
+    sim: &mut Simulation<S, WendlandC4<S>, Tait<f64>, (), R>,
+) -> Result<(f64, usize), Box<dyn std::error::Error>> {
+    let momentum = |s: &Simulation<S, WendlandC4<S>, Tait<f64>, (), R>| {
         let f = s.fluid();
         f.vel().iter().zip(f.mass()).fold(DVec2::ZERO, |p, (v, m)| p + *v * *m)
     };
     let total_mass: f64 = sim.fluid().mass().iter().sum();
     let scale = total_mass * U_REF;
-    let mut previous = momentum(&sim);
+    let mut previous = momentum(sim);
     let mut worst = 0.0f64;
     for _ in 0..STEPS {
         sim.step()?;
-        let p = momentum(&sim);
+        let p = momentum(sim);
         worst = worst.max((p - previous).length() / scale);
         previous = p;
     }
     Ok((worst, sim.fluid().len()))
 }
 
-/// The case: per-step momentum change below 1e-12 of `M U_ref`.
+/// The case: per-step momentum change below 1e-12 of `M U_ref`, Newtonian and with the
+/// variable Bingham viscosity under the symmetric (harmonic) pair mean; with the paper's
+/// own-particle viscosity the drift is reported and must be visible (physics.md §B.10).
 pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(40).clamp(8, 200);
-    match drift(n) {
-        Ok((worst, particles)) => stamp(
-            vec![CaseResult::new(CASE, &format!("max_step_momentum_change_over_MU_n{n}"), worst, 1e-12)],
-            particles,
-            STEPS as u64,
-        ),
-        Err(e) => failure(CASE, "simulation", &*e),
+    let runs = [
+        ("newtonian", Viscous::Newtonian),
+        ("bingham_harmonic", Viscous::Bingham(ViscosityMean::Harmonic)),
+        ("bingham_own", Viscous::Bingham(ViscosityMean::Own)),
+    ];
+    let mut out = Vec::new();
+    let mut particles = 0;
+    for (name, viscous) in runs {
+        match drift(n, viscous) {
+            Ok((worst, p)) => {
+                particles = p;
+                let metric = format!("max_step_momentum_change_over_MU_{name}_n{n}");
+                out.push(match viscous {
+                    // Not antisymmetric: the drift must be far above round-off.
+                    Viscous::Bingham(ViscosityMean::Own) => {
+                        let mut r = CaseResult::new(
+                            CASE,
+                            &format!("{metric}_is_round_off"),
+                            f64::from(u8::from(worst < 1e-10)),
+                            0.0,
+                        );
+                        r.measured = Some(worst);
+                        r
+                    }
+                    _ => CaseResult::new(CASE, &metric, worst, 1e-12),
+                });
+            }
+            Err(e) => return failure(CASE, name, &*e),
+        }
     }
+    stamp(out, particles, 3 * STEPS as u64)
 }
