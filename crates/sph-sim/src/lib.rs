@@ -99,3 +99,8 @@ pub mod prelude {
         StepReport, TimeStep,
     };
 }
+
+/// The README's examples, compiled and run as doc tests so they cannot go stale.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctests;
