@@ -65,6 +65,7 @@ pub struct SimulationBuilder<
     shifting: Shifting,
     artificial: f64,
     max_density_error: f64,
+    reinit_near_walls: bool,
     negative: NegativePressure,
     density: DensityMode,
     mls: MlsConfig,
@@ -99,6 +100,7 @@ impl<S: Space> SimulationBuilder<S> {
             shifting: Shifting::Off,
             artificial: 0.0,
             max_density_error: 0.5,
+            reinit_near_walls: true,
             negative: NegativePressure::default(),
             density: DensityMode::default(),
             mls: MlsConfig::default(),
@@ -207,6 +209,18 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     /// 0.5, range (0, 1]; weakly compressible flow stays within about 0.01).
     pub fn max_density_error(mut self, band: f64) -> Self {
         self.max_density_error = band;
+        self
+    }
+    /// Whether the MLS re-initialisation of [`DensityMode::Continuity`] also applies to fluid
+    /// particles with a wall particle in their support (default true).
+    ///
+    /// Off, those particles keep their continuity density. Measured: a resting 2D column at
+    /// H/20 after 6 s keeps spurious currents of 6.4e-6 sqrt(gH) with it off against 6.8e-5 on
+    /// (the near-wall instability of docs/verification.md); but a dam break's front, which runs
+    /// along the floor, then goes unfiltered and leads the experiment by 27 % at T = 2.55
+    /// (a/40) instead of 9.5 %. Off suits fluid that rests on or creeps along walls.
+    pub fn reinit_near_walls(mut self, on: bool) -> Self {
+        self.reinit_near_walls = on;
         self
     }
     /// Particle shifting (default [`Shifting::Off`]).
@@ -325,6 +339,7 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
             shifting: self.shifting,
             artificial: self.artificial,
             max_density_error: self.max_density_error,
+            reinit_near_walls: self.reinit_near_walls,
             negative: self.negative,
             density: self.density,
             mls: self.mls,
@@ -416,6 +431,7 @@ where
             domain: self.domain,
             par: self.par,
             max_density_error: self.max_density_error,
+            reinit_near_walls: self.reinit_near_walls,
             volume: self.spacing.powi(S::DIM as i32),
         };
         let mut walls = Vec::with_capacity(self.walls.len());

@@ -38,6 +38,8 @@ pub(crate) struct Params<S: Space> {
     pub periodic: Periodicity<S>,
     pub domain: Option<(S::Vector, S::Vector)>,
     pub par: Par,
+    /// Whether MLS re-initialisation also applies to particles with a wall in their support.
+    pub reinit_near_walls: bool,
     /// Blow-up band on |rho/rho0 - 1|.
     pub max_density_error: f64,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).

@@ -77,6 +77,20 @@ where
         if mls {
             let _ =
                 mls_density_into(&self.kernel, &hood, &self.params.mls, par, cols.density, &mut self.method);
+            // Optionally, particles with a wall in their support keep the continuity density:
+            // re-initialising them drives a slow near-wall instability in resting fluid
+            // (docs/verification.md), while splashing flows along a wall need the filter.
+            if !self.params.reinit_near_walls && !self.walls.is_empty() {
+                for (i, rho) in cols.density.iter_mut().enumerate() {
+                    if self
+                        .walls
+                        .iter()
+                        .any(|w| !sph_core::NeighborList::neighbors(&w.from_fluid, i).is_empty())
+                    {
+                        *rho = self.rho_prev[i];
+                    }
+                }
+            }
         } else {
             let _ = summation_density_into(&self.kernel, &hood, par, cols.density);
         }

@@ -171,3 +171,39 @@ fn the_viscous_limit_comes_from_the_largest_viscosity_of_the_model() {
     let e = tank_builder().rheology(model).time_step(TimeStep::Fixed(2.0 * limit)).build().unwrap_err();
     assert!(matches!(e, BuildError::TimeStepAboveLimit { which: Limit::Viscous, .. }), "{e:?}");
 }
+
+#[test]
+fn reinit_near_walls_off_leaves_wall_neighbours_on_the_continuity_density() {
+    use sph_sim::DensityMode;
+    let filtered = |near: bool| {
+        let mut sim = tank_builder()
+            .density_mode(DensityMode::Continuity { reinit_every: 1 })
+            .reinit_near_walls(near)
+            .build()
+            .unwrap();
+        sim.step().unwrap();
+        sim
+    };
+    let mut plain =
+        tank_builder().density_mode(DensityMode::Continuity { reinit_every: u32::MAX }).build().unwrap();
+    plain.step().unwrap();
+    let (off, on) = (filtered(false), filtered(true));
+    // Wall neighbours: the particles within 2.3 d of the floor or a side wall (x, y < 0.023 or
+    // x > 0.077); the tank interior is the rest.
+    let near = |x: &DVec2| x.y < 0.023 || x.x < 0.023 || x.x > 0.077;
+    let mut interior_changed = false;
+    for (i, x) in off.fluid().pos().iter().enumerate() {
+        if near(x) {
+            assert_eq!(
+                off.fluid().density()[i],
+                plain.fluid().density()[i],
+                "wall neighbour {i} was filtered"
+            );
+        } else {
+            interior_changed |= off.fluid().density()[i] != plain.fluid().density()[i];
+        }
+    }
+    assert!(interior_changed, "the interior is still filtered");
+    // With the default (on) the wall neighbours are filtered too.
+    assert!(on.fluid().density().iter().zip(plain.fluid().density()).any(|(a, b)| a != b));
+}
