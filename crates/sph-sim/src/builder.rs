@@ -51,11 +51,20 @@ pub struct SimulationBuilder<
     P = (),
     R = Newtonian<RealOf<S>>,
 > {
+    core: Core<S>,
+    rheology: R,
+    eos: Option<E>,
+    extra: P,
+    kernel: PhantomData<K>,
+}
+
+/// The settings of a builder that do not depend on its component types.
+#[derive(Debug)]
+struct Core<S: Space> {
     spacing: f64,
     ratio: f64,
     rho0: f64,
     c0: f64,
-    rheology: R,
     viscosity_mean: ViscosityMean,
     gradient: VelocityGradient,
     deferred: Option<BuildError>,
@@ -75,9 +84,6 @@ pub struct SimulationBuilder<
     fluid: Vec<ParticleInit<S>>,
     walls: Vec<WallSet<S>>,
     par: Par,
-    eos: Option<E>,
-    extra: P,
-    kernel: PhantomData<K>,
 }
 
 impl<S: Space> SimulationBuilder<S> {
@@ -86,30 +92,32 @@ impl<S: Space> SimulationBuilder<S> {
     /// adaptive dt, no periodic axes, no domain box, [`Par::Rayon`].
     pub fn new(spacing: f64) -> Self {
         Self {
-            spacing,
-            ratio: 1.15,
-            rho0: 1000.0,
-            c0: 10.0,
+            core: Core {
+                spacing,
+                ratio: 1.15,
+                rho0: 1000.0,
+                c0: 10.0,
+                viscosity_mean: ViscosityMean::default(),
+                gradient: VelocityGradient::default(),
+                deferred: None,
+                gravity: S::Vector::ZERO,
+                background: 0.0,
+                lattice_correction: true,
+                shifting: Shifting::Off,
+                artificial: 0.0,
+                max_density_error: 0.5,
+                reinit_near_walls: true,
+                negative: NegativePressure::default(),
+                density: DensityMode::default(),
+                mls: MlsConfig::default(),
+                time_step: TimeStep::default(),
+                periodic: Periodicity::none(),
+                domain: None,
+                fluid: Vec::new(),
+                walls: Vec::new(),
+                par: Par::Rayon,
+            },
             rheology: Newtonian::inviscid(),
-            viscosity_mean: ViscosityMean::default(),
-            gradient: VelocityGradient::default(),
-            deferred: None,
-            gravity: S::Vector::ZERO,
-            background: 0.0,
-            lattice_correction: true,
-            shifting: Shifting::Off,
-            artificial: 0.0,
-            max_density_error: 0.5,
-            reinit_near_walls: true,
-            negative: NegativePressure::default(),
-            density: DensityMode::default(),
-            mls: MlsConfig::default(),
-            time_step: TimeStep::default(),
-            periodic: Periodicity::none(),
-            domain: None,
-            fluid: Vec::new(),
-            walls: Vec::new(),
-            par: Par::Rayon,
             eos: None,
             extra: (),
             kernel: PhantomData,
@@ -127,7 +135,7 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P, Newtonian<RealOf<S>>> {
             match Newtonian::new(S::Real::from_f64(eta)) {
                 Ok(n) => self.rheology = n,
                 Err(_) => {
-                    self.deferred.get_or_insert(BuildError::ViscosityNegative { viscosity: eta });
+                    self.core.deferred.get_or_insert(BuildError::ViscosityNegative { viscosity: eta });
                 }
             }
         }
@@ -143,39 +151,39 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     }
     /// How a pair's viscosity is formed from the two particles' (default arithmetic mean).
     pub fn viscosity_mean(mut self, mean: ViscosityMean) -> Self {
-        self.viscosity_mean = mean;
+        self.core.viscosity_mean = mean;
         self
     }
     /// Velocity gradient used for the shear rate (default corrected).
     pub fn velocity_gradient(mut self, gradient: VelocityGradient) -> Self {
-        self.gradient = gradient;
+        self.core.gradient = gradient;
         self
     }
     /// Smoothing length over spacing, h/d (default 1.15, the paper's; range [1, 3]).
     pub fn smoothing_ratio(mut self, ratio: f64) -> Self {
-        self.ratio = ratio;
+        self.core.ratio = ratio;
         self
     }
     /// Reference density rho0, kg/m^3 (default 1000; > 0). Fluid added by position gets
     /// mass `rho0 d^D` and density rho0; wall particles too.
     pub fn reference_density(mut self, rho0: f64) -> Self {
-        self.rho0 = rho0;
+        self.core.rho0 = rho0;
         self
     }
     /// Reference sound speed c0, m/s (default 10; > 0). Choose c0 >= 10 v_max (physics.md §A.4).
     pub fn sound_speed(mut self, c0: f64) -> Self {
-        self.c0 = c0;
+        self.core.c0 = c0;
         self
     }
     /// Body acceleration g, m/s^2 (default zero), e.g. `(0, -9.81)`.
     pub fn gravity(mut self, g: S::Vector) -> Self {
-        self.gravity = g;
+        self.core.gravity = g;
         self
     }
     /// Background pressure added to the equation of state, Pa (default 0; >= 0). Only for
     /// closed or periodic scenes without a free surface (Taylor-Green, Poiseuille).
     pub fn background_pressure(mut self, p: f64) -> Self {
-        self.background = p;
+        self.core.background = p;
         self
     }
     /// Lattice normalisation of the pressure-gradient and viscous sums (default on).
@@ -191,7 +199,7 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     /// pair forces antisymmetric (momentum is conserved). Off reproduces the paper's plain
     /// operators.
     pub fn lattice_correction(mut self, on: bool) -> Self {
-        self.lattice_correction = on;
+        self.core.lattice_correction = on;
         self
     }
     /// Monaghan (1992) artificial viscosity coefficient alpha (dimensionless, default 0 = off,
@@ -201,14 +209,14 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     /// near-inviscid free-surface flows (dam breaks) where the physical viscosity cannot damp
     /// the acoustic noise at the resolution used.
     pub fn artificial_viscosity(mut self, alpha: f64) -> Self {
-        self.artificial = alpha;
+        self.core.artificial = alpha;
         self
     }
     /// Blow-up band: a step that leaves a fluid density outside `rho0 (1 +- band)` stops with
     /// [`StepError::DensityBlowUp`](crate::StepError::DensityBlowUp) (dimensionless, default
     /// 0.5, range (0, 1]; weakly compressible flow stays within about 0.01).
     pub fn max_density_error(mut self, band: f64) -> Self {
-        self.max_density_error = band;
+        self.core.max_density_error = band;
         self
     }
     /// Whether the MLS re-initialisation of [`DensityMode::Continuity`] also applies to fluid
@@ -220,51 +228,51 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     /// along the floor, then goes unfiltered and leads the experiment by 27 % at T = 2.55
     /// (a/40) instead of 9.5 %. Off suits fluid that rests on or creeps along walls.
     pub fn reinit_near_walls(mut self, on: bool) -> Self {
-        self.reinit_near_walls = on;
+        self.core.reinit_near_walls = on;
         self
     }
     /// Particle shifting (default [`Shifting::Off`]).
     pub fn shifting(mut self, shifting: Shifting) -> Self {
-        self.shifting = shifting;
+        self.core.shifting = shifting;
         self
     }
     /// Negative-pressure handling (default [`NegativePressure::Allow`]).
     pub fn negative_pressure(mut self, mode: NegativePressure) -> Self {
-        self.negative = mode;
+        self.core.negative = mode;
         self
     }
     /// Density estimate (default continuity with MLS every 100 steps, [`DensityMode::default`]).
     pub fn density_mode(mut self, mode: DensityMode) -> Self {
-        self.density = mode;
+        self.core.density = mode;
         self
     }
     /// MLS settings (condition limit and minimum neighbors; default [`MlsConfig::default`]).
     pub fn mls(mut self, config: MlsConfig) -> Self {
-        self.mls = config;
+        self.core.mls = config;
         self
     }
     /// Time-step control (default adaptive, safety 1, no cap).
     pub fn time_step(mut self, ts: TimeStep) -> Self {
-        self.time_step = ts;
+        self.core.time_step = ts;
         self
     }
     /// Periodic axes (default none). Fluid must lie inside the periodic box.
     pub fn periodic(mut self, periodic: Periodicity<S>) -> Self {
-        self.periodic = periodic;
+        self.core.periodic = periodic;
         self
     }
     /// A domain box `[lo, hi]` (m): fluid outside it is refused at build, and a step that moves
     /// fluid out of it stops with [`StepError::ParticleLeftDomain`](crate::StepError::ParticleLeftDomain).
     pub fn domain(mut self, lo: S::Vector, hi: S::Vector) -> Self {
-        self.domain = Some((lo, hi));
+        self.core.domain = Some((lo, hi));
         self
     }
     /// Adds fluid particles at rest at `positions` (m), each of mass `rho0 d^D` and density rho0.
     pub fn fluid_positions(mut self, positions: &[S::Vector]) -> Self {
-        let mass = self.rho0 * self.spacing.powi(S::DIM as i32);
+        let mass = self.core.rho0 * self.core.spacing.powi(S::DIM as i32);
         let mass = S::Real::from_f64(mass);
-        let rho = S::Real::from_f64(self.rho0);
-        self.fluid.extend(positions.iter().map(|&pos| ParticleInit {
+        let rho = S::Real::from_f64(self.core.rho0);
+        self.core.fluid.extend(positions.iter().map(|&pos| ParticleInit {
             pos,
             vel: S::Vector::ZERO,
             mass,
@@ -274,17 +282,17 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     }
     /// Adds fluid particles with their own velocity, mass and density.
     pub fn fluid_particles(mut self, particles: &[ParticleInit<S>]) -> Self {
-        self.fluid.extend_from_slice(particles);
+        self.core.fluid.extend_from_slice(particles);
         self
     }
     /// Adds a wall set.
     pub fn wall(mut self, wall: WallSet<S>) -> Self {
-        self.walls.push(wall);
+        self.core.walls.push(wall);
         self
     }
     /// Parallelism of every sweep (default [`Par::Rayon`]); results are bitwise identical.
     pub fn par(mut self, par: Par) -> Self {
-        self.par = par;
+        self.core.par = par;
         self
     }
     /// Switches the kernel type (built from h at [`build`](Self::build)).
@@ -300,8 +308,8 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
         mut self,
         eos: E2,
     ) -> SimulationBuilder<S, K, E2, P, R> {
-        self.rho0 = eos.reference_density().to_f64();
-        self.c0 = eos.reference_sound_speed().to_f64();
+        self.core.rho0 = eos.reference_density().to_f64();
+        self.core.c0 = eos.reference_sound_speed().to_f64();
         self.map(PhantomData, |_| Some(eos), |b| b.extra, |r| r)
     }
     /// Adds an extra pass, run after the built-in forces every time accelerations are
@@ -324,35 +332,7 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
         let mut parts = Parts { eos: self.eos, extra: self.extra };
         let eos = eos(&mut parts);
         let extra = extra(parts);
-        SimulationBuilder {
-            spacing: self.spacing,
-            ratio: self.ratio,
-            rho0: self.rho0,
-            c0: self.c0,
-            rheology: rheology(self.rheology),
-            viscosity_mean: self.viscosity_mean,
-            gradient: self.gradient,
-            deferred: self.deferred,
-            gravity: self.gravity,
-            background: self.background,
-            lattice_correction: self.lattice_correction,
-            shifting: self.shifting,
-            artificial: self.artificial,
-            max_density_error: self.max_density_error,
-            reinit_near_walls: self.reinit_near_walls,
-            negative: self.negative,
-            density: self.density,
-            mls: self.mls,
-            time_step: self.time_step,
-            periodic: self.periodic,
-            domain: self.domain,
-            fluid: self.fluid,
-            walls: self.walls,
-            par: self.par,
-            eos,
-            extra,
-            kernel,
-        }
+        SimulationBuilder { core: self.core, rheology: rheology(self.rheology), eos, extra, kernel }
     }
 }
 
@@ -379,71 +359,71 @@ where
     ///
     /// Errors: one [`BuildError`] variant per mistake, naming the value (see its docs).
     pub fn build(self) -> Result<Simulation<S, K, E, P, R>, BuildError> {
-        if let Some(e) = self.deferred {
+        if let Some(e) = self.core.deferred {
             return Err(e);
         }
-        if !positive(self.spacing) {
-            return Err(BuildError::SpacingNotPositive { spacing: self.spacing });
+        if !positive(self.core.spacing) {
+            return Err(BuildError::SpacingNotPositive { spacing: self.core.spacing });
         }
-        if !(self.ratio.is_finite() && (1.0..=3.0).contains(&self.ratio)) {
-            return Err(BuildError::SmoothingRatioOutOfRange { ratio: self.ratio });
+        if !(self.core.ratio.is_finite() && (1.0..=3.0).contains(&self.core.ratio)) {
+            return Err(BuildError::SmoothingRatioOutOfRange { ratio: self.core.ratio });
         }
-        let h = self.ratio * self.spacing;
+        let h = self.core.ratio * self.core.spacing;
         let kernel = K::from_smoothing_length(S::Real::from_f64(h))
             .map_err(|_| BuildError::SmoothingLengthNotPositive { smoothing_length: h })?;
         let eos = if let Some(e) = self.eos {
             e
         } else {
-            if !positive(self.rho0) {
-                return Err(BuildError::ReferenceDensityNotPositive { rho0: self.rho0 });
+            if !positive(self.core.rho0) {
+                return Err(BuildError::ReferenceDensityNotPositive { rho0: self.core.rho0 });
             }
-            if !positive(self.c0) {
-                return Err(BuildError::SoundSpeedNotPositive { c0: self.c0 });
+            if !positive(self.core.c0) {
+                return Err(BuildError::SoundSpeedNotPositive { c0: self.core.c0 });
             }
-            E::from_reference(S::Real::from_f64(self.rho0), S::Real::from_f64(self.c0))?
+            E::from_reference(S::Real::from_f64(self.core.rho0), S::Real::from_f64(self.core.c0))?
         };
         self.validate_settings()?;
         if let Some((pass, missing)) = self.extra.unmet(provided()) {
             return Err(BuildError::UnmetNeed { pass, missing });
         }
         let support = kernel.support_radius();
-        let (kappa_p, kappa) = if self.lattice_correction {
-            crate::forces::lattice_factors(&kernel, self.spacing)
+        let (kappa_p, kappa) = if self.core.lattice_correction {
+            crate::forces::lattice_factors(&kernel, self.core.spacing)
         } else {
             (1.0, 1.0)
         };
         let params = Params {
-            spacing: self.spacing,
+            spacing: self.core.spacing,
             h,
-            viscosity_mean: self.viscosity_mean,
-            gradient: self.gradient,
+            viscosity_mean: self.core.viscosity_mean,
+            gradient: self.core.gradient,
             viscous_factor: kappa,
             pressure_factor: kappa_p,
-            shifting: self.shifting,
-            artificial: self.artificial,
-            gravity: self.gravity,
-            background: self.background,
-            negative: self.negative,
-            density: self.density,
-            mls: self.mls,
-            time_step: self.time_step,
-            periodic: self.periodic,
-            domain: self.domain,
-            par: self.par,
-            max_density_error: self.max_density_error,
-            reinit_near_walls: self.reinit_near_walls,
-            volume: self.spacing.powi(S::DIM as i32),
+            shifting: self.core.shifting,
+            artificial: self.core.artificial,
+            gravity: self.core.gravity,
+            background: self.core.background,
+            negative: self.core.negative,
+            density: self.core.density,
+            mls: self.core.mls,
+            time_step: self.core.time_step,
+            periodic: self.core.periodic,
+            domain: self.core.domain,
+            par: self.core.par,
+            max_density_error: self.core.max_density_error,
+            reinit_near_walls: self.core.reinit_near_walls,
+            volume: self.core.spacing.powi(S::DIM as i32),
         };
-        let mut walls = Vec::with_capacity(self.walls.len());
-        for spec in self.walls {
+        let mut walls = Vec::with_capacity(self.core.walls.len());
+        for spec in self.core.walls {
             walls.push(Wall::new(spec, &params, eos.reference_density(), support)?);
         }
-        let grid = CellGrid::new(support, self.periodic)?;
+        let grid = CellGrid::new(support, self.core.periodic)?;
         let mut sim = Simulation::assemble(params, kernel, eos, self.extra, self.rheology, grid, walls);
-        if self.fluid.is_empty() {
+        if self.core.fluid.is_empty() {
             return Err(BuildError::EmptyFluid);
         }
-        sim.add_fluid(&self.fluid)?;
+        sim.add_fluid(&self.core.fluid)?;
         sim.initialise()?;
         Ok(sim)
     }
@@ -452,27 +432,27 @@ where
 impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     /// Checks the physical and numerical settings that do not need the kernel or the EOS.
     fn validate_settings(&self) -> Result<(), BuildError> {
-        if !(self.background.is_finite() && self.background >= 0.0) {
-            return Err(BuildError::BackgroundPressureNegative { pressure: self.background });
+        if !(self.core.background.is_finite() && self.core.background >= 0.0) {
+            return Err(BuildError::BackgroundPressureNegative { pressure: self.core.background });
         }
-        if !self.gravity.is_finite() {
+        if !self.core.gravity.is_finite() {
             return Err(BuildError::GravityNotFinite);
         }
-        if let DensityMode::Continuity { reinit_every: 0 } = self.density {
+        if let DensityMode::Continuity { reinit_every: 0 } = self.core.density {
             return Err(BuildError::ReinitIntervalZero);
         }
-        if !(self.max_density_error > 0.0 && self.max_density_error <= 1.0) {
-            return Err(BuildError::DensityBandOutOfRange { band: self.max_density_error });
+        if !(self.core.max_density_error > 0.0 && self.core.max_density_error <= 1.0) {
+            return Err(BuildError::DensityBandOutOfRange { band: self.core.max_density_error });
         }
-        if !(self.artificial.is_finite() && self.artificial >= 0.0) {
-            return Err(BuildError::ArtificialViscosityInvalid { alpha: self.artificial });
+        if !(self.core.artificial.is_finite() && self.core.artificial >= 0.0) {
+            return Err(BuildError::ArtificialViscosityInvalid { alpha: self.core.artificial });
         }
-        if let Shifting::Fickian { coefficient } = self.shifting {
+        if let Shifting::Fickian { coefficient } = self.core.shifting {
             if !(coefficient.is_finite() && coefficient >= 0.0) {
                 return Err(BuildError::ShiftingCoefficientInvalid { coefficient });
             }
         }
-        match self.time_step {
+        match self.core.time_step {
             TimeStep::Fixed(dt) | TimeStep::FixedUnchecked(dt) if !positive(dt) => {
                 return Err(BuildError::TimeStepNotPositive { dt });
             }
@@ -484,7 +464,7 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
             }
             _ => {}
         }
-        if let Some((lo, hi)) = self.domain {
+        if let Some((lo, hi)) = self.core.domain {
             for axis in 0..S::DIM {
                 let (l, u) = (lo[axis].to_f64(), hi[axis].to_f64());
                 if !(l.is_finite() && u.is_finite() && l < u) {
