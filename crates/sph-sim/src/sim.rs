@@ -83,6 +83,16 @@ pub struct Simulation<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P = (), 
     pub(crate) initial_dt: f64,
 }
 
+/// The fluid-wide quantities of one state, from [`Simulation::summarise`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Summary {
+    pub limits: Limits,
+    pub max_speed: f64,
+    pub max_density_error: f64,
+    /// The first particle outside the blow-up band and its density over rho0.
+    pub out_of_band: Option<(usize, f64)>,
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
@@ -401,16 +411,35 @@ where
     // ----- state evaluation ------------------------------------------------------------
 
     pub(crate) fn evaluate_limits(&self) -> Limits {
-        let mut v2 = 0.0f64;
-        let mut a2 = 0.0f64;
+        self.summarise().limits
+    }
+
+    /// One pass over the fluid: the stability limits, the largest speed and density error, and
+    /// the first particle outside the blow-up density band.
+    pub(crate) fn summarise(&self) -> Summary {
+        let rho0 = self.eos.reference_density().to_f64();
+        let band = self.params.max_density_error;
+        let (mut v2, mut a2, mut drho) = (0.0f64, 0.0f64, 0.0f64);
         let mut c = self.eos.reference_sound_speed().to_f64();
-        for i in 0..self.fluid.len() {
-            v2 = v2.max(self.fluid.vel()[i].length_squared().to_f64());
-            a2 = a2.max(self.fluid.acc()[i].length_squared().to_f64());
-            c = c.max(self.eos.sound_speed(self.fluid.density()[i]).to_f64());
+        let mut out_of_band = None;
+        let f = &self.fluid;
+        for i in 0..f.len() {
+            v2 = v2.max(f.vel()[i].length_squared().to_f64());
+            a2 = a2.max(f.acc()[i].length_squared().to_f64());
+            c = c.max(self.eos.sound_speed(f.density()[i]).to_f64());
+            let ratio = f.density()[i].to_f64() / rho0;
+            drho = drho.max((ratio - 1.0).abs());
+            if out_of_band.is_none() && (ratio - 1.0).abs() > band {
+                out_of_band = Some((i, ratio));
+            }
         }
-        let nu = self.rheology.max_viscosity().to_f64() / self.eos.reference_density().to_f64();
-        Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt())
+        let nu = self.rheology.max_viscosity().to_f64() / rho0;
+        Summary {
+            limits: Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt()),
+            max_speed: v2.sqrt(),
+            max_density_error: drho,
+            out_of_band,
+        }
     }
 
     /// Neighbors, density, pressure, walls, accelerations, extra passes. `dt` is the step just

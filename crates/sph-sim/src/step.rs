@@ -5,7 +5,7 @@ use sph_eos::EquationOfState;
 use sph_kernels::{DensityMethod, Kernel};
 use sph_rheology::Rheology;
 
-use crate::sim::{Simulation, StepReport};
+use crate::sim::{Simulation, StepReport, Summary};
 use crate::{Limit, StepError, TimeStep};
 
 impl<S, K, E, P, R> Simulation<S, K, E, P, R>
@@ -81,9 +81,12 @@ where
             self.params.par.for_each_mut(cols.vel, |i, v| *v += acc[i] * half);
         }
         self.check_finite(step)?;
-        self.check_density(step)?;
-        self.limits = self.evaluate_limits();
-        Ok(self.report(step, dt, limit))
+        let summary = self.summarise();
+        if let Some((particle, ratio)) = summary.out_of_band {
+            return Err(StepError::DensityBlowUp { step, particle, ratio });
+        }
+        self.limits = summary.limits;
+        Ok(self.report(step, dt, limit, &summary))
     }
 
     fn check_finite(&self, step: u64) -> Result<(), StepError> {
@@ -107,26 +110,7 @@ where
         Ok(())
     }
 
-    fn check_density(&self, step: u64) -> Result<(), StepError> {
-        let rho0 = self.eos.reference_density().to_f64();
-        let band = self.params.max_density_error;
-        for (particle, rho) in self.fluid.density().iter().enumerate() {
-            let ratio = rho.to_f64() / rho0;
-            if (ratio - 1.0).abs() > band {
-                return Err(StepError::DensityBlowUp { step, particle, ratio });
-            }
-        }
-        Ok(())
-    }
-
-    fn report(&self, step: u64, dt: f64, limit: Limit) -> StepReport {
-        let rho0 = self.eos.reference_density().to_f64();
-        let mut v2 = 0.0f64;
-        let mut drho = 0.0f64;
-        for i in 0..self.fluid.len() {
-            v2 = v2.max(self.fluid.vel()[i].length_squared().to_f64());
-            drho = drho.max((self.fluid.density()[i].to_f64() / rho0 - 1.0).abs());
-        }
+    fn report(&self, step: u64, dt: f64, limit: Limit, summary: &Summary) -> StepReport {
         let density_fallbacks = self.method.iter().filter(|m| !matches!(m, DensityMethod::Mls)).count();
         StepReport {
             step,
@@ -134,8 +118,8 @@ where
             dt,
             limit,
             limits: self.limits,
-            max_speed: v2.sqrt(),
-            max_density_error: drho,
+            max_speed: summary.max_speed,
+            max_density_error: summary.max_density_error,
             density_fallbacks,
         }
     }
