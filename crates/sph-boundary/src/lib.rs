@@ -34,7 +34,7 @@ pub mod shapes;
 mod wall;
 
 pub use adami::{FluidView, WallMotion, adami_extrapolate_into};
-pub use wall::{Slip, WallSet, WallTreatment};
+pub use wall::{Slip, WallSet, WallTreatment, Wetting};
 
 /// Errors describing wall geometry.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -73,6 +73,12 @@ pub enum GeometryError {
         extent: f64,
         /// The spacing, m.
         spacing: f64,
+    },
+    /// A wetting specification out of range.
+    #[error("wetting {wetting:?}: a contact angle must lie in [0, 180] deg, a factor be finite and >= 0")]
+    InvalidWetting {
+        /// The offending value.
+        wetting: crate::Wetting,
     },
     /// A wall set with no particles.
     #[error("a wall set needs at least one particle")]

@@ -35,6 +35,45 @@ pub enum Slip {
     FreeSlip,
 }
 
+/// How a liquid wets a wall: what a surface-tension model's fluid-wall (adhesion) coefficient
+/// is derived from. Models without wall adhesion ignore it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Wetting {
+    /// The static contact angle theta, degrees, in [0, 180] (default 90). A model maps it to
+    /// its adhesion coefficient, e.g. the Young-equation factor `(1 + cos theta) / 2` of Kondo
+    /// et al. (2007) (0 deg: full wetting, factor 1; 90 deg: 0.5; 180 deg: none).
+    ContactAngle(f64),
+    /// The fluid-wall coefficient relative to the fluid-fluid one, dimensionless, finite and
+    /// >= 0 (e.g. 0 for a literal phase Kronecker delta: no adhesion).
+    Factor(f64),
+}
+
+impl Default for Wetting {
+    fn default() -> Self {
+        Wetting::ContactAngle(90.0)
+    }
+}
+
+impl Wetting {
+    /// The Young-equation factor `(1 + cos theta) / 2` for a contact angle, or the factor given.
+    pub fn young_factor(self) -> f64 {
+        match self {
+            Wetting::ContactAngle(theta) => 0.5 * (1.0 + theta.to_radians().cos()),
+            Wetting::Factor(f) => f,
+        }
+    }
+
+    /// Checks the value: an angle in [0, 180] deg, a factor finite and >= 0.
+    pub fn validate(self) -> Result<Self, GeometryError> {
+        let ok = match self {
+            Wetting::ContactAngle(t) => (0.0..=180.0).contains(&t),
+            Wetting::Factor(f) => f.is_finite() && f >= 0.0,
+        };
+        if ok { Ok(self) } else { Err(GeometryError::InvalidWetting { wetting: self }) }
+    }
+}
+
 /// A wall or solid body: particle positions filling the solid to at least the kernel support,
 /// its prescribed motion, pressure treatment and slip condition.
 ///
@@ -47,6 +86,7 @@ pub struct WallSet<S: Space> {
     velocity: S::Vector,
     treatment: WallTreatment,
     slip: Slip,
+    wetting: Wetting,
 }
 
 impl<S: Space> WallSet<S> {
@@ -66,6 +106,7 @@ impl<S: Space> WallSet<S> {
             velocity: S::Vector::ZERO,
             treatment: WallTreatment::default(),
             slip: Slip::default(),
+            wetting: Wetting::default(),
         })
     }
 
@@ -89,6 +130,20 @@ impl<S: Space> WallSet<S> {
     pub fn with_slip(mut self, slip: Slip) -> Self {
         self.slip = slip;
         self
+    }
+
+    /// Sets how the liquid wets this wall (default [`Wetting::ContactAngle`]`(90.0)`).
+    ///
+    /// Errors: [`GeometryError::InvalidWetting`] for an angle outside [0, 180] deg or a negative
+    /// or non-finite factor.
+    pub fn with_wetting(mut self, wetting: Wetting) -> Result<Self, GeometryError> {
+        self.wetting = wetting.validate()?;
+        Ok(self)
+    }
+
+    /// How the liquid wets this wall.
+    pub fn wetting(&self) -> Wetting {
+        self.wetting
     }
 
     /// Particle positions, m.

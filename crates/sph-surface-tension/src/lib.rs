@@ -1,9 +1,212 @@
 //! # sph-surface-tension
 //!
-//! Surface tension by the inter-particle potential of Kondo, Koshizuka, Suzuki & Takimoto
-//! (2007), `F_ij = C (r - d)(r - 2h) e_ij` with `C` calibrated from sigma by the lattice sum
-//! `S_E`, wall wettability from a contact angle, and one classic alternative for comparison
-//! (physics.md §A.3).
+//! Surface tension and wall wettability for SPH, behind one trait, [`SurfaceTension`]
+//! (physics.md §A.3):
 //!
-//! Status: a documented skeleton; the models arrive with the surface-tension work. It holds no
-//! public items yet.
+//! - [`Kondo`] (default model, Natsui et al. 2020): the inter-particle potential force of Kondo,
+//!   Koshizuka, Suzuki & Takimoto (2007), `F_ij = C delta_ij (r - d)(r - r_e) e_ij`, with
+//!   `C = 2 sigma d^(D-1) / S_E` calibrated by the lattice sum [`kondo_lattice_sum`] for the
+//!   dimension and `r_e = 2h` in use, and wall adhesion `delta_fs = (1 + cos theta) / 2`.
+//! - [`Akinci`]: the cohesion, curvature and adhesion forces of Akinci, Akinci & Teschner (2013),
+//!   calibrated from sigma by the same lattice-energy argument, for comparison.
+//! - [`NoSurfaceTension`]: nothing; a solver skips the sweep entirely.
+//!
+//! How a liquid wets each wall is a property of the wall
+//! ([`Wetting`](sph_boundary::Wetting), set with `WallSet::with_wetting`); each model maps it
+//! to its fluid-wall coefficient.
+//!
+//! ## Example: the paper's slag calibration
+//!
+//! ```
+//! use sph_surface_tension::{Calibration, Kondo, SurfaceTension};
+//! use sph_core::D3;
+//! // sigma = 0.5 N/m, d = 1 mm, h = 1.15 mm (r_e = 2h), rho = 2600 kg/m^3.
+//! let mut st = Kondo::new(0.5)?;
+//! let lattice = Calibration::new::<D3<f64>>(1e-3, 2.3e-3, 2600.0)?;
+//! SurfaceTension::<D3<f64>>::calibrate(&mut st, &lattice)?;
+//! let c = st.coefficient().unwrap();
+//! assert!((c - 453.8).abs() < 0.1); // N/m^2, physics.md §A.3
+//! # Ok::<(), sph_surface_tension::SurfaceTensionError>(())
+//! ```
+
+mod akinci;
+mod calibration;
+mod kondo;
+
+pub use akinci::{Akinci, akinci_adhesion_shape, akinci_cohesion_shape};
+pub use calibration::{Calibration, column_pair_sum};
+pub use kondo::{Kondo, kondo_lattice_sum, kondo_shape};
+
+use sph_boundary::Wetting;
+use sph_core::{Csr, Par, Periodicity, Space};
+use sph_kernels::Kernel;
+
+/// Errors of surface-tension models.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SurfaceTensionError {
+    /// The surface tension coefficient is negative or not finite.
+    #[error("surface tension {sigma} N/m must be finite and >= 0")]
+    InvalidSigma {
+        /// The offending value, N/m.
+        sigma: f64,
+    },
+    /// A calibration length (spacing or cut-off) is not finite and positive, or the cut-off
+    /// does not exceed the spacing.
+    #[error("calibration needs 0 < spacing ({spacing} m) < cut-off ({cutoff} m), both finite")]
+    InvalidLengths {
+        /// Particle spacing, m.
+        spacing: f64,
+        /// Cut-off radius, m.
+        cutoff: f64,
+    },
+    /// The rest density is not finite and positive.
+    #[error("rest density {density} kg/m^3 must be finite and positive")]
+    InvalidDensity {
+        /// The offending value, kg/m^3.
+        density: f64,
+    },
+    /// The lattice sum that calibrates the model is not positive (the cut-off is too short for
+    /// any pair across a plane to interact).
+    #[error("lattice sum {sum} across a plane is not positive: the cut-off is too short")]
+    DegenerateLatticeSum {
+        /// The sum found.
+        sum: f64,
+    },
+}
+
+/// The stability limits a surface-tension model adds to the time-step control, s
+/// (`f64::INFINITY` where a limit does not apply). physics.md §A.6.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceLimits {
+    /// Capillary-wave limit `0.25 sqrt(rho h^3 / (2 pi sigma))` (Brackbill et al. 1992;
+    /// Morris 2000).
+    pub capillary: f64,
+    /// Pair-spring limit `0.1 * 2 pi / omega`, `omega = sqrt(2 k / m)` with `k` the pair force's
+    /// stiffness `|dF/dr|` at `r = d` and `m` the particle mass (physics.md §A.6).
+    pub pair_spring: f64,
+}
+
+impl SurfaceLimits {
+    /// No limit.
+    pub const NONE: Self = Self { capillary: f64::INFINITY, pair_spring: f64::INFINITY };
+
+    /// The limits for surface tension `sigma` (N/m), smoothing length `h` (m), rest density
+    /// `rho` (kg/m^3), pair stiffness `k` (N/m in 3D, N/m^2 in 2D) and particle mass `m`
+    /// (kg, kg/m in 2D).
+    pub fn evaluate(sigma: f64, h: f64, rho: f64, k: f64, m: f64) -> Self {
+        let capillary = if sigma > 0.0 {
+            0.25 * (rho * h * h * h / (2.0 * core::f64::consts::PI * sigma)).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        let pair_spring = if k > 0.0 && m > 0.0 {
+            0.1 * 2.0 * core::f64::consts::PI / (2.0 * k / m).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        Self { capillary, pair_spring }
+    }
+}
+
+/// A wall set as a surface-tension model sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct WallView<'a, S: Space> {
+    /// Wall particle positions, m.
+    pub pos: &'a [S::Vector],
+    /// Fluid targets -> this wall's particles (within the kernel support).
+    pub neighbors: &'a Csr,
+    /// How the liquid wets this wall.
+    pub wetting: Wetting,
+}
+
+/// What a surface-tension model reads during a step.
+#[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
+pub struct SurfaceContext<'a, S: Space> {
+    /// Fluid positions, m.
+    pub pos: &'a [S::Vector],
+    /// Fluid masses, kg (kg/m in 2D).
+    pub mass: &'a [S::Real],
+    /// Fluid densities, kg/m^3 (kg/m^2 in 2D).
+    pub density: &'a [S::Real],
+    /// The fluid-fluid neighbor list (self included), within the kernel support `2h`.
+    pub neighbors: &'a Csr,
+    /// The wall sets.
+    pub walls: &'a [WallView<'a, S>],
+    /// Periodic axes.
+    pub periodic: &'a Periodicity<S>,
+    /// How sweeps run.
+    pub par: Par,
+}
+
+impl<'a, S: Space> SurfaceContext<'a, S> {
+    /// A context; see the fields for units.
+    pub fn new(
+        pos: &'a [S::Vector],
+        mass: &'a [S::Real],
+        density: &'a [S::Real],
+        neighbors: &'a Csr,
+        walls: &'a [WallView<'a, S>],
+        periodic: &'a Periodicity<S>,
+        par: Par,
+    ) -> Self {
+        Self { pos, mass, density, neighbors, walls, periodic, par }
+    }
+}
+
+/// A surface-tension (cohesion and adhesion) model.
+///
+/// A solver calls [`calibrate`](Self::calibrate) once when it knows the particle spacing, cut-off
+/// and rest density, then [`accelerate`](Self::accelerate) every time it evaluates forces, and
+/// adds [`limits`](Self::limits) to its time-step control. Implementing a model is one `impl`.
+pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
+    /// False for [`NoSurfaceTension`]: a solver then skips the sweep and its limits.
+    const ACTIVE: bool = true;
+    /// Short name for reports.
+    fn name(&self) -> &'static str;
+    /// The surface tension coefficient sigma, N/m.
+    fn sigma(&self) -> f64;
+    /// Fixes the model's coefficients for a lattice (spacing, cut-off, rest density).
+    fn calibrate(&mut self, calibration: &Calibration) -> Result<(), SurfaceTensionError>;
+    /// Adds the surface-tension acceleration (m/s^2) of every fluid particle to `acc`.
+    /// Called only after [`calibrate`](Self::calibrate).
+    fn accelerate<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [S::Vector]);
+    /// The time-step limits this model imposes (after calibration).
+    fn limits(&self) -> SurfaceLimits;
+}
+
+/// No surface tension: the solver runs no sweep and adds no limit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NoSurfaceTension;
+
+impl<S: Space> SurfaceTension<S> for NoSurfaceTension {
+    const ACTIVE: bool = false;
+    fn name(&self) -> &'static str {
+        "none"
+    }
+    fn sigma(&self) -> f64 {
+        0.0
+    }
+    fn calibrate(&mut self, _calibration: &Calibration) -> Result<(), SurfaceTensionError> {
+        Ok(())
+    }
+    fn accelerate<K: Kernel<S>>(
+        &mut self,
+        _kernel: &K,
+        _ctx: &SurfaceContext<'_, S>,
+        _acc: &mut [S::Vector],
+    ) {
+    }
+    fn limits(&self) -> SurfaceLimits {
+        SurfaceLimits::NONE
+    }
+}
+
+pub(crate) fn check_sigma(sigma: f64) -> Result<f64, SurfaceTensionError> {
+    if sigma.is_finite() && sigma >= 0.0 {
+        Ok(sigma)
+    } else {
+        Err(SurfaceTensionError::InvalidSigma { sigma })
+    }
+}

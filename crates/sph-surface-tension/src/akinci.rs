@@ -1,0 +1,196 @@
+//! Cohesion, curvature and adhesion after Akinci, Akinci & Teschner (2013).
+
+use sph_core::{NeighborList, Real, Space, Vector};
+use sph_kernels::Kernel;
+
+use crate::{
+    Calibration, SurfaceContext, SurfaceLimits, SurfaceTension, SurfaceTensionError, check_sigma,
+    column_pair_sum,
+};
+
+/// Akinci's cohesion spline in `q = r / r_e`, scaled to peak at 1:
+/// `64 (1 - q)^3 q^3` for `1/2 < q <= 1`, `64 [2 (1 - q)^3 q^3 - 1/64]` for `0 < q <= 1/2`,
+/// 0 otherwise (Akinci et al. 2013, Eq. 2, without its normalisation constant, which the
+/// calibration absorbs). Positive attracts; negative (below `q = 0.27`) repels.
+pub fn akinci_cohesion_shape(q: f64) -> f64 {
+    if q <= 0.0 || q > 1.0 {
+        0.0
+    } else {
+        let c = (1.0 - q).powi(3) * q.powi(3);
+        if q > 0.5 { 64.0 * c } else { 64.0 * (2.0 * c - 1.0 / 64.0) }
+    }
+}
+
+/// Akinci's adhesion spline in `q = r / r_e`: `(-4 q^2 + 6 q - 2)^(1/4)` for `1/2 < q <= 1`,
+/// 0 otherwise (Akinci et al. 2013, Eq. 7, without its normalisation constant); peaks at
+/// `2^(-1/2)` at `q = 3/4`. Attractive only.
+pub fn akinci_adhesion_shape(q: f64) -> f64 {
+    if q <= 0.5 || q > 1.0 { 0.0 } else { (-4.0 * q * q + 6.0 * q - 2.0).max(0.0).powf(0.25) }
+}
+
+/// `int_q^1 c(t) dt` of [`akinci_cohesion_shape`] (closed form).
+fn cohesion_binding(q: f64) -> f64 {
+    // P(t) = int (1 - t)^3 t^3 dt = t^4/4 - 3 t^5/5 + t^6/2 - t^7/7.
+    let p = |t: f64| t.powi(4) / 4.0 - 3.0 * t.powi(5) / 5.0 + t.powi(6) / 2.0 - t.powi(7) / 7.0;
+    if q >= 1.0 {
+        0.0
+    } else if q > 0.5 {
+        64.0 * (p(1.0) - p(q))
+    } else {
+        64.0 * (p(1.0) - p(0.5) + 2.0 * (p(0.5) - p(q)) - (0.5 - q) / 64.0)
+    }
+}
+
+/// `int_q^1 a(t) dt` of [`akinci_adhesion_shape`] (Simpson's rule, 256 intervals).
+fn adhesion_binding(q: f64) -> f64 {
+    let a = q.max(0.5);
+    if a >= 1.0 {
+        return 0.0;
+    }
+    let n = 256;
+    let step = (1.0 - a) / n as f64;
+    let mut s = akinci_adhesion_shape(a) + akinci_adhesion_shape(1.0);
+    for k in 1..n {
+        let w = if k % 2 == 1 { 4.0 } else { 2.0 };
+        s += w * akinci_adhesion_shape(a + k as f64 * step);
+    }
+    s * step / 3.0
+}
+
+/// Surface tension after Akinci, Akinci & Teschner (2013), ACM TOG 32(6):182, with the
+/// coefficients calibrated from sigma by the lattice-energy argument of Kondo et al. (2007).
+///
+/// Per pair (`q = r / r_e`, `e_ij = (x_i - x_j)/r`, `K_ij = 2 rho0 / (rho_i + rho_j)`):
+///
+/// - cohesion `F_ij = -gamma K_ij c(q) / r_e e_ij` ([`akinci_cohesion_shape`]);
+/// - curvature `F_ij = -gamma K_ij (n_i - n_j) / r_e`, with the outward normal
+///   `n_i = -r_e sum_j V_j grad_i W_ij` (dimensionless, `|n| ~ 1` at a surface, 0 inside);
+/// - adhesion to a wall particle `b`: `F_ib = -beta a(q) / r_e e_ib`
+///   ([`akinci_adhesion_shape`]).
+///
+/// `a_i = sum F / m_i`. `gamma` (J in 3D, J/m in 2D) makes the cohesion binding energy across a
+/// plane equal `2 sigma` per unit area: `gamma = 2 sigma d^(D-1) / S_c`, `S_c` the column sum
+/// ([`column_pair_sum`]) of `int_r^{r_e} c / r_e`. `beta = delta_fs beta_1`, with `beta_1` making
+/// a fully wetting wall (`delta_fs = 1`) bind like the liquid itself and `delta_fs` the wall's
+/// Young factor `(1 + cos theta)/2`. The original scales the forces by particle masses and a
+/// kernel normalisation; here both are absorbed into `gamma`, so the curvature and cohesion terms
+/// have equal weight. Cohesion and curvature are pairwise antisymmetric (momentum conserving).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Akinci {
+    sigma: f64,
+    calibrated: Option<(f64, f64, Calibration)>,
+}
+
+impl Akinci {
+    /// The model for surface tension `sigma` (N/m, finite, >= 0).
+    ///
+    /// Errors: [`SurfaceTensionError::InvalidSigma`].
+    pub fn new(sigma: f64) -> Result<Self, SurfaceTensionError> {
+        Ok(Self { sigma: check_sigma(sigma)?, calibrated: None })
+    }
+
+    /// The calibrated `(gamma, beta_1)`: cohesion (J, J/m in 2D) and full-wetting adhesion
+    /// coefficients; `None` before calibration.
+    pub fn coefficients(&self) -> Option<(f64, f64)> {
+        self.calibrated.map(|(g, b, _)| (g, b))
+    }
+}
+
+impl<S: Space> SurfaceTension<S> for Akinci {
+    fn name(&self) -> &'static str {
+        "akinci"
+    }
+
+    fn sigma(&self) -> f64 {
+        self.sigma
+    }
+
+    fn calibrate(&mut self, cal: &Calibration) -> Result<(), SurfaceTensionError> {
+        let re = cal.cutoff;
+        let s_c = column_pair_sum(cal.dim, cal.spacing, re, |r| cohesion_binding(r / re));
+        let s_a = column_pair_sum(cal.dim, cal.spacing, re, |r| adhesion_binding(r / re));
+        for sum in [s_c, s_a] {
+            if sum.is_nan() || sum <= 0.0 {
+                return Err(SurfaceTensionError::DegenerateLatticeSum { sum });
+            }
+        }
+        let gamma = 2.0 * self.sigma * cal.column_area() / s_c;
+        self.calibrated = Some((gamma, gamma * s_c / s_a, *cal));
+        Ok(())
+    }
+
+    fn accelerate<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [S::Vector]) {
+        let Some((gamma, beta1, cal)) = self.calibrated else { return };
+        let n = ctx.pos.len();
+        let re = S::Real::from_f64(cal.cutoff);
+        let rho0 = S::Real::from_f64(cal.rest_density);
+        // Outward normals.
+        let mut normals = vec![S::Vector::ZERO; n];
+        ctx.par.for_each_mut(&mut normals, |i, out| {
+            let x_i = ctx.pos[i];
+            let mut s = S::Vector::ZERO;
+            for &j in ctx.neighbors.neighbors(i) {
+                let j = j as usize;
+                let x_ij = ctx.periodic.displacement(x_i, ctx.pos[j]);
+                let r = x_ij.length();
+                if r > S::Real::ZERO {
+                    s += x_ij * (kernel.grad_factor(r) * ctx.mass[j] / ctx.density[j]);
+                }
+            }
+            *out = s * (-re);
+        });
+        let g = S::Real::from_f64(gamma) / re;
+        let betas: Vec<S::Real> =
+            ctx.walls.iter().map(|w| S::Real::from_f64(beta1 * w.wetting.young_factor()) / re).collect();
+        let normals = &normals;
+        ctx.par.for_each_mut(acc, |i, a| {
+            let x_i = ctx.pos[i];
+            let n_i = normals[i];
+            let mut f = S::Vector::ZERO;
+            for &j in ctx.neighbors.neighbors(i) {
+                let j = j as usize;
+                if j == i {
+                    continue;
+                }
+                let x_ij = ctx.periodic.displacement(x_i, ctx.pos[j]);
+                let r = x_ij.length();
+                if r == S::Real::ZERO || r > re {
+                    continue;
+                }
+                let k_ij = S::Real::TWO * rho0 / (ctx.density[i] + ctx.density[j]);
+                let c = S::Real::from_f64(akinci_cohesion_shape((r / re).to_f64()));
+                f -= (x_ij * (c / r) + (n_i - normals[j])) * (g * k_ij);
+            }
+            for (w, &beta) in ctx.walls.iter().zip(&betas) {
+                if beta == S::Real::ZERO {
+                    continue;
+                }
+                for &j in w.neighbors.neighbors(i) {
+                    let x_ij = ctx.periodic.displacement(x_i, w.pos[j as usize]);
+                    let r = x_ij.length();
+                    if r == S::Real::ZERO || r > re {
+                        continue;
+                    }
+                    let a_s = S::Real::from_f64(akinci_adhesion_shape((r / re).to_f64()));
+                    f -= x_ij * (beta * a_s / r);
+                }
+            }
+            *a += f / ctx.mass[i];
+        });
+    }
+
+    fn limits(&self) -> SurfaceLimits {
+        match self.calibrated {
+            Some((gamma, _, cal)) => {
+                // Stiffness |dF/dr| at r = d by a central difference of the cohesion force.
+                let (re, d) = (cal.cutoff, cal.spacing);
+                let dq = 1e-4;
+                let q = d / re;
+                let slope = (akinci_cohesion_shape(q + dq) - akinci_cohesion_shape(q - dq)) / (2.0 * dq);
+                let k = gamma * slope.abs() / (re * re);
+                SurfaceLimits::evaluate(self.sigma, cal.smoothing_length(), cal.rest_density, k, cal.mass())
+            }
+            None => SurfaceLimits::NONE,
+        }
+    }
+}

@@ -1,0 +1,193 @@
+//! Surface-tension models: calibration constants, pair-force signs, limits, momentum.
+
+use sph_boundary::Wetting;
+use sph_core::{Csr, D2, D3, Par, Periodicity, Real, Space, Vector, lattice, real};
+use sph_kernels::WendlandC4;
+use sph_surface_tension::{
+    Akinci, Calibration, Kondo, NoSurfaceTension, SurfaceContext, SurfaceTension, SurfaceTensionError,
+    WallView, akinci_adhesion_shape, akinci_cohesion_shape, kondo_lattice_sum, kondo_shape,
+};
+
+const D: f64 = 1e-3;
+const RE: f64 = 2.3e-3;
+
+fn calibrated<S: Space, M: SurfaceTension<S>>(mut m: M, rho: f64) -> M {
+    m.calibrate(&Calibration::new::<S>(D, RE, rho).unwrap()).unwrap();
+    m
+}
+
+/// Accelerations of a particle set with all-pairs neighbor lists (and optional wall).
+fn accelerations<S: Space, M: SurfaceTension<S>>(
+    m: &mut M,
+    pos: &[S::Vector],
+    rho: f64,
+    walls: &[WallView<'_, S>],
+) -> Vec<S::Vector> {
+    let n = pos.len();
+    let all: Vec<Vec<u32>> = (0..n).map(|_| (0..n as u32).collect()).collect();
+    let csr = Csr::from_lists(&all);
+    let mass = vec![real::<S>(rho * D.powi(S::DIM as i32)); n];
+    let density = vec![real::<S>(rho); n];
+    let periodic = Periodicity::<S>::none();
+    let kernel = WendlandC4::<S>::new(real::<S>(RE / 2.0)).unwrap();
+    let ctx = SurfaceContext::new(pos, &mass, &density, &csr, walls, &periodic, Par::Seq);
+    let mut acc = vec![S::Vector::ZERO; n];
+    m.accelerate(&kernel, &ctx, &mut acc);
+    acc
+}
+
+fn pair_x<S: Space>(r: f64) -> Vec<S::Vector> {
+    vec![S::Vector::ZERO, S::Vector::from_components([real::<S>(r), real::<S>(0.0), real::<S>(0.0)])]
+}
+
+#[test]
+fn kondo_lattice_sums_match_physics_md() {
+    // physics.md §A.3: r_e = 2.3 d -> 2.2037 d^3 (3D), 1.0373 d^3 (2D); 3.1 d -> 26.458, 9.697.
+    for (dim, re, want) in [(3, 2.3, 2.2037), (2, 2.3, 1.0373), (3, 3.1, 26.458), (2, 3.1, 9.697)] {
+        let got = kondo_lattice_sum(dim, 1.0, re);
+        assert!((got / want - 1.0).abs() < 1e-4, "dim {dim}, r_e {re} d: S_E = {got}, want {want}");
+        // Scales as d^3.
+        let scaled = kondo_lattice_sum(dim, 2e-3, re * 2e-3) / 8e-9;
+        assert!((scaled / got - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn kondo_shape_derivative_is_the_pair_force_profile() {
+    for k in 1..200 {
+        let r = k as f64 * RE / 200.0;
+        let h = 1e-9;
+        let de = (kondo_shape(r + h, D, RE) - kondo_shape(r - h, D, RE)) / (2.0 * h);
+        let want = if r < RE { (r - D) * (r - RE) } else { 0.0 };
+        assert!((de - want).abs() < 1e-9 * RE * RE, "r = {r}: {de} vs {want}");
+    }
+    assert_eq!(kondo_shape(RE, D, RE), 0.0);
+}
+
+#[test]
+fn paper_slag_coefficient_and_limits() {
+    // physics.md §A.3 and §A.6: C = 453.8 N/m^2; pair force 1.8e-4 N at 1.5 d; capillary
+    // limit 2.8e-4 s; pair-spring period 9.3e-3 s -> limit 9.3e-4 s.
+    let st = calibrated::<D3<f64>, _>(Kondo::new(0.5).unwrap(), 2600.0);
+    let c = st.coefficient().unwrap();
+    assert!((c - 453.8).abs() < 0.1, "C = {c}");
+    let f = st.pair_force(1.5 * D).abs();
+    assert!((f - 1.8e-4).abs() < 0.05e-4, "|F(1.5 d)| = {f}");
+    let l = SurfaceTension::<D3<f64>>::limits(&st);
+    assert!((l.capillary - 2.8e-4).abs() < 0.05e-4, "capillary {}", l.capillary);
+    assert!((l.pair_spring - 9.3e-4).abs() < 0.1e-4, "pair spring {}", l.pair_spring);
+}
+
+fn pair_signs<S: Space, M: SurfaceTension<S> + Clone>(model: M, name: &str) {
+    let mut m = calibrated::<S, _>(model, 1000.0);
+    // Particle 0 at the origin, particle 1 at +x r: attraction gives a_0.x > 0.
+    for (r, sign) in [(1.5 * D, 1.0), (0.8 * D, -1.0), (2.0 * D, 1.0)] {
+        let a = accelerations::<S, _>(&mut m, &pair_x::<S>(r), 1000.0, &[]);
+        let ax = a[0].to_components()[0].to_f64();
+        let ax1 = a[1].to_components()[0].to_f64();
+        assert!(ax * sign > 0.0, "{name}: r = {r}: a_0.x = {ax} has the wrong sign");
+        assert!((ax + ax1).abs() <= 1e-12 * ax.abs(), "{name}: pair force not antisymmetric");
+    }
+    for r in [RE, 1.01 * RE, 3.0 * RE] {
+        let a = accelerations::<S, _>(&mut m, &pair_x::<S>(r), 1000.0, &[]);
+        assert_eq!(a[0], S::Vector::ZERO, "{name}: force beyond the cut-off at {r}");
+    }
+}
+
+#[test]
+fn kondo_pair_attracts_at_1_5d_repels_at_0_8d_and_vanishes_at_d_and_beyond_2h() {
+    pair_signs::<D2<f64>, _>(Kondo::new(1.0).unwrap(), "kondo 2D");
+    pair_signs::<D3<f64>, _>(Kondo::new(1.0).unwrap(), "kondo 3D");
+    for dim3 in [false, true] {
+        let a = if dim3 {
+            let mut m = calibrated::<D3<f64>, _>(Kondo::new(1.0).unwrap(), 1000.0);
+            accelerations::<D3<f64>, _>(&mut m, &pair_x::<D3<f64>>(D), 1000.0, &[])[0].length()
+        } else {
+            let mut m = calibrated::<D2<f64>, _>(Kondo::new(1.0).unwrap(), 1000.0);
+            accelerations::<D2<f64>, _>(&mut m, &pair_x::<D2<f64>>(D), 1000.0, &[])[0].length()
+        };
+        assert!(a < 1e-9, "force at r = d: {a}");
+    }
+}
+
+#[test]
+fn akinci_pair_forces_have_the_expected_signs() {
+    // Cohesion spline: repulsive below q = 0.27, attractive above; adhesion attractive only.
+    assert!(akinci_cohesion_shape(0.2) < 0.0 && akinci_cohesion_shape(0.4) > 0.0);
+    assert!((akinci_cohesion_shape(0.5) - 1.0).abs() < 1e-12);
+    assert_eq!(akinci_adhesion_shape(0.5), 0.0);
+    assert!((akinci_adhesion_shape(0.75) - 0.5f64.sqrt()).abs() < 1e-12);
+    // Two isolated particles: the normals are opposite, so the curvature term pushes them apart;
+    // cohesion dominates at 1.5 d and beyond; no force past the cut-off.
+    let mut m = calibrated::<D2<f64>, _>(Akinci::new(1.0).unwrap(), 1000.0);
+    let a = accelerations::<D2<f64>, _>(&mut m, &pair_x::<D2<f64>>(3.0 * RE), 1000.0, &[]);
+    assert_eq!(a[0], sph_core::glam::DVec2::ZERO);
+    let a = accelerations::<D2<f64>, _>(&mut m, &pair_x::<D2<f64>>(1.5 * D), 1000.0, &[]);
+    assert!((a[0] + a[1]).length() <= 1e-12 * a[0].length(), "not antisymmetric");
+}
+
+#[test]
+fn wall_adhesion_scales_with_the_young_factor() {
+    // One fluid particle 1.5 d above one wall particle.
+    let fluid = vec![sph_core::glam::DVec2::new(0.0, 1.5 * D)];
+    let wall = vec![sph_core::glam::DVec2::ZERO];
+    let wall_list = Csr::from_lists(&[vec![0]]);
+    let mut m = calibrated::<D2<f64>, _>(Kondo::new(1.0).unwrap(), 1000.0);
+    let mut pull = |w: Wetting| {
+        let views = [WallView { pos: &wall, neighbors: &wall_list, wetting: w }];
+        accelerations::<D2<f64>, _>(&mut m, &fluid, 1000.0, &views)[0].y
+    };
+    let full = pull(Wetting::ContactAngle(0.0));
+    assert!(full < 0.0, "a fully wetting wall attracts: {full}");
+    for theta in [60.0f64, 90.0, 120.0, 160.0, 180.0] {
+        let want = full * 0.5 * (1.0 + theta.to_radians().cos());
+        let got = pull(Wetting::ContactAngle(theta));
+        assert!((got - want).abs() <= 1e-12 * full.abs(), "theta {theta}: {got} vs {want}");
+    }
+    assert_eq!(pull(Wetting::Factor(0.0)), 0.0);
+}
+
+fn momentum_of_random_cloud<S: Space, M: SurfaceTension<S>>(model: M) -> f64 {
+    // A jittered lattice block: total surface-tension force sums to round-off.
+    let mut pos = lattice::cell_centred_lattice::<S>(S::Vector::ZERO, [8; 3], real::<S>(D));
+    for (k, x) in pos.iter_mut().enumerate() {
+        let c = x.to_components();
+        let j = |s: usize| real::<S>(0.2 * D * ((k * 7919 + s * 104_729) % 1000) as f64 / 1000.0 - 0.1 * D);
+        *x = S::Vector::from_components([c[0] + j(1), c[1] + j(2), c[2] + j(3)]);
+    }
+    let mut m = calibrated::<S, _>(model, 1000.0);
+    let a = accelerations::<S, _>(&mut m, &pos, 1000.0, &[]);
+    let total = a.iter().fold(S::Vector::ZERO, |s, &x| s + x);
+    let scale: f64 = a.iter().map(|x| x.length().to_f64()).fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    total.length().to_f64() / scale
+}
+
+#[test]
+fn fluid_forces_conserve_linear_momentum() {
+    for rel in [
+        momentum_of_random_cloud::<D2<f64>, _>(Kondo::new(1.0).unwrap()),
+        momentum_of_random_cloud::<D3<f64>, _>(Kondo::new(1.0).unwrap()),
+        momentum_of_random_cloud::<D2<f64>, _>(Akinci::new(1.0).unwrap()),
+        momentum_of_random_cloud::<D3<f64>, _>(Akinci::new(1.0).unwrap()),
+    ] {
+        assert!(rel < 1e-12, "|sum F| / max |F| = {rel}");
+    }
+}
+
+#[test]
+fn bad_input_is_refused_with_the_value() {
+    assert_eq!(Kondo::new(-1.0), Err(SurfaceTensionError::InvalidSigma { sigma: -1.0 }));
+    assert!(matches!(Akinci::new(f64::NAN), Err(SurfaceTensionError::InvalidSigma { .. })));
+    assert_eq!(
+        Calibration::new::<D2<f64>>(1e-3, 1e-3, 1000.0),
+        Err(SurfaceTensionError::InvalidLengths { spacing: 1e-3, cutoff: 1e-3 })
+    );
+    assert_eq!(
+        Calibration::new::<D2<f64>>(1e-3, 2e-3, 0.0),
+        Err(SurfaceTensionError::InvalidDensity { density: 0.0 })
+    );
+    assert!(Wetting::ContactAngle(181.0).validate().is_err());
+    assert!(Wetting::Factor(-0.1).validate().is_err());
+    assert_eq!(SurfaceTension::<D2<f64>>::limits(&NoSurfaceTension).capillary, f64::INFINITY);
+}
