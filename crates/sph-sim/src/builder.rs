@@ -12,6 +12,7 @@ use crate::sim::{Params, Simulation};
 use crate::wall::Wall;
 use crate::{BuildError, DensityMode, NegativePressure, Shifting, TimeStep, VelocityGradient, ViscosityMean};
 use sph_rheology::{Newtonian, Rheology};
+use sph_surface_tension::{Calibration, NoSurfaceTension, SurfaceTension};
 
 /// Builds a [`Simulation`]: a weakly compressible SPH scene with fluid, walls and the scheme's
 /// parameters, each validated by [`SimulationBuilder::build`] with a typed [`BuildError`].
@@ -50,9 +51,11 @@ pub struct SimulationBuilder<
     E = Tait<RealOf<S>>,
     P = (),
     R = Newtonian<RealOf<S>>,
+    T = NoSurfaceTension,
 > {
     core: Core<S>,
     rheology: R,
+    surface: T,
     eos: Option<E>,
     extra: P,
     kernel: PhantomData<K>,
@@ -75,6 +78,7 @@ struct Core<S: Space> {
     artificial: f64,
     max_density_error: f64,
     reinit_near_walls: bool,
+    diffusion: f64,
     negative: NegativePressure,
     density: DensityMode,
     mls: MlsConfig,
@@ -107,6 +111,7 @@ impl<S: Space> SimulationBuilder<S> {
                 artificial: 0.0,
                 max_density_error: 0.5,
                 reinit_near_walls: true,
+                diffusion: 0.0,
                 negative: NegativePressure::default(),
                 density: DensityMode::default(),
                 mls: MlsConfig::default(),
@@ -118,6 +123,7 @@ impl<S: Space> SimulationBuilder<S> {
                 par: Par::Rayon,
             },
             rheology: Newtonian::inviscid(),
+            surface: NoSurfaceTension,
             eos: None,
             extra: (),
             kernel: PhantomData,
@@ -125,7 +131,7 @@ impl<S: Space> SimulationBuilder<S> {
     }
 }
 
-impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P, Newtonian<RealOf<S>>> {
+impl<S: Space, K, E, P, T> SimulationBuilder<S, K, E, P, Newtonian<RealOf<S>>, T> {
     /// A constant dynamic viscosity eta, Pa s (default 0: no viscous term, and no cost;
     /// finite, >= 0). Morris et al. (1997) laminar operator (physics.md §A.3).
     pub fn viscosity(mut self, eta: f64) -> Self {
@@ -143,11 +149,26 @@ impl<S: Space, K, E, P> SimulationBuilder<S, K, E, P, Newtonian<RealOf<S>>> {
     }
 }
 
-impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
+impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// A viscosity model (physics.md §A.5): the viscosity of each particle follows from its
     /// shear rate every step; the viscous time-step limit uses [`Rheology::max_viscosity`].
-    pub fn rheology<R2: Rheology<RealOf<S>>>(self, model: R2) -> SimulationBuilder<S, K, E, P, R2> {
+    pub fn rheology<R2: Rheology<RealOf<S>>>(self, model: R2) -> SimulationBuilder<S, K, E, P, R2, T> {
         self.map(PhantomData, |b| b.eos.take(), |b| b.extra, |_| model)
+    }
+    /// A surface-tension model (physics.md §A.3), e.g.
+    /// [`Kondo`](sph_surface_tension::Kondo)`::new(sigma)`: calibrated at
+    /// [`build`](Self::build) for the spacing d, cut-off 2h and rest density in use; its
+    /// capillary and pair-spring limits join the time-step control. How the liquid wets each
+    /// wall is the wall's [`Wetting`](sph_boundary::Wetting) (`WallSet::with_wetting`).
+    pub fn surface_tension<T2: SurfaceTension<S>>(self, model: T2) -> SimulationBuilder<S, K, E, P, R, T2> {
+        SimulationBuilder {
+            core: self.core,
+            rheology: self.rheology,
+            surface: model,
+            eos: self.eos,
+            extra: self.extra,
+            kernel: self.kernel,
+        }
     }
     /// How a pair's viscosity is formed from the two particles' (default arithmetic mean).
     pub fn viscosity_mean(mut self, mean: ViscosityMean) -> Self {
@@ -217,6 +238,18 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
     /// 0.5, range (0, 1]; weakly compressible flow stays within about 0.01).
     pub fn max_density_error(mut self, band: f64) -> Self {
         self.core.max_density_error = band;
+        self
+    }
+    /// Density diffusion of Molteni & Colagrossi (2009), Comput. Phys. Commun. 180:861, in the
+    /// continuity equation: `d rho_i/dt += delta h c0 sum_j 2 (rho_j - rho_i)
+    /// (x_ji . grad_i W_ij) / (r^2 + 0.01 h^2) V_j` over fluid pairs (dimensionless delta,
+    /// default 0 = off, typical 0.1; finite, >= 0). It damps the density noise of the
+    /// continuity equation without tying density to particle positions, as the MLS
+    /// re-initialisation does; combine it with a long `reinit_every`. Applies only to
+    /// [`DensityMode::Continuity`]. It has the known hydrostatic bias of the original form
+    /// near free surfaces under gravity (Antuono et al. 2012).
+    pub fn density_diffusion(mut self, delta: f64) -> Self {
+        self.core.diffusion = delta;
         self
     }
     /// Whether the MLS re-initialisation of [`DensityMode::Continuity`] also applies to fluid
@@ -296,25 +329,25 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
         self
     }
     /// Switches the kernel type (built from h at [`build`](Self::build)).
-    pub fn kernel<K2>(self) -> SimulationBuilder<S, K2, E, P, R> {
+    pub fn kernel<K2>(self) -> SimulationBuilder<S, K2, E, P, R, T> {
         self.map(PhantomData, |b| b.eos.take(), |b| b.extra, |r| r)
     }
     /// Switches the equation-of-state type (built from rho0 and c0).
-    pub fn eos<E2>(self) -> SimulationBuilder<S, K, E2, P, R> {
+    pub fn eos<E2>(self) -> SimulationBuilder<S, K, E2, P, R, T> {
         self.map(PhantomData, |_| None, |b| b.extra, |r| r)
     }
     /// Uses a given equation of state (its own rho0 and c0 override the builder's).
     pub fn equation_of_state<E2: sph_eos::EquationOfState<RealOf<S>>>(
         mut self,
         eos: E2,
-    ) -> SimulationBuilder<S, K, E2, P, R> {
+    ) -> SimulationBuilder<S, K, E2, P, R, T> {
         self.core.rho0 = eos.reference_density().to_f64();
         self.core.c0 = eos.reference_sound_speed().to_f64();
         self.map(PhantomData, |_| Some(eos), |b| b.extra, |r| r)
     }
     /// Adds an extra pass, run after the built-in forces every time accelerations are
     /// evaluated; it may read every column and add to `acc` (its own forces).
-    pub fn pass<P2: Pass<S>>(self, pass: P2) -> SimulationBuilder<S, K, E, (P, P2), R>
+    pub fn pass<P2: Pass<S>>(self, pass: P2) -> SimulationBuilder<S, K, E, (P, P2), R, T>
     where
         P: Pass<S>,
     {
@@ -328,11 +361,18 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
         eos: impl FnOnce(&mut Parts<E, P>) -> Option<E2>,
         extra: impl FnOnce(Parts<E, P>) -> P2,
         rheology: impl FnOnce(R) -> R2,
-    ) -> SimulationBuilder<S, K2, E2, P2, R2> {
+    ) -> SimulationBuilder<S, K2, E2, P2, R2, T> {
         let mut parts = Parts { eos: self.eos, extra: self.extra };
         let eos = eos(&mut parts);
         let extra = extra(parts);
-        SimulationBuilder { core: self.core, rheology: rheology(self.rheology), eos, extra, kernel }
+        SimulationBuilder {
+            core: self.core,
+            rheology: rheology(self.rheology),
+            surface: self.surface,
+            eos,
+            extra,
+            kernel,
+        }
     }
 }
 
@@ -346,19 +386,20 @@ fn positive(value: f64) -> bool {
     value.is_finite() && value > 0.0
 }
 
-impl<S, K, E, P, R> SimulationBuilder<S, K, E, P, R>
+impl<S, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T>
 where
     S: Space,
     K: FromSmoothingLength<S>,
     E: FromReference<RealOf<S>>,
     P: Pass<S>,
     R: Rheology<RealOf<S>>,
+    T: SurfaceTension<S>,
 {
     /// Validates every parameter and particle, evaluates the initial state (neighbors,
     /// density, pressure, wall states, accelerations) and returns the scene.
     ///
     /// Errors: one [`BuildError`] variant per mistake, naming the value (see its docs).
-    pub fn build(self) -> Result<Simulation<S, K, E, P, R>, BuildError> {
+    pub fn build(self) -> Result<Simulation<S, K, E, P, R, T>, BuildError> {
         if let Some(e) = self.core.deferred {
             return Err(e);
         }
@@ -412,6 +453,7 @@ where
             par: self.core.par,
             max_density_error: self.core.max_density_error,
             reinit_near_walls: self.core.reinit_near_walls,
+            diffusion: self.core.diffusion,
             volume: self.core.spacing.powi(S::DIM as i32),
         };
         let mut walls = Vec::with_capacity(self.core.walls.len());
@@ -419,7 +461,15 @@ where
             walls.push(Wall::new(spec, &params, eos.reference_density(), support)?);
         }
         let grid = CellGrid::new(support, self.core.periodic)?;
-        let mut sim = Simulation::assemble(params, kernel, eos, self.extra, self.rheology, grid, walls);
+        let mut surface = self.surface;
+        if T::ACTIVE {
+            let cal =
+                Calibration::new::<S>(self.core.spacing, support.to_f64(), eos.reference_density().to_f64())
+                    .map_err(BuildError::SurfaceTension)?;
+            surface.calibrate(&cal).map_err(BuildError::SurfaceTension)?;
+        }
+        let mut sim =
+            Simulation::assemble(params, kernel, eos, self.extra, self.rheology, surface, grid, walls);
         if self.core.fluid.is_empty() {
             return Err(BuildError::EmptyFluid);
         }
@@ -429,7 +479,7 @@ where
     }
 }
 
-impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
+impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// Checks the physical and numerical settings that do not need the kernel or the EOS.
     fn validate_settings(&self) -> Result<(), BuildError> {
         if !(self.core.background.is_finite() && self.core.background >= 0.0) {
@@ -443,6 +493,9 @@ impl<S: Space, K, E, P, R> SimulationBuilder<S, K, E, P, R> {
         }
         if !(self.core.max_density_error > 0.0 && self.core.max_density_error <= 1.0) {
             return Err(BuildError::DensityBandOutOfRange { band: self.core.max_density_error });
+        }
+        if !(self.core.diffusion.is_finite() && self.core.diffusion >= 0.0) {
+            return Err(BuildError::DensityDiffusionInvalid { delta: self.core.diffusion });
         }
         if !(self.core.artificial.is_finite() && self.core.artificial >= 0.0) {
             return Err(BuildError::ArtificialViscosityInvalid { alpha: self.core.artificial });

@@ -98,6 +98,10 @@ pub enum Limit {
     Viscous,
     /// Body force `0.25 sqrt(h / a_max)` (Monaghan 1992), a_max the largest acceleration.
     BodyForce,
+    /// Capillary waves `0.25 sqrt(rho h^3 / (2 pi sigma))` (Brackbill et al. 1992; Morris 2000).
+    Capillary,
+    /// The surface-tension pair spring `0.1 * 2 pi / sqrt(2 k / m)` (physics.md §A.6).
+    PairSpring,
     /// The adaptive cap [`TimeStep::Adaptive::max`].
     Cap,
     /// A fixed dt chosen by the user.
@@ -110,6 +114,8 @@ impl fmt::Display for Limit {
             Limit::Acoustic => "acoustic",
             Limit::Viscous => "viscous",
             Limit::BodyForce => "body force",
+            Limit::Capillary => "capillary",
+            Limit::PairSpring => "pair spring",
             Limit::Cap => "cap",
             Limit::Fixed => "fixed",
         })
@@ -125,6 +131,10 @@ pub struct Limits {
     pub viscous: f64,
     /// `0.25 sqrt(h / a_max)`.
     pub body_force: f64,
+    /// Capillary-wave limit of the surface-tension model (infinite without one).
+    pub capillary: f64,
+    /// Pair-spring limit of the surface-tension model (infinite without one).
+    pub pair_spring: f64,
 }
 
 impl Limits {
@@ -134,7 +144,23 @@ impl Limits {
         let acoustic = 0.25 * h / (c_max + v_max);
         let viscous = if nu_max > 0.0 { 0.125 * h * h / nu_max } else { f64::INFINITY };
         let body_force = if a_max > 0.0 { 0.25 * (h / a_max).sqrt() } else { f64::INFINITY };
-        Self { acoustic, viscous, body_force }
+        Self { acoustic, viscous, body_force, capillary: f64::INFINITY, pair_spring: f64::INFINITY }
+    }
+
+    /// No limit at all.
+    pub const NONE: Self = Self {
+        acoustic: f64::INFINITY,
+        viscous: f64::INFINITY,
+        body_force: f64::INFINITY,
+        capillary: f64::INFINITY,
+        pair_spring: f64::INFINITY,
+    };
+
+    /// These limits with a surface-tension model's capillary and pair-spring limits, s.
+    pub fn with_surface(mut self, capillary: f64, pair_spring: f64) -> Self {
+        self.capillary = capillary;
+        self.pair_spring = pair_spring;
+        self
     }
 
     /// The smallest limit and which one it is.
@@ -145,6 +171,12 @@ impl Limits {
         }
         if self.body_force < best.0 {
             best = (self.body_force, Limit::BodyForce);
+        }
+        if self.capillary < best.0 {
+            best = (self.capillary, Limit::Capillary);
+        }
+        if self.pair_spring < best.0 {
+            best = (self.pair_spring, Limit::PairSpring);
         }
         best
     }

@@ -183,6 +183,15 @@ pub enum BuildError {
     /// Neighbor search refused the setup (periodic box too small, too many particles).
     #[error(transparent)]
     Neighbors(#[from] NeighborError),
+    /// The density diffusion coefficient is negative or not finite.
+    #[error("density diffusion delta {delta} must be finite and >= 0")]
+    DensityDiffusionInvalid {
+        /// The offending value.
+        delta: f64,
+    },
+    /// The surface-tension model could not be calibrated for this lattice.
+    #[error("surface tension: {0}")]
+    SurfaceTension(sph_surface_tension::SurfaceTensionError),
     /// The initial state did not evaluate.
     #[error("initial state: {0}")]
     Initial(Box<StepError>),

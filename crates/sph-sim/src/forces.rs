@@ -128,6 +128,10 @@ fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_j: T) -> T 
 /// exceeds `max_condition`. Without the correction a strained, anisotropic neighbourhood (a
 /// stagnation point) sees a spurious divergence that at h/d = 1.15 feeds a pressure
 /// instability.
+///
+/// With `diffusion = (delta h c0, 0.01 h^2) ` (m^2/s, m^2) the density diffusion of Molteni &
+/// Colagrossi (2009), `delta h c0 sum_j 2 (rho_j - rho_i) (x_ji . grad_i W_ij) / (r^2 + 0.01 h^2)
+/// V_j`, is added over fluid pairs.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
     kernel: &K,
@@ -137,6 +141,7 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
     target_density: &[S::Real],
     sets: &[(SetView<'_, S>, &[S::Vector])],
     max_condition: Option<f64>,
+    diffusion: Option<(S::Real, S::Real)>,
     par: Par,
     out: &mut [S::Real],
 ) {
@@ -144,14 +149,22 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
         let x_i = targets[i];
         let mut m = S::Matrix::ZERO;
         let mut g = S::Matrix::ZERO;
-        for (set, vel) in sets {
+        let mut diffuse = S::Real::ZERO;
+        for (k, (set, vel)) in sets.iter().enumerate() {
             for &j in set.neighbors.neighbors(i) {
                 let j = j as usize;
                 let x_ij = periodic.displacement(x_i, set.pos[j]);
-                let grad = x_ij * kernel.grad_factor(x_ij.length());
+                let r2 = x_ij.length_squared();
+                let grad = x_ij * kernel.grad_factor(r2.sqrt());
                 let vol = set.mass[j] / set.density[j];
                 m = m + S::Matrix::outer(grad, -x_ij).scale(vol);
                 g = g + S::Matrix::outer(vel[j] - target_vel[i], grad).scale(vol);
+                if let (0, Some((_, eps))) = (k, diffusion) {
+                    // 2 (rho_j - rho_i) (x_ji . grad_i W) / (r^2 + eps) V_j.
+                    diffuse -= S::Real::TWO * (set.density[j] - target_density[i]) * x_ij.dot(grad)
+                        / (r2 + eps)
+                        * vol;
+                }
             }
         }
         let l = max_condition
@@ -173,7 +186,7 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
                 div += l.entry(a, b) * g.entry(a, b);
             }
         }
-        *d = -target_density[i] * div;
+        *d = -target_density[i] * div + diffusion.map_or(S::Real::ZERO, |(dhc, _)| dhc * diffuse);
     });
 }
 

@@ -91,8 +91,9 @@ pub mod prelude {
     pub use sph_kernels::{CubicSpline, Kernel, MlsConfig, Neighborhood, SourceSet, WendlandC2, WendlandC4};
     pub use sph_neighbors::CellGrid;
 
-    pub use sph_boundary::{Slip, WallSet, WallTreatment};
+    pub use sph_boundary::{Slip, WallSet, WallTreatment, Wetting};
     pub use sph_eos::{EquationOfState, Linear, Tait};
+    pub use sph_surface_tension::{Akinci, Kondo, NoSurfaceTension, SurfaceTension};
 
     pub use crate::{
         BuildError, DensityMode, Limit, NegativePressure, Simulation, SimulationBuilder, StepError,

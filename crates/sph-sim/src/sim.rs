@@ -10,6 +10,7 @@ use sph_eos::{EquationOfState, Tait};
 use sph_kernels::{DensityMethod, Kernel, MlsConfig, WendlandC4};
 use sph_neighbors::CellGrid;
 use sph_rheology::{Newtonian, Rheology};
+use sph_surface_tension::{NoSurfaceTension, SurfaceTension};
 
 use crate::builder::{push_fluid, validate_fluid};
 use crate::wall::Wall;
@@ -40,6 +41,8 @@ pub(crate) struct Params<S: Space> {
     pub par: Par,
     /// Whether MLS re-initialisation also applies to particles with a wall in their support.
     pub reinit_near_walls: bool,
+    /// Molteni-Colagrossi density diffusion coefficient delta (0: off).
+    pub diffusion: f64,
     /// Blow-up band on |rho/rho0 - 1|.
     pub max_density_error: f64,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
@@ -55,12 +58,20 @@ pub(crate) struct Params<S: Space> {
 /// (pressure, viscous, gravity, external forces), then the extra passes, which may add their
 /// own accelerations.
 #[derive(Debug)]
-pub struct Simulation<S: Space, K = WendlandC4<S>, E = Tait<RealOf<S>>, P = (), R = Newtonian<RealOf<S>>> {
+pub struct Simulation<
+    S: Space,
+    K = WendlandC4<S>,
+    E = Tait<RealOf<S>>,
+    P = (),
+    R = Newtonian<RealOf<S>>,
+    T = NoSurfaceTension,
+> {
     pub(crate) params: Params<S>,
     pub(crate) kernel: K,
     pub(crate) eos: E,
     pub(crate) extra: P,
     pub(crate) rheology: R,
+    pub(crate) surface: T,
     /// Shear rate per fluid particle, 1/s (empty for a constant-viscosity rheology).
     pub(crate) shear: Vec<S::Real>,
     /// Viscosity per fluid particle, Pa s (empty for a constant-viscosity rheology).
@@ -115,20 +126,23 @@ pub struct StepReport {
     pub density_fallbacks: usize,
 }
 
-impl<S, K, E, P, R> Simulation<S, K, E, P, R>
+impl<S, K, E, P, R, T> Simulation<S, K, E, P, R, T>
 where
     S: Space,
     K: Kernel<S>,
     E: EquationOfState<S::Real>,
     P: Pass<S>,
     R: Rheology<S::Real>,
+    T: SurfaceTension<S>,
 {
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn assemble(
         params: Params<S>,
         kernel: K,
         eos: E,
         extra: P,
         rheology: R,
+        surface: T,
         grid: CellGrid<S>,
         walls: Vec<Wall<S>>,
     ) -> Self {
@@ -138,6 +152,7 @@ where
             eos,
             extra,
             rheology,
+            surface,
             shear: Vec::new(),
             eta: Vec::new(),
             fluid: Particles::new(),
@@ -152,7 +167,7 @@ where
             time: 0.0,
             steps: 0,
             fresh: false,
-            limits: Limits { acoustic: f64::INFINITY, viscous: f64::INFINITY, body_force: f64::INFINITY },
+            limits: Limits::NONE,
             initial_dt: f64::INFINITY,
         }
     }
@@ -342,6 +357,29 @@ where
         self.steps
     }
 
+    /// The surface-tension model (calibrated).
+    pub fn surface_tension(&self) -> &T {
+        &self.surface
+    }
+
+    /// Each fluid particle's mechanical pressure, Pa: the equation-of-state pressure plus the
+    /// surface-tension pair forces' virial `(1/(2 D V_i)) sum_j x_ij . F_ij`
+    /// ([`SurfaceTension::virial_pressure_into`]). A pairwise cohesion compresses the liquid
+    /// under any surface, flat or curved, so the equation-of-state pressure alone carries a
+    /// resolution-dependent offset of order sigma/d; this total does not (zero under a flat
+    /// surface at rest, sigma/R inside a 2D drop). Equals [`Particles::pressure`] without surface
+    /// tension; `None` if the model provides no virial.
+    pub fn mechanical_pressure(&mut self) -> Option<Vec<S::Real>> {
+        if !T::ACTIVE {
+            return Some(self.fluid.pressure().to_vec());
+        }
+        let mut v = self.surface_virial()?;
+        for (v, p) in v.iter_mut().zip(self.fluid.pressure()) {
+            *v += *p;
+        }
+        Some(v)
+    }
+
     /// Initial particle spacing d, m.
     pub fn spacing(&self) -> f64 {
         self.params.spacing
@@ -435,7 +473,15 @@ where
         }
         let nu = self.rheology.max_viscosity().to_f64() / rho0;
         Summary {
-            limits: Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt()),
+            limits: {
+                let l = Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt());
+                if T::ACTIVE {
+                    let s = self.surface.limits();
+                    l.with_surface(s.capillary, s.pair_spring)
+                } else {
+                    l
+                }
+            },
             max_speed: v2.sqrt(),
             max_density_error: drho,
             out_of_band,

@@ -9,6 +9,7 @@ use sph_kernels::{
 };
 use sph_rheology::Rheology;
 use sph_rheology::{shear_rate, velocity_gradient_at};
+use sph_surface_tension::{SurfaceContext, SurfaceTension, WallView};
 
 use crate::forces::{ForceInputs, SetView, accelerations_into, continuity_into};
 use crate::sim::{Params, Simulation};
@@ -28,13 +29,14 @@ pub(crate) fn pressure_of<S: Space, E: EquationOfState<S::Real>>(
     }
 }
 
-impl<S, K, E, P, R> Simulation<S, K, E, P, R>
+impl<S, K, E, P, R, T> Simulation<S, K, E, P, R, T>
 where
     S: Space,
     K: Kernel<S>,
     E: EquationOfState<S::Real>,
     P: Pass<S>,
     R: Rheology<S::Real>,
+    T: SurfaceTension<S>,
 {
     pub(crate) fn update_density(&mut self, dt: Option<f64>) {
         self.estimate_density(dt);
@@ -135,6 +137,11 @@ where
             fl.density(),
             &sets,
             correction,
+            (self.params.diffusion > 0.0).then(|| {
+                let h = self.params.h;
+                let dhc = self.params.diffusion * h * self.eos.reference_sound_speed().to_f64();
+                (S::Real::from_f64(dhc), S::Real::from_f64(0.01 * h * h))
+            }),
             self.params.par,
             &mut self.drho,
         );
@@ -280,6 +287,24 @@ where
         });
     }
 
+    /// The surface-tension model's virial pressure of every fluid particle (Pa), or `None` when
+    /// the model does not provide one.
+    pub(crate) fn surface_virial(&mut self) -> Option<Vec<S::Real>> {
+        let walls = wall_views(&self.walls);
+        let f = &self.fluid;
+        let ctx = SurfaceContext::new(
+            f.pos(),
+            f.mass(),
+            f.density(),
+            &self.neighbors,
+            &walls,
+            &self.params.periodic,
+            self.params.par,
+        );
+        let mut out = vec![S::Real::ZERO; f.len()];
+        self.surface.virial_pressure_into(&self.kernel, &ctx, &mut out).then_some(out)
+    }
+
     pub(crate) fn update_accelerations(&mut self) {
         let cols = self.fluid.split_mut();
         let mut sets = Vec::with_capacity(1 + self.walls.len());
@@ -326,5 +351,26 @@ where
             external: &self.external,
         };
         accelerations_into(&inputs, self.params.par, cols.acc);
+        if T::ACTIVE {
+            let walls = wall_views(&self.walls);
+            let ctx = SurfaceContext::new(
+                &*cols.pos,
+                &*cols.mass,
+                &*cols.density,
+                &self.neighbors,
+                &walls,
+                &self.params.periodic,
+                self.params.par,
+            );
+            self.surface.accelerate(&self.kernel, &ctx, cols.acc);
+        }
     }
+}
+
+/// The wall sets as a surface-tension model sees them.
+fn wall_views<S: Space>(walls: &[Wall<S>]) -> Vec<WallView<'_, S>> {
+    walls
+        .iter()
+        .map(|w| WallView { pos: w.particles.pos(), neighbors: &w.from_fluid, wetting: w.wetting })
+        .collect()
 }

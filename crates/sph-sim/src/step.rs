@@ -4,17 +4,19 @@ use sph_core::{Pass, Real, Space, Vector};
 use sph_eos::EquationOfState;
 use sph_kernels::{DensityMethod, Kernel};
 use sph_rheology::Rheology;
+use sph_surface_tension::SurfaceTension;
 
 use crate::sim::{Simulation, StepReport, Summary};
 use crate::{Limit, StepError, TimeStep};
 
-impl<S, K, E, P, R> Simulation<S, K, E, P, R>
+impl<S, K, E, P, R, T> Simulation<S, K, E, P, R, T>
 where
     S: Space,
     K: Kernel<S>,
     E: EquationOfState<S::Real>,
     P: Pass<S>,
     R: Rheology<S::Real>,
+    T: SurfaceTension<S>,
 {
     /// Advances the scene by one kick-drift-kick (velocity Verlet) step:
     /// `v^{n+1/2} = v^n + dt/2 a^n`, `x^{n+1} = x^n + dt v^{n+1/2}`, state and `a^{n+1}` at

@@ -1,6 +1,6 @@
 //! A wall set inside a running simulation: its particles, grid and neighbor lists.
 
-use sph_boundary::{Slip, WallSet, WallTreatment};
+use sph_boundary::{Slip, WallSet, WallTreatment, Wetting};
 use sph_core::{Csr, Particles, Real, Space};
 use sph_kernels::{DensityMethod, SourceSet};
 use sph_neighbors::CellGrid;
@@ -16,6 +16,7 @@ pub(crate) struct Wall<S: Space> {
     pub velocity: S::Vector,
     pub treatment: WallTreatment,
     pub slip: Slip,
+    pub wetting: Wetting,
     pub moving: bool,
     /// Wall-particle grid (sources for fluid targets, and for the wall itself).
     pub grid: CellGrid<S>,
@@ -41,7 +42,8 @@ impl<S: Space> Wall<S> {
         support: S::Real,
     ) -> Result<Self, BuildError> {
         let velocity = spec.velocity();
-        let (treatment, slip, moving) = (spec.treatment(), spec.slip(), spec.is_moving());
+        let (treatment, slip, moving, wetting) =
+            (spec.treatment(), spec.slip(), spec.is_moving(), spec.wetting());
         let positions: Vec<S::Vector> =
             spec.into_positions().into_iter().map(|x| params.periodic.wrap(x)).collect();
         let mass = rho0 * S::Real::from_f64(params.volume);
@@ -63,6 +65,7 @@ impl<S: Space> Wall<S> {
             velocity,
             treatment,
             slip,
+            wetting,
             moving,
             grid,
             from_fluid: Csr::default(),

@@ -3,6 +3,7 @@
 
 mod embedding;
 mod scheme;
+mod surface;
 mod validation;
 
 use sph_sim::boundary::WallSet;

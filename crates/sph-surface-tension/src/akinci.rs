@@ -63,8 +63,9 @@ fn adhesion_binding(q: f64) -> f64 {
 /// Per pair (`q = r / r_e`, `e_ij = (x_i - x_j)/r`, `K_ij = 2 rho0 / (rho_i + rho_j)`):
 ///
 /// - cohesion `F_ij = -gamma K_ij c(q) / r_e e_ij` ([`akinci_cohesion_shape`]);
-/// - curvature `F_ij = -gamma K_ij (n_i - n_j) / r_e`, with the outward normal
-///   `n_i = -r_e sum_j V_j grad_i W_ij` (dimensionless, `|n| ~ 1` at a surface, 0 inside);
+/// - curvature `F_ij = -w gamma K_ij (n_i - n_j) / r_e`, with the normal
+///   `n_i = r_e sum_j V_j grad_i W_ij` (dimensionless, pointing into the liquid, `|n| ~ 1` at a
+///   surface, 0 inside) and the weight `w` ([`Akinci::with_curvature_weight`], default 0.1);
 /// - adhesion to a wall particle `b`: `F_ib = -beta a(q) / r_e e_ib`
 ///   ([`akinci_adhesion_shape`]).
 ///
@@ -72,12 +73,19 @@ fn adhesion_binding(q: f64) -> f64 {
 /// plane equal `2 sigma` per unit area: `gamma = 2 sigma d^(D-1) / S_c`, `S_c` the column sum
 /// ([`column_pair_sum`]) of `int_r^{r_e} c / r_e`. `beta = delta_fs beta_1`, with `beta_1` making
 /// a fully wetting wall (`delta_fs = 1`) bind like the liquid itself and `delta_fs` the wall's
-/// Young factor `(1 + cos theta)/2`. The original scales the forces by particle masses and a
-/// kernel normalisation; here both are absorbed into `gamma`, so the curvature and cohesion terms
-/// have equal weight. Cohesion and curvature are pairwise antisymmetric (momentum conserving).
+/// Young factor `(1 + cos theta)/2`. The original scales the cohesion by particle masses and a
+/// kernel normalisation (so its weight against the curvature term depends on the unit system);
+/// here both are absorbed into `gamma` and the curvature term has the explicit weight `w`.
+/// Cohesion and curvature are pairwise antisymmetric (momentum conserving).
+///
+/// Measured (2D square drop, R/d = 10, c = 20 m/s, h/d = 1.15): without the curvature term the
+/// cohesion alone freezes the square (particles lock at the spline's peak near `r = d`); with
+/// `w = 1` or `0.3` the explicit scheme blows up within 0.01 s; `w = 0.1` rounds the drop and
+/// stays stable. Pointing the normals out of the liquid instead expels surface particles.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Akinci {
     sigma: f64,
+    curvature_weight: f64,
     calibrated: Option<(f64, f64, Calibration)>,
 }
 
@@ -86,13 +94,100 @@ impl Akinci {
     ///
     /// Errors: [`SurfaceTensionError::InvalidSigma`].
     pub fn new(sigma: f64) -> Result<Self, SurfaceTensionError> {
-        Ok(Self { sigma: check_sigma(sigma)?, calibrated: None })
+        Ok(Self { sigma: check_sigma(sigma)?, curvature_weight: 0.1, calibrated: None })
+    }
+
+    /// Sets the curvature term's weight `w` (dimensionless, finite, >= 0; default 0.1; see the
+    /// type's docs for what larger values do).
+    ///
+    /// Errors: [`SurfaceTensionError::InvalidWeight`].
+    pub fn with_curvature_weight(mut self, w: f64) -> Result<Self, SurfaceTensionError> {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(SurfaceTensionError::InvalidWeight { weight: w });
+        }
+        self.curvature_weight = w;
+        Ok(self)
     }
 
     /// The calibrated `(gamma, beta_1)`: cohesion (J, J/m in 2D) and full-wetting adhesion
     /// coefficients; `None` before calibration.
     pub fn coefficients(&self) -> Option<(f64, f64)> {
         self.calibrated.map(|(g, b, _)| (g, b))
+    }
+}
+
+impl Akinci {
+    /// One sweep over the fluid: for each particle `i`, the total pair force `F_i` (N) and the
+    /// virial `sum_j x_ij . F_ij` (J), handed to `finish(i, out_i, F_i, virial)`. False before
+    /// calibration.
+    fn sweep<S: Space, K: Kernel<S>, O: Send>(
+        &self,
+        kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        out: &mut [O],
+        finish: impl Fn(usize, &mut O, S::Vector, S::Real) + Sync,
+    ) -> bool {
+        let Some((gamma, beta1, cal)) = self.calibrated else { return false };
+        let n = ctx.pos.len();
+        let re = S::Real::from_f64(cal.cutoff);
+        let rho0 = S::Real::from_f64(cal.rest_density);
+        // Normals n_i = r_e sum_j V_j grad_i W_ij (pointing into the liquid).
+        let mut normals = vec![S::Vector::ZERO; n];
+        ctx.par.for_each_mut(&mut normals, |i, out| {
+            let x_i = ctx.pos[i];
+            let mut s = S::Vector::ZERO;
+            for &j in ctx.neighbors.neighbors(i) {
+                let j = j as usize;
+                let x_ij = ctx.periodic.displacement(x_i, ctx.pos[j]);
+                let r = x_ij.length();
+                if r > S::Real::ZERO {
+                    s += x_ij * (kernel.grad_factor(r) * ctx.mass[j] / ctx.density[j]);
+                }
+            }
+            *out = s * re;
+        });
+        let g = S::Real::from_f64(gamma) / re;
+        let w = S::Real::from_f64(self.curvature_weight);
+        let betas: Vec<S::Real> =
+            ctx.walls.iter().map(|w| S::Real::from_f64(beta1 * w.wetting.young_factor()) / re).collect();
+        let normals = &normals;
+        ctx.par.for_each_mut(out, |i, o| {
+            let x_i = ctx.pos[i];
+            let n_i = normals[i];
+            let mut f = S::Vector::ZERO;
+            let mut virial = S::Real::ZERO;
+            for &j in ctx.neighbors.neighbors(i) {
+                let j = j as usize;
+                let x_ij = ctx.periodic.displacement(x_i, ctx.pos[j]);
+                let r = x_ij.length();
+                if r == S::Real::ZERO || r > re {
+                    continue;
+                }
+                let k_ij = S::Real::TWO * rho0 / (ctx.density[i] + ctx.density[j]);
+                let c = S::Real::from_f64(akinci_cohesion_shape((r / re).to_f64()));
+                let f_ij = (x_ij * (c / r) + (n_i - normals[j]) * w) * (-g * k_ij);
+                f += f_ij;
+                virial += x_ij.dot(f_ij);
+            }
+            for (wall, &beta) in ctx.walls.iter().zip(&betas) {
+                if beta == S::Real::ZERO {
+                    continue;
+                }
+                for &j in wall.neighbors.neighbors(i) {
+                    let x_ij = ctx.periodic.displacement(x_i, wall.pos[j as usize]);
+                    let r = x_ij.length();
+                    if r == S::Real::ZERO || r > re {
+                        continue;
+                    }
+                    let a_s = S::Real::from_f64(akinci_adhesion_shape((r / re).to_f64()));
+                    let f_ij = x_ij * (-beta * a_s / r);
+                    f += f_ij;
+                    virial += x_ij.dot(f_ij);
+                }
+            }
+            finish(i, o, f, virial);
+        });
+        true
     }
 }
 
@@ -120,63 +215,17 @@ impl<S: Space> SurfaceTension<S> for Akinci {
     }
 
     fn accelerate<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [S::Vector]) {
-        let Some((gamma, beta1, cal)) = self.calibrated else { return };
-        let n = ctx.pos.len();
-        let re = S::Real::from_f64(cal.cutoff);
-        let rho0 = S::Real::from_f64(cal.rest_density);
-        // Outward normals.
-        let mut normals = vec![S::Vector::ZERO; n];
-        ctx.par.for_each_mut(&mut normals, |i, out| {
-            let x_i = ctx.pos[i];
-            let mut s = S::Vector::ZERO;
-            for &j in ctx.neighbors.neighbors(i) {
-                let j = j as usize;
-                let x_ij = ctx.periodic.displacement(x_i, ctx.pos[j]);
-                let r = x_ij.length();
-                if r > S::Real::ZERO {
-                    s += x_ij * (kernel.grad_factor(r) * ctx.mass[j] / ctx.density[j]);
-                }
-            }
-            *out = s * (-re);
-        });
-        let g = S::Real::from_f64(gamma) / re;
-        let betas: Vec<S::Real> =
-            ctx.walls.iter().map(|w| S::Real::from_f64(beta1 * w.wetting.young_factor()) / re).collect();
-        let normals = &normals;
-        ctx.par.for_each_mut(acc, |i, a| {
-            let x_i = ctx.pos[i];
-            let n_i = normals[i];
-            let mut f = S::Vector::ZERO;
-            for &j in ctx.neighbors.neighbors(i) {
-                let j = j as usize;
-                if j == i {
-                    continue;
-                }
-                let x_ij = ctx.periodic.displacement(x_i, ctx.pos[j]);
-                let r = x_ij.length();
-                if r == S::Real::ZERO || r > re {
-                    continue;
-                }
-                let k_ij = S::Real::TWO * rho0 / (ctx.density[i] + ctx.density[j]);
-                let c = S::Real::from_f64(akinci_cohesion_shape((r / re).to_f64()));
-                f -= (x_ij * (c / r) + (n_i - normals[j])) * (g * k_ij);
-            }
-            for (w, &beta) in ctx.walls.iter().zip(&betas) {
-                if beta == S::Real::ZERO {
-                    continue;
-                }
-                for &j in w.neighbors.neighbors(i) {
-                    let x_ij = ctx.periodic.displacement(x_i, w.pos[j as usize]);
-                    let r = x_ij.length();
-                    if r == S::Real::ZERO || r > re {
-                        continue;
-                    }
-                    let a_s = S::Real::from_f64(akinci_adhesion_shape((r / re).to_f64()));
-                    f -= x_ij * (beta * a_s / r);
-                }
-            }
-            *a += f / ctx.mass[i];
-        });
+        self.sweep(kernel, ctx, acc, |i, a, f, _| *a += f / ctx.mass[i]);
+    }
+
+    fn virial_pressure_into<K: Kernel<S>>(
+        &mut self,
+        kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        out: &mut [S::Real],
+    ) -> bool {
+        let half_over_dim = S::Real::from_f64(0.5 / S::DIM as f64);
+        self.sweep(kernel, ctx, out, |i, p, _, v| *p = v * half_over_dim * ctx.density[i] / ctx.mass[i])
     }
 
     fn limits(&self) -> SurfaceLimits {

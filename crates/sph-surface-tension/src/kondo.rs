@@ -127,6 +127,40 @@ impl<S: Space> SurfaceTension<S> for Kondo {
         });
     }
 
+    fn virial_pressure_into<K: Kernel<S>>(
+        &mut self,
+        _kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        out: &mut [S::Real],
+    ) -> bool {
+        let Some(cal) = self.calibrated else { return false };
+        let c = S::Real::from_f64(cal.c);
+        let d = S::Real::from_f64(cal.lattice.spacing);
+        let re = S::Real::from_f64(cal.lattice.cutoff);
+        let half_over_dim = S::Real::from_f64(0.5 / S::DIM as f64);
+        let factors: Vec<S::Real> =
+            ctx.walls.iter().map(|w| S::Real::from_f64(w.wetting.young_factor())).collect();
+        // x_ij . F_ij / C = (r - d)(r - r_e) r.
+        let pair = |x_ij: S::Vector| -> S::Real {
+            let r = x_ij.length();
+            if r == S::Real::ZERO || r >= re { S::Real::ZERO } else { (r - d) * (r - re) * r }
+        };
+        ctx.par.for_each_mut(out, |i, p| {
+            let x_i = ctx.pos[i];
+            let mut s = S::Real::ZERO;
+            for &j in ctx.neighbors.neighbors(i) {
+                s += pair(ctx.periodic.displacement(x_i, ctx.pos[j as usize]));
+            }
+            for (w, &delta) in ctx.walls.iter().zip(&factors) {
+                for &j in w.neighbors.neighbors(i) {
+                    s += pair(ctx.periodic.displacement(x_i, w.pos[j as usize])) * delta;
+                }
+            }
+            *p = s * c * half_over_dim * ctx.density[i] / ctx.mass[i];
+        });
+        true
+    }
+
     fn limits(&self) -> SurfaceLimits {
         match self.calibrated {
             Some(cal) => {

@@ -12,7 +12,7 @@
 //! - [`NoSurfaceTension`]: nothing; a solver skips the sweep entirely.
 //!
 //! How a liquid wets each wall is a property of the wall
-//! ([`Wetting`](sph_boundary::Wetting), set with `WallSet::with_wetting`); each model maps it
+//! ([`Wetting`], set with `WallSet::with_wetting`); each model maps it
 //! to its fluid-wall coefficient.
 //!
 //! ## Example: the paper's slag calibration
@@ -59,6 +59,12 @@ pub enum SurfaceTensionError {
         spacing: f64,
         /// Cut-off radius, m.
         cutoff: f64,
+    },
+    /// A model weight is negative or not finite.
+    #[error("weight {weight} must be finite and >= 0")]
+    InvalidWeight {
+        /// The offending value.
+        weight: f64,
     },
     /// The rest density is not finite and positive.
     #[error("rest density {density} kg/m^3 must be finite and positive")]
@@ -174,6 +180,22 @@ pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
     fn accelerate<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [S::Vector]);
     /// The time-step limits this model imposes (after calibration).
     fn limits(&self) -> SurfaceLimits;
+    /// Writes the pair forces' virial contribution to each fluid particle's pressure,
+    /// `p_v,i = (1 / (2 D V_i)) sum_j x_ij . F_ij` (Pa; `V_i = m_i / rho_i`, `F_ij` the force on
+    /// `i` from `j`, walls included), into `out`; negative where the pairs pull (tension).
+    /// The liquid's mechanical pressure is the equation-of-state pressure plus this (Irving &
+    /// Kirkwood 1950): in a resting liquid it is uniform, zero under a flat surface and the
+    /// Laplace pressure inside a drop. Returns false, leaving `out` alone, where a model does not
+    /// provide it (the default).
+    fn virial_pressure_into<K: Kernel<S>>(
+        &mut self,
+        kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        out: &mut [S::Real],
+    ) -> bool {
+        let _ = (kernel, ctx, out);
+        false
+    }
 }
 
 /// No surface tension: the solver runs no sweep and adds no limit.

@@ -8,6 +8,7 @@ mod mls;
 mod momentum;
 mod neighbors;
 mod poiseuille;
+mod surface;
 mod taylor_green;
 mod viscoplastic;
 
@@ -76,8 +77,32 @@ pub(crate) const ALL: &[Case] = &[
         quick: Some(20),
     },
     Case {
+        name: "laplace",
+        description: "B.8(a): 2D square drop relaxes to a circle; pressure jump within 10 % of sigma/R at R/d >= 20 (Kondo and Akinci)",
+        run: surface::laplace,
+        quick: Some(10),
+    },
+    Case {
+        name: "oscillating-drop",
+        description: "B.8(b): 2D mode-2 drop oscillation, period within 10 % of 2 pi/omega, omega^2 = 6 sigma/(rho R^3) (Kondo and Akinci)",
+        run: surface::oscillating_drop,
+        quick: Some(10),
+    },
+    Case {
+        name: "contact-angle",
+        description: "B.8(c): 2D drop on a flat wall, zero gravity; static angle within 10 deg of theta = 60..160 deg (Kondo and Akinci)",
+        run: surface::contact_angle,
+        quick: Some(8),
+    },
+    Case {
+        name: "cohesion-stability",
+        description: "C.3/C.4: sigma x 10 keeps pairs above 0.5 d without pairing; a resting drop's kinetic energy stays below 1e-4 of its surface energy over 1e5 steps",
+        run: surface::stability,
+        quick: Some(8),
+    },
+    Case {
         name: "momentum",
-        description: "B.10: a free droplet (no gravity, no walls, all pair forces) conserves linear momentum to 1e-12 per step",
+        description: "B.10: a free droplet (no gravity, no walls, all pair forces, cohesion included) conserves linear momentum to 1e-12 per step",
         run: momentum::run,
         quick: Some(20),
     },

@@ -1,10 +1,11 @@
-//! Linear momentum of a free droplet (physics.md §B.10).
+//! Linear momentum of a free droplet (physics.md §B.10), with and without surface tension.
 
 use sph_sim::core::{D2, ParticleInit, lattice};
 use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
 use sph_sim::kernels::WendlandC4;
 use sph_sim::rheology::{Cross, Rheology};
+use sph_sim::surface_tension::{Akinci, Kondo, SurfaceTension};
 use sph_sim::{Simulation, SimulationBuilder, ViscosityMean};
 
 use super::flow::{failure, stamp};
@@ -28,6 +29,10 @@ enum Viscous {
     Newtonian,
     /// Cross/Bingham slag (eta_B 0.1 Pa s, tau_B 20 Pa) with the given pair mean.
     Bingham(ViscosityMean),
+    /// Newtonian with surface tension sigma = 0.07 N/m by the Kondo potential.
+    Kondo,
+    /// Newtonian with the Akinci-type surface tension, sigma = 0.07 N/m.
+    Akinci,
 }
 
 /// Largest per-step change of total momentum, relative to `M U_ref`, over `STEPS` steps of a
@@ -58,13 +63,19 @@ fn drift(n: usize, viscous: Viscous) -> Result<(f64, usize), Box<dyn std::error:
             let slag = Cross::bingham(0.1, 20.0)?;
             worst_change(&mut builder.rheology(slag).viscosity_mean(mean).build()?)
         }
+        Viscous::Kondo => {
+            worst_change(&mut builder.viscosity(1e-3).surface_tension(Kondo::new(0.07)?).build()?)
+        }
+        Viscous::Akinci => {
+            worst_change(&mut builder.viscosity(1e-3).surface_tension(Akinci::new(0.07)?).build()?)
+        }
     }
 }
 
-fn worst_change<R: Rheology<f64>>(
-    sim: &mut Simulation<S, WendlandC4<S>, Tait<f64>, (), R>,
+fn worst_change<R: Rheology<f64>, T: SurfaceTension<S>>(
+    sim: &mut Simulation<S, WendlandC4<S>, Tait<f64>, (), R, T>,
 ) -> Result<(f64, usize), Box<dyn std::error::Error>> {
-    let momentum = |s: &Simulation<S, WendlandC4<S>, Tait<f64>, (), R>| {
+    let momentum = |s: &Simulation<S, WendlandC4<S>, Tait<f64>, (), R, T>| {
         let f = s.fluid();
         f.vel().iter().zip(f.mass()).fold(DVec2::ZERO, |p, (v, m)| p + *v * *m)
     };
@@ -90,6 +101,8 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
         ("newtonian", Viscous::Newtonian),
         ("bingham_harmonic", Viscous::Bingham(ViscosityMean::Harmonic)),
         ("bingham_own", Viscous::Bingham(ViscosityMean::Own)),
+        ("kondo_cohesion", Viscous::Kondo),
+        ("akinci_cohesion", Viscous::Akinci),
     ];
     let mut out = Vec::new();
     let mut particles = 0;

@@ -1,0 +1,195 @@
+//! Surface tension inside the solver: calibration at build, time-step limits, mechanical
+//! pressure, wetting; and the density diffusion option.
+
+use sph_sim::boundary::{WallSet, Wetting};
+use sph_sim::core::lattice;
+use sph_sim::glam::DVec2;
+use sph_sim::surface_tension::{Akinci, Kondo, kondo_lattice_sum};
+use sph_sim::{BuildError, Limit, SimulationBuilder, TimeStep};
+
+use crate::S;
+
+/// A 2D drop of radius 10 d (d = 0.5 mm) centred at the origin.
+fn drop_positions(d: f64) -> Vec<DVec2> {
+    let n = 11;
+    lattice::cell_centred_lattice::<S>(DVec2::splat(-(n as f64) * d), [2 * n, 2 * n, 1], d)
+        .into_iter()
+        .filter(|x| x.length() < 10.0 * d)
+        .collect()
+}
+
+#[test]
+fn kondo_is_calibrated_for_the_lattice_in_use_and_adds_its_limits() {
+    let d = 5e-4;
+    let sigma = 0.07;
+    let sim = SimulationBuilder::<S>::new(d)
+        .sound_speed(20.0)
+        .fluid_positions(&drop_positions(d))
+        .surface_tension(Kondo::new(sigma).unwrap())
+        .build()
+        .unwrap();
+    // C = 2 sigma d / S_E (2D) with S_E for r_e = 2h = 2.3 d.
+    let s_e = kondo_lattice_sum(2, d, 2.3 * d);
+    let c = sim.surface_tension().coefficient().unwrap();
+    assert!((c - 2.0 * sigma * d / s_e).abs() < 1e-12 * c);
+    // Capillary 0.25 sqrt(rho h^3 / (2 pi sigma)); pair spring 0.1 * 2 pi / sqrt(2 C (2h - d) / m).
+    let h = 1.15 * d;
+    let capillary = 0.25 * (1000.0 * h * h * h / (2.0 * core::f64::consts::PI * sigma)).sqrt();
+    let spring = 0.1 * 2.0 * core::f64::consts::PI / (2.0 * c * (2.0 * h - d) / (1000.0 * d * d)).sqrt();
+    let l = sim.limits();
+    assert!((l.capillary - capillary).abs() < 1e-12 * capillary, "{} vs {capillary}", l.capillary);
+    assert!((l.pair_spring - spring).abs() < 1e-12 * spring, "{} vs {spring}", l.pair_spring);
+    // Without surface tension both are infinite.
+    let plain =
+        SimulationBuilder::<S>::new(d).sound_speed(20.0).fluid_positions(&drop_positions(d)).build().unwrap();
+    assert_eq!((plain.limits().capillary, plain.limits().pair_spring), (f64::INFINITY, f64::INFINITY));
+}
+
+#[test]
+fn a_fixed_step_above_the_capillary_limit_is_refused() {
+    // A very fine, strongly cohesive drop with a fast sound speed would allow a larger
+    // acoustic step than the capillary one only if the capillary limit were ignored.
+    let d = 5e-4;
+    let b = || {
+        SimulationBuilder::<S>::new(d)
+            .sound_speed(1.0)
+            .fluid_positions(&drop_positions(d))
+            .surface_tension(Kondo::new(50.0).unwrap())
+    };
+    let sim = b().build().unwrap();
+    let (dt, which) = sim.limits().min();
+    assert!(matches!(which, Limit::Capillary | Limit::PairSpring), "{which:?} sets dt");
+    let e = b().time_step(TimeStep::Fixed(2.0 * dt)).build().unwrap_err();
+    assert!(matches!(e, BuildError::TimeStepAboveLimit { .. }), "{e:?}");
+}
+
+#[test]
+fn mechanical_pressure_removes_the_cohesive_compression() {
+    // A relaxed drop: the equation-of-state pressure inside carries the cohesive pressure,
+    // which the virial cancels; the mechanical pressure is close to sigma/R.
+    let d = 5e-4;
+    let sigma = 1.0;
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .sound_speed(20.0)
+        .viscosity(0.1)
+        .fluid_positions(&drop_positions(d))
+        .surface_tension(Kondo::new(sigma).unwrap())
+        .build()
+        .unwrap();
+    sim.run_until(0.02, |_, _| core::ops::ControlFlow::Continue(())).unwrap();
+    let mech = sim.mechanical_pressure().unwrap();
+    let inner: Vec<usize> =
+        (0..sim.fluid().len()).filter(|&i| sim.fluid().pos()[i].length() < 10.0 * d - 2.3 * d).collect();
+    let mean = |v: &[f64]| inner.iter().map(|&i| v[i]).sum::<f64>() / inner.len() as f64;
+    let p_eos = mean(sim.fluid().pressure());
+    let p_mech = mean(&mech);
+    let laplace = sigma / (10.0 * d);
+    // The cohesive pressure is an order of magnitude above sigma/R ...
+    assert!(p_eos > 10.0 * laplace, "EOS pressure {p_eos} Pa vs sigma/R {laplace} Pa");
+    // ... and the mechanical pressure is within a factor of 2 of sigma/R (a single snapshot).
+    assert!(p_mech > 0.5 * laplace && p_mech < 2.0 * laplace, "mechanical {p_mech} Pa vs {laplace} Pa");
+    // Without surface tension the mechanical pressure is the pressure.
+    let mut plain =
+        SimulationBuilder::<S>::new(d).sound_speed(20.0).fluid_positions(&drop_positions(d)).build().unwrap();
+    assert_eq!(plain.mechanical_pressure().unwrap(), plain.fluid().pressure());
+}
+
+#[test]
+fn wall_adhesion_holds_a_wetting_drop_and_lets_go_of_a_repelling_one() {
+    // A drop resting on a floor, zero gravity, pushed away from the floor at 0.1 m/s: full
+    // wetting (theta = 0) keeps it, a wall with no adhesion (factor 0) does not. Dynamic
+    // boundary particles: with Adami walls a strongly adhesive floor (factor >= 0.75) draws
+    // the liquid into itself (docs/verification.md).
+    let d = 5e-4;
+    let fluid: Vec<DVec2> =
+        drop_positions(d).into_iter().map(|x| x + DVec2::new(0.0, 10.0 * d)).filter(|x| x.y > 0.0).collect();
+    let floor = lattice::cell_centred_lattice::<S>(DVec2::new(-30.0 * d, -3.0 * d), [60, 3, 1], d);
+    let gap = |wetting: Wetting| {
+        let particles: Vec<_> = fluid
+            .iter()
+            .map(|&pos| sph_sim::core::ParticleInit {
+                pos,
+                vel: DVec2::new(0.0, 0.1),
+                mass: 1000.0 * d * d,
+                density: 1000.0,
+            })
+            .collect();
+        let mut sim = SimulationBuilder::<S>::new(d)
+            .sound_speed(20.0)
+            .viscosity(0.01)
+            .fluid_particles(&particles)
+            .wall(
+                WallSet::new(floor.clone())
+                    .unwrap()
+                    .with_wetting(wetting)
+                    .unwrap()
+                    .with_treatment(sph_sim::boundary::WallTreatment::Dynamic),
+            )
+            .surface_tension(Kondo::new(1.0).unwrap())
+            .build()
+            .unwrap();
+        sim.run_until(0.03, |_, _| core::ops::ControlFlow::Continue(())).unwrap();
+        sim.fluid().pos().iter().map(|x| x.y).fold(f64::MAX, f64::min)
+    };
+    let wet = gap(Wetting::ContactAngle(0.0));
+    let dry = gap(Wetting::Factor(0.0));
+    assert!(wet < d, "the wetting drop's lowest particle is at {wet} m");
+    assert!(dry > 2.0 * d, "the non-wetting drop's lowest particle is at {dry} m");
+}
+
+#[test]
+fn akinci_runs_in_the_solver_and_bad_values_are_refused() {
+    let d = 5e-4;
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .sound_speed(20.0)
+        .viscosity(0.1)
+        .fluid_positions(&drop_positions(d))
+        .surface_tension(Akinci::new(0.07).unwrap())
+        .build()
+        .unwrap();
+    sim.step().unwrap();
+    assert!(sim.surface_tension().coefficients().is_some());
+    assert!(Akinci::new(1.0).unwrap().with_curvature_weight(-1.0).is_err());
+    let e = SimulationBuilder::<S>::new(d)
+        .density_diffusion(-0.1)
+        .fluid_positions(&drop_positions(d))
+        .build()
+        .unwrap_err();
+    assert!(matches!(e, BuildError::DensityDiffusionInvalid { delta } if delta == -0.1), "{e:?}");
+}
+
+#[test]
+fn density_diffusion_smooths_a_density_perturbation() {
+    use sph_sim::DensityMode;
+    // A periodic block at rest with every other particle 1 % denser: one step with diffusion
+    // (delta = 0.1) shrinks the spread; without it the spread stays.
+    let d = 0.01;
+    let pos = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [16, 16, 1], d);
+    let particles: Vec<_> = pos
+        .iter()
+        .enumerate()
+        .map(|(k, &pos)| {
+            let rho = if (k + k / 16) % 2 == 0 { 1010.0 } else { 1000.0 };
+            sph_sim::core::ParticleInit { pos, vel: DVec2::ZERO, mass: rho * d * d, density: rho }
+        })
+        .collect();
+    let spread = |delta: f64| {
+        let periodic =
+            sph_sim::core::Periodicity::<S>::new(DVec2::ZERO, DVec2::splat(0.16), [true, true, false])
+                .unwrap();
+        let mut sim = SimulationBuilder::<S>::new(d)
+            .sound_speed(10.0)
+            .periodic(periodic)
+            .density_mode(DensityMode::Continuity { reinit_every: u32::MAX })
+            .density_diffusion(delta)
+            .fluid_particles(&particles)
+            .build()
+            .unwrap();
+        sim.step().unwrap();
+        let rho = sim.fluid().density();
+        rho.iter().copied().fold(f64::MIN, f64::max) - rho.iter().copied().fold(f64::MAX, f64::min)
+    };
+    let (off, on) = (spread(0.0), spread(0.1));
+    assert!(on < 0.999 * off, "diffusion did not smooth: {on} vs {off}");
+    assert!(off > 9.0, "the perturbation vanished without diffusion: {off}");
+}

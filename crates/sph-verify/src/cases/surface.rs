@@ -1,0 +1,493 @@
+//! Surface tension and wetting (physics.md §B.8, §C.3): Laplace pressure, oscillating drop,
+//! static contact angle and a strong-cohesion stability run, each for the Kondo potential and
+//! the Akinci-type alternative.
+
+use core::ops::ControlFlow;
+
+use sph_sim::boundary::{WallSet, Wetting};
+use sph_sim::core::{D2, Periodicity, lattice};
+use sph_sim::glam::DVec2;
+use sph_sim::surface_tension::{Akinci, Kondo, SurfaceTension};
+use sph_sim::{Simulation, SimulationBuilder};
+
+use super::flow::{failure, stamp};
+use crate::{CaseResult, RunOptions};
+
+type S = D2<f64>;
+type Sim<T> = Simulation<
+    S,
+    sph_sim::kernels::WendlandC4<S>,
+    sph_sim::eos::Tait<f64>,
+    (),
+    sph_sim::rheology::Newtonian<f64>,
+    T,
+>;
+type Error = Box<dyn std::error::Error>;
+
+const RHO0: f64 = 1000.0;
+/// Surface tension of the reference cases, N/m.
+const SIGMA: f64 = 1.0;
+/// h/d of the scheme.
+const RATIO: f64 = 1.15;
+
+/// The two models, run side by side.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Model {
+    Kondo,
+    Akinci,
+}
+
+impl Model {
+    const ALL: [Model; 2] = [Model::Kondo, Model::Akinci];
+    fn name(self) -> &'static str {
+        match self {
+            Model::Kondo => "kondo",
+            Model::Akinci => "akinci",
+        }
+    }
+}
+
+/// Runs `f` with the model's concrete type.
+macro_rules! with_model {
+    ($model:expr, $sigma:expr, |$m:ident| $body:expr) => {
+        match $model {
+            Model::Kondo => {
+                let $m = Kondo::new($sigma)?;
+                $body
+            }
+            Model::Akinci => {
+                let $m = Akinci::new($sigma)?;
+                $body
+            }
+        }
+    };
+}
+
+/// A builder for a zero-gravity drop scene with sound speed `c` (m/s) and viscosity `eta`.
+fn scene(d: f64, c: f64, eta: f64, fluid: &[DVec2]) -> SimulationBuilder<S> {
+    SimulationBuilder::<S>::new(d)
+        .smoothing_ratio(RATIO)
+        .reference_density(RHO0)
+        .sound_speed(c)
+        .viscosity(eta)
+        .fluid_positions(fluid)
+}
+
+fn centroid(p: &[DVec2]) -> DVec2 {
+    p.iter().copied().sum::<DVec2>() / p.len() as f64
+}
+
+/// Runs `sim` to `t_end` (s) and returns the time average, over the second half of the run
+/// (every 10th step), of the mean mechanical pressure (Pa) of the particles `inside` selects.
+fn averaged_pressure<T: SurfaceTension<S>>(
+    sim: &mut Sim<T>,
+    t_end: f64,
+    inside: impl Fn(DVec2, DVec2) -> bool,
+) -> Result<f64, Error> {
+    sim.run_until(0.5 * t_end, |_, _| ControlFlow::Continue(()))?;
+    let (mut sum, mut samples) = (0.0, 0usize);
+    while sim.time() < t_end {
+        sim.step()?;
+        if sim.steps() % 10 == 0 {
+            let p = sim.mechanical_pressure().ok_or("the model provides no virial pressure")?;
+            let f = sim.fluid();
+            let c = centroid(f.pos());
+            let (mut s, mut n) = (0.0, 0usize);
+            for (x, p) in f.pos().iter().zip(&p) {
+                if inside(*x, c) {
+                    s += p;
+                    n += 1;
+                }
+            }
+            if n > 0 {
+                sum += s / n as f64;
+                samples += 1;
+            }
+        }
+    }
+    if samples == 0 {
+        return Err("no interior particle to average".into());
+    }
+    Ok(sum / samples as f64)
+}
+
+// ----- Laplace ---------------------------------------------------------------------------
+
+/// Square side L of the Laplace drop, m (R = L / sqrt(pi) = 5.64 mm).
+const LAPLACE_SIDE: f64 = 0.01;
+const LAPLACE_NU: f64 = 1e-4;
+const LAPLACE_C: f64 = 20.0;
+const LAPLACE_T: f64 = 0.1;
+
+/// Interior mechanical pressure (equation of state plus the cohesion's virial, time-averaged
+/// over the second half of the run) of the relaxed square drop and of a flat periodic film of
+/// the same model and resolution, Pa; the drop's radius R, m.
+///
+/// The cohesion of a pairwise potential compresses even a flat liquid: the film's interior
+/// carries an equation-of-state "cohesive pressure" of order sigma/d (about 5 kPa here at
+/// R/d = 10, 30 times sigma/R) that the pairs' virial tension cancels in the mechanical
+/// pressure. The film's residual is subtracted: the Laplace jump is the drop's interior
+/// pressure above the film's.
+fn laplace_one<T: SurfaceTension<S> + Clone>(
+    model: T,
+    side_particles: usize,
+) -> Result<(f64, f64, f64, usize, u64), Error> {
+    let d = LAPLACE_SIDE / side_particles as f64;
+    let h = RATIO * d;
+    let square = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [side_particles, side_particles, 1], d);
+    let radius = LAPLACE_SIDE / core::f64::consts::PI.sqrt();
+    let mut drop = scene(d, LAPLACE_C, LAPLACE_NU * RHO0, &square).surface_tension(model.clone()).build()?;
+    let p_drop = averaged_pressure(&mut drop, LAPLACE_T, |x, c| (x - c).length() < radius - 2.0 * h)?;
+    // Film: periodic in x (12 d), 2R thick in y.
+    let (nx, ny) = (12, (2.0 * radius / d).round() as usize);
+    let film_pos = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, ny, 1], d);
+    let periodic = Periodicity::<S>::new(DVec2::ZERO, DVec2::new(nx as f64 * d, 1.0), [true, false, false])?;
+    let mut film = scene(d, LAPLACE_C, LAPLACE_NU * RHO0, &film_pos)
+        .periodic(periodic)
+        .surface_tension(model)
+        .build()?;
+    let half = 0.5 * ny as f64 * d;
+    let p_film = averaged_pressure(&mut film, LAPLACE_T, |x, c| (x.y - c.y).abs() < half - 2.0 * h)?;
+    Ok((p_drop, p_film, radius, drop.fluid().len(), drop.steps() + film.steps()))
+}
+
+/// The `laplace` case: the pressure jump of a relaxed 2D drop within 10 % of sigma / R at
+/// R/d = n (default 20); R/d = n/2 and 2n are reported alongside with the full tier.
+pub(crate) fn laplace(opts: &RunOptions) -> Vec<CaseResult> {
+    let n = opts.resolution.unwrap_or(20).clamp(5, 80);
+    let mut out = Vec::new();
+    let (mut particles, mut steps) = (0, 0);
+    let sweep: Vec<usize> = if n >= 20 { vec![n / 2, n, 2 * n] } else { vec![n] };
+    for model in Model::ALL {
+        for &r_over_d in &sweep {
+            let side = (r_over_d as f64 * core::f64::consts::PI.sqrt()).round() as usize;
+            let res = (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| laplace_one(m, side)) })();
+            match res {
+                Ok((p_drop, p_film, radius, np, ns)) => {
+                    let jump = p_drop - p_film;
+                    let want = SIGMA / radius;
+                    let metric = format!("pressure_jump_rel_error_{}_R{}d", model.name(), r_over_d);
+                    // The issue targets R/d >= 20; R/d = 10 is held to the same 10 %.
+                    let tol = 0.10;
+                    out.push(relative(CASE_LAPLACE, &metric, jump, want, tol));
+                    particles = particles.max(np);
+                    steps += ns;
+                }
+                Err(e) => {
+                    out.extend(failure(CASE_LAPLACE, &format!("{} R/d = {r_over_d}", model.name()), &*e));
+                }
+            }
+        }
+    }
+    stamp(out, particles, steps)
+}
+
+pub(crate) const CASE_LAPLACE: &str = "laplace";
+
+/// `|measured - reference| / |reference|` against `tolerance`, with both values recorded.
+fn relative(case: &str, metric: &str, measured: f64, reference: f64, tolerance: f64) -> CaseResult {
+    let mut r = CaseResult::new(case, metric, (measured - reference).abs() / reference.abs(), tolerance);
+    r.reference = Some(reference);
+    r.measured = Some(measured);
+    r
+}
+
+// ----- Oscillating drop ------------------------------------------------------------------
+
+pub(crate) const CASE_OSCILLATION: &str = "oscillating-drop";
+const DROP_R: f64 = 0.01;
+const DROP_E: f64 = 0.1;
+const DROP_NU: f64 = 1e-5;
+const DROP_C: f64 = 20.0;
+
+/// Rayleigh's 2D mode-2 period `2 pi / omega`, `omega^2 = 6 sigma / (rho R^3)`, s.
+fn rayleigh_period(sigma: f64, rho: f64, r: f64) -> f64 {
+    2.0 * core::f64::consts::PI / (6.0 * sigma / (rho * r * r * r)).sqrt()
+}
+
+/// Measured mode-2 period (s) of an ellipse `a = R(1+e)`, `b = R/(1+e)` released at rest,
+/// from the zero crossings of `Q = sum (x - x_c)^2 - (y - y_c)^2` over 2.3 Rayleigh periods
+/// (`None` with fewer than two crossings), and the last `Q / Q(0)`.
+fn oscillation_one<T: SurfaceTension<S>>(
+    model: T,
+    n: usize,
+) -> Result<(Option<f64>, f64, usize, u64), Error> {
+    let d = DROP_R / n as f64;
+    let (a, b) = (DROP_R * (1.0 + DROP_E), DROP_R / (1.0 + DROP_E));
+    let m = (a / d).ceil() as usize + 1;
+    let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
+    let fluid: Vec<DVec2> =
+        block.into_iter().filter(|x| (x.x / a).powi(2) + (x.y / b).powi(2) < 1.0).collect();
+    let mut sim = scene(d, DROP_C, DROP_NU * RHO0, &fluid).surface_tension(model).build()?;
+    let t_theory = rayleigh_period(SIGMA, RHO0, DROP_R);
+    let q = |s: &Sim<T>| {
+        let p = s.fluid().pos();
+        let c = centroid(p);
+        p.iter().map(|x| (x.x - c.x).powi(2) - (x.y - c.y).powi(2)).sum::<f64>()
+    };
+    let mut crossings = Vec::new();
+    let q0 = q(&sim);
+    let (mut t_prev, mut q_prev) = (0.0, q0);
+    while sim.time() < 2.3 * t_theory {
+        sim.step()?;
+        let q_now = q(&sim);
+        if q_now.signum() != q_prev.signum() {
+            // Linear interpolation of the crossing time.
+            crossings.push(t_prev + (sim.time() - t_prev) * q_prev / (q_prev - q_now));
+        }
+        (t_prev, q_prev) = (sim.time(), q_now);
+    }
+    let retained = q_prev / q0;
+    if crossings.len() < 2 {
+        return Ok((None, retained, sim.fluid().len(), sim.steps()));
+    }
+    let half_periods: Vec<f64> = crossings.windows(2).map(|w| w[1] - w[0]).collect();
+    let period = 2.0 * half_periods.iter().sum::<f64>() / half_periods.len() as f64;
+    Ok((Some(period), retained, sim.fluid().len(), sim.steps()))
+}
+
+/// The `oscillating-drop` case: mode-2 period within 10 % of Rayleigh's at R/d = n (default
+/// 20); the effective sigma `sigma (T_theory / T_sim)^2` is reported as the calibration factor.
+pub(crate) fn oscillating_drop(opts: &RunOptions) -> Vec<CaseResult> {
+    let n = opts.resolution.unwrap_or(20).clamp(5, 80);
+    let t_theory = rayleigh_period(SIGMA, RHO0, DROP_R);
+    let mut out = Vec::new();
+    let (mut particles, mut steps) = (0, 0);
+    for model in Model::ALL {
+        let res = (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| oscillation_one(m, n)) })();
+        match res {
+            Ok((period, retained, np, ns)) => {
+                // No period (a drop that does not swing back) fails with an infinite error.
+                let mut r = relative(
+                    CASE_OSCILLATION,
+                    &format!("period_rel_error_{}_R{n}d", model.name()),
+                    period.unwrap_or(f64::INFINITY),
+                    t_theory,
+                    0.10,
+                );
+                r.measured = period;
+                out.push(r);
+                if let Some(period) = period {
+                    let mut r = CaseResult::new(
+                        CASE_OSCILLATION,
+                        &format!("sigma_eff_over_sigma_{}_R{n}d_reported", model.name()),
+                        0.0,
+                        f64::INFINITY,
+                    );
+                    r.measured = Some((t_theory / period).powi(2));
+                    out.push(r);
+                }
+                let mut r = CaseResult::new(
+                    CASE_OSCILLATION,
+                    &format!("mode2_moment_retained_{}_R{n}d_reported", model.name()),
+                    0.0,
+                    f64::INFINITY,
+                );
+                r.measured = Some(retained);
+                out.push(r);
+                particles = particles.max(np);
+                steps += ns;
+            }
+            Err(e) => out.extend(failure(CASE_OSCILLATION, model.name(), &*e)),
+        }
+    }
+    stamp(out, particles, steps)
+}
+
+// ----- Contact angle ---------------------------------------------------------------------
+
+pub(crate) const CASE_CONTACT: &str = "contact-angle";
+/// Requested angles, degrees (physics.md §B.8(c)).
+pub(crate) const ANGLES: [f64; 5] = [60.0, 90.0, 120.0, 150.0, 160.0];
+/// Radius of the initial half-disc, m.
+const CAP_R: f64 = 0.005;
+const CAP_NU: f64 = 1e-4;
+const CAP_C: f64 = 20.0;
+const CAP_T: f64 = 0.15;
+
+/// Measured static angle (degrees) of a half-disc of radius R (R/d = n) released on a flat
+/// no-slip wall with wetting `theta` (degrees), zero gravity, from the cap height `h_c` and the
+/// base half-width `b`: `tan(theta/2) = h_c / b` (exact for a circular cap). The wall surface is
+/// y = 0; `h_c` is the top particle's centre plus d/2; `b` is half the spread of the particles
+/// within d of the wall plus d/2.
+fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<(f64, usize, u64), Error> {
+    let d = CAP_R / n as f64;
+    let h = RATIO * d;
+    let layers = (2.0 * h / d).ceil() as usize;
+    let m = n + 1;
+    let block = lattice::cell_centred_lattice::<S>(DVec2::new(-(m as f64) * d, 0.0), [2 * m, m, 1], d);
+    let side = CAP_R * (core::f64::consts::PI / 2.0).sqrt();
+    let fluid: Vec<DVec2> = block.into_iter().filter(|x| x.x.abs() < 0.5 * side && x.y < side).collect();
+    // The floor spans 4 R either side.
+    let wide = 4 * n;
+    let floor = lattice::cell_centred_lattice::<S>(
+        DVec2::new(-(wide as f64) * d, -(layers as f64) * d),
+        [2 * wide, layers, 1],
+        d,
+    );
+    let wall = WallSet::new(floor)?
+        .with_wetting(Wetting::ContactAngle(theta))?
+        .with_treatment(sph_sim::boundary::WallTreatment::Dynamic);
+    let mut sim = scene(d, CAP_C, CAP_NU * RHO0, &fluid).wall(wall).surface_tension(model).build()?;
+    sim.run_until(CAP_T, |_, _| ControlFlow::Continue(()))?;
+    let angle = cap_angle(sim.fluid().pos(), d);
+    Ok((angle, sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len), sim.steps()))
+}
+
+/// `2 atan(h_c / b)`, degrees, of particles resting on the wall y = 0 (see [`contact_one`]);
+/// 180 when no particle is within d of the wall (the drop let go).
+fn cap_angle(pos: &[DVec2], d: f64) -> f64 {
+    let top = pos.iter().map(|x| x.y).fold(f64::MIN, f64::max) + 0.5 * d;
+    let base: Vec<f64> = pos.iter().filter(|x| x.y < d).map(|x| x.x).collect();
+    if base.is_empty() {
+        return 180.0;
+    }
+    let lo = base.iter().copied().fold(f64::MAX, f64::min);
+    let hi = base.iter().copied().fold(f64::MIN, f64::max);
+    let b = 0.5 * (hi - lo) + 0.5 * d;
+    2.0 * (top / b).atan().to_degrees()
+}
+
+/// The `contact-angle` case: for theta = 60..160 deg the measured static angle within 10 deg
+/// of the requested one at R/d = n (default 20); the table is the models' calibration curve.
+pub(crate) fn contact_angle(opts: &RunOptions) -> Vec<CaseResult> {
+    let n = opts.resolution.unwrap_or(20).clamp(5, 80);
+    let mut out = Vec::new();
+    let (mut particles, mut steps) = (0, 0);
+    for model in Model::ALL {
+        for theta in ANGLES {
+            let res = (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| contact_one(m, n, theta)) })();
+            match res {
+                Ok((angle, np, ns)) => {
+                    let mut r = CaseResult::new(
+                        CASE_CONTACT,
+                        &format!("angle_error_deg_{}_theta{theta}_R{n}d", model.name()),
+                        (angle - theta).abs(),
+                        10.0,
+                    );
+                    r.reference = Some(theta);
+                    r.measured = Some(angle);
+                    out.push(r);
+                    particles = particles.max(np);
+                    steps += ns;
+                }
+                Err(e) => out.extend(failure(CASE_CONTACT, &format!("{} theta {theta}", model.name()), &*e)),
+            }
+        }
+    }
+    stamp(out, particles, steps)
+}
+
+// ----- Stability -------------------------------------------------------------------------
+
+pub(crate) const CASE_STABILITY: &str = "cohesion-stability";
+/// Smallest pair distance of a particle set, m, and the fraction of particles with a neighbour
+/// closer than `close` (m).
+fn pair_statistics(pos: &[DVec2], close: f64) -> (f64, f64) {
+    let mut min = f64::MAX;
+    let mut crowded = 0usize;
+    for (i, a) in pos.iter().enumerate() {
+        let mut nearest = f64::MAX;
+        for (j, b) in pos.iter().enumerate() {
+            if i != j {
+                nearest = nearest.min((*a - *b).length());
+            }
+        }
+        min = min.min(nearest);
+        crowded += usize::from(nearest < close);
+    }
+    (min, crowded as f64 / pos.len() as f64)
+}
+
+/// Strong cohesion (sigma x 10, 10 N/m; c = 60 m/s keeps the cohesive compression near
+/// 2 %): the smallest pair distance over 0.05 s, in d, and the final fraction of particles
+/// with a neighbour closer than 0.8 d.
+fn strong_one<T: SurfaceTension<S>>(model: T, n: usize) -> Result<(f64, f64, usize, u64), Error> {
+    let d = DROP_R / n as f64;
+    let m = n + 1;
+    let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
+    let fluid: Vec<DVec2> = block.into_iter().filter(|x| x.length() < DROP_R).collect();
+    let mut sim = scene(d, 60.0, 1e-4 * RHO0, &fluid).surface_tension(model).build()?;
+    let mut min = f64::MAX;
+    for k in 1..=10 {
+        sim.run_until(0.005 * k as f64, |_, _| ControlFlow::Continue(()))?;
+        min = min.min(pair_statistics(sim.fluid().pos(), 0.8 * d).0);
+    }
+    let crowded = pair_statistics(sim.fluid().pos(), 0.8 * d).1;
+    Ok((min / d, crowded, sim.fluid().len(), sim.steps()))
+}
+
+/// A circular drop (sigma = 1 N/m, R/d = n) at rest for `steps` steps: the largest kinetic
+/// energy over the second half, over the surface energy `2 pi R sigma` (J/m in 2D).
+fn resting_one<T: SurfaceTension<S>>(model: T, n: usize, steps: u64) -> Result<(f64, usize), Error> {
+    let d = DROP_R / n as f64;
+    let m = n + 1;
+    let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
+    let fluid: Vec<DVec2> = block.into_iter().filter(|x| x.length() < DROP_R).collect();
+    let mut sim = scene(d, DROP_C, 1e-4 * RHO0, &fluid).surface_tension(model).build()?;
+    let mut worst = 0.0f64;
+    for k in 0..steps {
+        sim.step()?;
+        if k >= steps / 2 && k % 50 == 0 {
+            let f = sim.fluid();
+            let ke: f64 = f.vel().iter().zip(f.mass()).map(|(v, m)| 0.5 * m * v.length_squared()).sum();
+            worst = worst.max(ke);
+        }
+    }
+    Ok((worst / (2.0 * core::f64::consts::PI * DROP_R * SIGMA), sim.fluid().len()))
+}
+
+/// Largest accepted kinetic energy of a resting drop over its surface energy.
+const RESTING_KE_BOUND: f64 = 1e-4;
+
+/// The `cohesion-stability` case (physics.md §C.3, §C.4): under ten times the cohesion the
+/// smallest pair distance stays above 0.5 d and under 1 % of the particles have a neighbour
+/// closer than 0.8 d (no pairing); a resting drop's kinetic energy stays below 1e-4 of its
+/// surface energy over the second half of 1e5 steps (below 2e-3 over the second half of 2e4
+/// steps at the quick resolution, R/d < 10).
+pub(crate) fn stability(opts: &RunOptions) -> Vec<CaseResult> {
+    let n = opts.resolution.unwrap_or(10).clamp(5, 40);
+    // The quick tier checks that the start-up transient has decayed by 2e4 steps.
+    let (steps, bound): (u64, f64) =
+        if opts.resolution.is_some_and(|r| r < 10) { (20_000, 2e-3) } else { (100_000, RESTING_KE_BOUND) };
+    let mut out = Vec::new();
+    let (mut particles, mut total) = (0, 0);
+    for model in Model::ALL {
+        let strong = (|| -> Result<_, Error> { with_model!(model, 10.0 * SIGMA, |m| strong_one(m, n)) })();
+        match strong {
+            Ok((min, crowded, np, ns)) => {
+                let mut r = CaseResult::new(
+                    CASE_STABILITY,
+                    &format!("min_pair_distance_over_d_below_0.5_{}_sigma10_R{n}d", model.name()),
+                    f64::from(u8::from(min <= 0.5)),
+                    0.0,
+                );
+                r.measured = Some(min);
+                out.push(r);
+                out.push(CaseResult::new(
+                    CASE_STABILITY,
+                    &format!("fraction_closer_than_0.8d_{}_sigma10_R{n}d", model.name()),
+                    crowded,
+                    0.01,
+                ));
+                particles = particles.max(np);
+                total += ns;
+            }
+            Err(e) => out.extend(failure(CASE_STABILITY, &format!("{} strong cohesion", model.name()), &*e)),
+        }
+        let rest = (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| resting_one(m, n, steps)) })();
+        match rest {
+            Ok((ke, _)) => {
+                out.push(CaseResult::new(
+                    CASE_STABILITY,
+                    &format!("resting_ke_over_surface_energy_{}_R{n}d_{steps}_steps", model.name()),
+                    ke,
+                    bound,
+                ));
+                total += steps;
+            }
+            Err(e) => out.extend(failure(CASE_STABILITY, &format!("{} resting drop", model.name()), &*e)),
+        }
+    }
+    stamp(out, particles, total)
+}
