@@ -1,8 +1,29 @@
 //! # sph-post
 //!
-//! Post-processing (physics.md §A.7): liquid holdup (total, static, dynamic), droplets by
-//! connected components, vertical profiles, histograms, error norms against references, and
-//! VTK/CSV writers.
+//! Post-processing of liquid in a packed bed (physics.md §A.7), on plain particle arrays so it
+//! works on any solver's output:
 //!
-//! Status: a documented skeleton; the analyses arrive with the coke-bed work. It holds no
-//! public items yet.
+//! - [`droplets`]: connected components of liquid particles (union-find over pairs closer than
+//!   a link length), with per-droplet volume, centroid and particle count;
+//! - [`StaticClassifier`] and [`holdup`]: static (held) against dynamic (moving) liquid and the
+//!   holdup fractions per unit bed volume;
+//! - [`vertical_profile`]: liquid volume per horizontal slab;
+//! - [`coincidence`]: how much of one run's holdup volume sits where another run's does;
+//! - [`log_histogram`], [`fit_through_origin`], [`convex_hull_area`]: the statistics behind
+//!   the droplet-size and projected-area figures;
+//! - [`modified_capillary_number`] and [`ohgusu_static_holdup`]: the Ohgusu et al. (1992)
+//!   correlation.
+//!
+//! Volumes are m^3 in 3D (m^2 in 2D), lengths m, speeds m/s.
+
+mod capillary;
+mod droplets;
+mod error;
+mod holdup;
+mod stats;
+
+pub use capillary::{modified_capillary_number, ohgusu_static_holdup};
+pub use droplets::{Coincidence, Droplet, Droplets, coincidence, droplets};
+pub use error::PostError;
+pub use holdup::{Holdup, StaticClassifier, holdup, vertical_profile};
+pub use stats::{Bin, convex_hull_area, fit_through_origin, log_histogram};
