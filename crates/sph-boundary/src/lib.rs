@@ -29,6 +29,7 @@
 //! ```
 
 mod adami;
+pub mod bed;
 pub mod sample;
 pub mod shapes;
 mod wall;

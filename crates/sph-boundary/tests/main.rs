@@ -2,6 +2,7 @@
 //! kernel support covered (a fluid particle at a wall sees the bulk lattice sum), errors;
 //! the curved shapes; wall sets and the Adami extrapolation.
 
+mod bed;
 mod shapes;
 mod walls;
 
