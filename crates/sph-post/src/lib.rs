@@ -14,12 +14,15 @@
 //! - [`modified_capillary_number`] and [`ohgusu_static_holdup`]: the Ohgusu et al. (1992)
 //!   correlation.
 //!
+//! - [`output`]: VTU particle files for ParaView and CSV tables, written atomically.
+//!
 //! Volumes are m^3 in 3D (m^2 in 2D), lengths m, speeds m/s.
 
 mod capillary;
 mod droplets;
 mod error;
 mod holdup;
+pub mod output;
 mod stats;
 
 pub use capillary::{modified_capillary_number, ohgusu_static_holdup};

@@ -157,3 +157,88 @@ fn bad_droplet_input_is_refused() {
     ));
     assert!(droplets::<D2<f64>>(&[], &[], 1.0, &Periodicity::none()).unwrap().droplets.is_empty());
 }
+
+mod output {
+    use sph_post::output::{Field, OutputError, write_csv, write_text, write_vtu};
+
+    fn dir(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("sph-post-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn a_vtu_file_holds_the_points_and_fields() {
+        let d = dir("vtu");
+        let path = d.join("fluid.vtu");
+        let pts = [[0.0, 0.0, 0.0], [1e-3, 0.0, 0.0], [0.0, 2e-3, 0.5]];
+        let p = [1.0, 2.0, 3.5];
+        let v = [[0.1, 0.0, 0.0], [0.0, 0.2, 0.0], [0.0, 0.0, 0.3]];
+        let id = [0u32, 0, 7];
+        write_vtu(
+            &path,
+            &pts,
+            &[
+                Field::Scalar("pressure_Pa", &p),
+                Field::Vector("velocity_m_s", &v),
+                Field::Label("droplet", &id),
+            ],
+        )
+        .unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("UnstructuredGrid") && text.contains("NumberOfPoints=\"3\""), "{text}");
+        for name in ["pressure_Pa", "velocity_m_s", "droplet"] {
+            assert!(text.contains(name), "missing {name}");
+        }
+        // It parses back with the same point count.
+        let back = vtkio::Vtk::import(&path).unwrap();
+        if let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = back.data {
+            let vtkio::model::Piece::Inline(piece) = &pieces[0] else { panic!("not inline") };
+            assert_eq!(piece.num_points(), 3);
+            let vtkio::model::Attribute::DataArray(a) = &piece.data.point[0] else {
+                panic!("not a data array")
+            };
+            assert_eq!(a.data.clone().into_vec::<f64>().unwrap(), p.to_vec());
+        } else {
+            panic!("not an unstructured grid");
+        }
+        std::fs::remove_dir_all(&d).ok();
+    }
+
+    #[test]
+    fn a_nan_is_refused_and_the_previous_file_survives() {
+        let d = dir("nan");
+        let path = d.join("fluid.vtu");
+        let pts = [[0.0, 0.0, 0.0]];
+        write_vtu(&path, &pts, &[Field::Scalar("p", &[1.0])]).unwrap();
+        let before = std::fs::read(&path).unwrap();
+        let e = write_vtu(&path, &pts, &[Field::Scalar("p", &[f64::NAN])]).unwrap_err();
+        assert!(matches!(e, OutputError::NotFinite { index: 0, .. }), "{e}");
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        let e = write_vtu(&path, &pts, &[Field::Scalar("p", &[1.0, 2.0])]).unwrap_err();
+        assert!(matches!(e, OutputError::LengthMismatch { got: 2, expected: 1, .. }));
+        // No temporary file is left behind.
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
+        std::fs::remove_dir_all(&d).ok();
+    }
+
+    #[test]
+    fn csv_and_text_round_trip() {
+        let d = dir("csv");
+        let path = d.join("profile.csv");
+        write_csv(&path, &["z_m", "volume_m3"], &[vec![0.0, 1e-6], vec![0.005, 2.5e-6]]).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "z_m,volume_m3\n0,0.000001\n0.005,0.0000025\n");
+        assert!(matches!(
+            write_csv(&path, &["a"], &[vec![1.0, 2.0]]),
+            Err(OutputError::LengthMismatch { .. })
+        ));
+        assert!(matches!(
+            write_csv(&path, &["a"], &[vec![f64::INFINITY]]),
+            Err(OutputError::NotFinite { .. })
+        ));
+        // A folder that does not exist is an I/O error naming the path.
+        let e = write_text(&d.join("missing").join("x.json"), "{}").unwrap_err();
+        assert!(e.to_string().contains("missing"), "{e}");
+        std::fs::remove_dir_all(&d).ok();
+    }
+}
