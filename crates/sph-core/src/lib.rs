@@ -51,7 +51,7 @@ pub use neighbor_list::{Csr, NeighborList};
 pub use par::Par;
 pub use particles::{
     Column, ParticleError, ParticleInit, Particles, ParticlesMut, PermuteScratch, check_permutation,
-    permute_column,
+    permute_column, retain_column,
 };
 pub use pass::{Needs, Pass, PassContext, PassError};
 pub use periodic::{PeriodicError, Periodicity};

@@ -251,6 +251,23 @@ impl<S: Space> Particles<S> {
         }
     }
 
+    /// Keeps the particles whose `keep` entry is true, in their order, and drops the others;
+    /// returns the number dropped. Fails without changing anything if `keep` does not have one
+    /// entry per particle.
+    pub fn retain(&mut self, keep: &[bool]) -> Result<usize, ParticleError> {
+        if keep.len() != self.len() {
+            return Err(ParticleError::InvalidPermutation { len: keep.len(), particles: self.len() });
+        }
+        let before = self.len();
+        retain_column(&mut self.pos, keep);
+        retain_column(&mut self.vel, keep);
+        retain_column(&mut self.acc, keep);
+        retain_column(&mut self.mass, keep);
+        retain_column(&mut self.density, keep);
+        retain_column(&mut self.pressure, keep);
+        Ok(before - self.len())
+    }
+
     /// Reorders every column so that new index `k` holds old particle `perm[k]`.
     ///
     /// `scratch` is a reusable buffer (no allocation once it has grown). Fails without
@@ -307,6 +324,13 @@ pub fn check_permutation(perm: &[u32], n: usize, seen: &mut Vec<bool>) -> Result
         seen[p] = true;
     }
     Ok(())
+}
+
+/// Keeps the entries of `data` whose `keep` flag is true, in order (`keep.len() == data.len()`).
+pub fn retain_column<T>(data: &mut Vec<T>, keep: &[bool]) {
+    debug_assert_eq!(keep.len(), data.len());
+    let mut k = keep.iter();
+    data.retain(|_| *k.next().unwrap_or(&false));
 }
 
 /// Reorders `data` so that `data[k]` becomes old `data[perm[k]]`.

@@ -224,6 +224,42 @@ where
         Ok(())
     }
 
+    /// Removes the fluid particles for which `remove(index, position)` is true (an outflow, a
+    /// sink, particles that left the region of interest) and returns how many went. The rest
+    /// keep their order, state and the extra passes' fields (which are permuted and resized).
+    /// The next step re-evaluates the state.
+    pub fn remove_fluid(&mut self, mut remove: impl FnMut(usize, S::Vector) -> bool) -> usize {
+        let keep: Vec<bool> = self.fluid.pos().iter().enumerate().map(|(i, &x)| !remove(i, x)).collect();
+        let gone = keep.iter().filter(|k| !**k).count();
+        if gone == 0 {
+            return 0;
+        }
+        // Passes follow a permutation (kept first, in order) and then a resize.
+        let perm: Vec<u32> = (0..keep.len() as u32)
+            .filter(|&i| keep[i as usize])
+            .chain((0..keep.len() as u32).filter(|&i| !keep[i as usize]))
+            .collect();
+        self.extra.permute(&perm);
+        self.extra.resize(keep.len() - gone);
+        // Lengths agree by construction.
+        let _ = self.fluid.retain(&keep);
+        for column in [&mut self.rho_prev, &mut self.drho, &mut self.shear, &mut self.eta] {
+            if column.len() == keep.len() {
+                sph_core::retain_column(column, &keep);
+            }
+        }
+        for column in [&mut self.shift, &mut self.external] {
+            if column.len() == keep.len() {
+                sph_core::retain_column(column, &keep);
+            }
+        }
+        if self.method.len() == keep.len() {
+            sph_core::retain_column(&mut self.method, &keep);
+        }
+        self.fresh = false;
+        gone
+    }
+
     /// Adds a wall set and returns its index. Fails if a fluid particle lies inside it.
     pub fn add_wall(&mut self, wall: WallSet<S>) -> Result<usize, BuildError> {
         let rho0 = self.eos.reference_density();

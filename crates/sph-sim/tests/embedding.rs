@@ -63,6 +63,32 @@ fn particles_and_walls_can_be_added() {
     sim.step().unwrap();
 }
 
+#[test]
+fn fluid_can_be_removed_and_the_rest_keeps_its_state() {
+    use sph_sim::rheology::Cross;
+    let mut sim = crate::tank_builder().rheology(Cross::bingham(0.1, 20.0).unwrap()).build().unwrap();
+    sim.step().unwrap();
+    let n = sim.fluid().len();
+    let before: Vec<(DVec2, f64)> = sim
+        .fluid()
+        .pos()
+        .iter()
+        .zip(sim.fluid().density())
+        .filter(|(x, _)| x.y < 0.05)
+        .map(|(x, r)| (*x, *r))
+        .collect();
+    // An outflow: everything above y = 0.05 m goes.
+    let gone = sim.remove_fluid(|_, x| x.y >= 0.05);
+    assert_eq!(gone, n - before.len());
+    assert_eq!(sim.fluid().len(), before.len());
+    let after: Vec<(DVec2, f64)> =
+        sim.fluid().pos().iter().copied().zip(sim.fluid().density().iter().copied()).collect();
+    assert_eq!(after, before, "the kept particles changed");
+    sim.step().unwrap();
+    assert_eq!(sim.shear_rates().len(), sim.fluid().len());
+    assert_eq!(sim.remove_fluid(|_, _| false), 0);
+}
+
 /// A user force as a pass: a constant extra acceleration on every particle.
 #[derive(Debug)]
 struct Push(f64);
