@@ -1,0 +1,132 @@
+//! The main job: slag trickling through a packed coke bed (Natsui et al. 2020), reduced.
+//!
+//! `cargo run --release --example coke_bed` runs the default reduced case (0.06 m box, d = 2 mm,
+//! 60 pieces of 12 mm, tau_B = 2 Pa, 0.3 s) and writes VTU files (fluid frames and the bed),
+//! CSV tables (holdup over time, vertical profiles, droplet histogram) and summary.json under
+//! the output folder it names. `--help` lists the flags; `--sweep` runs tau_B = 0, 0.2, 2 and
+//! 20 Pa; `--preset paper` prints the paper case's estimated cost (and runs it with `--yes`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use sph_examples::coke_bed::{Config, Progress, run};
+
+/// Slag trickle flow through a packed coke bed.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// Bingham yield stress tau_B, Pa.
+    #[arg(long, default_value_t = 2.0)]
+    tau_b: f64,
+    /// Run the paper's sweep tau_B = 0, 0.2, 2, 20 Pa (one sub-folder each).
+    #[arg(long)]
+    sweep: bool,
+    /// Particle spacing d, m.
+    #[arg(long)]
+    spacing: Option<f64>,
+    /// Box side, m.
+    #[arg(long)]
+    box_size: Option<f64>,
+    /// Simulated time, s.
+    #[arg(long)]
+    end_time: Option<f64>,
+    /// Slag/coke contact angle, degrees.
+    #[arg(long)]
+    contact_angle: Option<f64>,
+    /// Seed of the bed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output folder.
+    #[arg(long, default_value = "coke_bed_output")]
+    out: PathBuf,
+    /// `paper`: the paper's exact case (0.2 m box, d = 1 mm, 600 pieces, 2 s).
+    #[arg(long)]
+    preset: Option<String>,
+    /// Start a preset whose estimated cost is printed first.
+    #[arg(long)]
+    yes: bool,
+    /// Do not write fluid VTU frames.
+    #[arg(long)]
+    no_vtu: bool,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let mut base = match args.preset.as_deref() {
+        None => Config::default(),
+        Some("paper") => Config::paper(),
+        Some(other) => {
+            eprintln!("unknown preset {other:?} (known: paper)");
+            return ExitCode::from(2);
+        }
+    };
+    if let Some(v) = args.spacing {
+        base.spacing = v;
+    }
+    if let Some(v) = args.box_size {
+        base.box_size = v;
+    }
+    if let Some(v) = args.end_time {
+        base.end_time = v;
+    }
+    if let Some(v) = args.contact_angle {
+        base.contact_angle = v;
+    }
+    if let Some(v) = args.seed {
+        base.seed = v;
+    }
+    base.vtu = !args.no_vtu;
+    let taus: Vec<f64> = if args.sweep { vec![0.0, 0.2, 2.0, 20.0] } else { vec![args.tau_b] };
+    let (fluid, walls, steps) =
+        Config { tau_b: taus.iter().copied().fold(0.0, f64::max), ..base.clone() }.estimate();
+    println!(
+        "estimated: {fluid:.2e} fluid and {walls:.2e} coke particles, {steps:.2e} steps per run, about {:.1e} particle-steps",
+        fluid * steps * taus.len() as f64
+    );
+    if args.preset.is_some() && !args.yes {
+        println!(
+            "(at ~1e6 particle-steps/s on 2 cores: {:.1} h; pass --yes to start)",
+            fluid * steps / 1e6 / 3600.0
+        );
+        return ExitCode::SUCCESS;
+    }
+    for tau in taus {
+        let out = if args.sweep { args.out.join(format!("tau_{tau}")) } else { args.out.clone() };
+        let cfg = Config { tau_b: tau, out: out.clone(), ..base.clone() };
+        println!("tau_B = {tau} Pa: writing to {}", out.display());
+        let report = |p: &Progress| {
+            let rate = if p.wall > 0.0 { p.steps as f64 / p.wall } else { 0.0 };
+            let eta = if p.time > 0.0 { p.wall * (p.end_time - p.time) / p.time } else { f64::NAN };
+            println!(
+                "  t = {:.3} / {:.3} s  steps {}  {:.0} steps/s  ETA {:.0} s  fluid {}  holdup {:.4}",
+                p.time, p.end_time, p.steps, rate, eta, p.fluid, p.holdup
+            );
+        };
+        match run(&cfg, report) {
+            Ok(s) => {
+                println!(
+                    "  bed: porosity {:.3}, height {:.4} m, pieces {:.4} m, sphericity {:.3}",
+                    s.bed.porosity, s.bed.height, s.bed.equivalent_diameter, s.bed.sphericity
+                );
+                println!(
+                    "  holdup total {:.4}, static {:.4}, dynamic {:.4}; drained {:.3e} of {:.3e} kg; {} droplets; {} steps in {:.0} s",
+                    s.holdup.0,
+                    s.holdup.1,
+                    s.holdup.2,
+                    s.mass_drained,
+                    s.mass_initial,
+                    s.droplets.len(),
+                    s.steps,
+                    s.wall_s
+                );
+                println!("  outputs: {}", out.display());
+            }
+            Err(e) => {
+                eprintln!("tau_B = {tau} Pa failed: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    ExitCode::SUCCESS
+}

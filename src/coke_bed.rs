@@ -1,0 +1,442 @@
+//! Slag trickling through a packed coke bed (physics.md §A.7, §A.8), reduced in size.
+//!
+//! The scene: a bed of coke-like pieces ([`sph_sim::boundary::bed`]) in a square box with side
+//! walls and an open bottom (fluid below the bed floor leaves through the outflow), a layer of
+//! slag above it (rho 2600 kg/m^3, sigma 0.5 N/m, Cross/Bingham with eta_B 0.1 Pa s and the
+//! chosen tau_B), the Kondo surface tension with a slag/coke contact angle (default 160 deg,
+//! poor wetting), no-slip Adami walls. [`run`] steps it, classifies static liquid, and writes
+//! VTU files, CSV tables and a JSON summary under the output folder.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use sph_sim::boundary::bed::{Bed, BedReport, BedSpec, generate_bed};
+use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
+use sph_sim::boundary::{WallSet, Wetting};
+use sph_sim::core::{D3, Periodicity, lattice};
+use sph_sim::glam::DVec3;
+use sph_sim::post::output::{Field, write_csv, write_text, write_vtu};
+use sph_sim::post::{StaticClassifier, droplets, holdup, log_histogram, vertical_profile};
+use sph_sim::rheology::{Cross, CrossMapping};
+use sph_sim::surface_tension::Kondo;
+use sph_sim::{NegativePressure, SimulationBuilder};
+
+type S = D3<f64>;
+type Error = Box<dyn std::error::Error>;
+
+/// The run's settings. [`Config::default`] is the reduced case the example runs with no
+/// arguments; [`Config::paper`] is the paper's case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Box side, m (square cross-section; paper 0.2).
+    pub box_size: f64,
+    /// Particle spacing d, m (paper 1e-3).
+    pub spacing: f64,
+    /// Mean equivalent diameter of a coke piece, m (paper: not given; 0.024 fills its box).
+    pub piece_size: f64,
+    /// Distinct piece shapes (paper 15).
+    pub shapes: usize,
+    /// Copies of each shape (paper 40).
+    pub copies: usize,
+    /// Slag layer thickness, m (paper 0.01).
+    pub layer: f64,
+    /// Bingham yield stress tau_B, Pa (paper 0, 0.2, 2, 20).
+    pub tau_b: f64,
+    /// Bingham viscosity eta_B, Pa s (paper 0.1).
+    pub eta_b: f64,
+    /// eta0 / eta_B of the Cross regularisation (paper 1000).
+    pub eta_ratio: f64,
+    /// Slag density, kg/m^3 (paper 2600).
+    pub density: f64,
+    /// Surface tension, N/m (paper 0.5).
+    pub sigma: f64,
+    /// Slag/coke contact angle, degrees (default 160: poor wetting, physics.md §A.3).
+    pub contact_angle: f64,
+    /// Sound speed, m/s (paper: not given; 10x the free-fall speed over the box).
+    pub sound_speed: f64,
+    /// Simulated time, s (paper: 2).
+    pub end_time: f64,
+    /// Interval between outputs, s.
+    pub output_every: f64,
+    /// Seed of the bed.
+    pub seed: u64,
+    /// Static-liquid speed threshold, m/s (physics.md §A.7: 1e-3).
+    pub static_speed: f64,
+    /// Static-liquid window, s (physics.md §A.7: 0.05).
+    pub static_window: f64,
+    /// Output folder (created).
+    pub out: PathBuf,
+    /// Whether to write VTU files of the fluid at every output.
+    pub vtu: bool,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            box_size: 0.06,
+            spacing: 2e-3,
+            piece_size: 0.012,
+            shapes: 5,
+            copies: 12,
+            layer: 0.01,
+            tau_b: 2.0,
+            eta_b: 0.1,
+            eta_ratio: 1000.0,
+            density: 2600.0,
+            sigma: 0.5,
+            contact_angle: 160.0,
+            sound_speed: 10.0,
+            end_time: 0.3,
+            output_every: 0.025,
+            seed: 1,
+            static_speed: 1e-3,
+            static_window: 0.05,
+            out: PathBuf::from("coke_bed_output"),
+            vtu: true,
+        }
+    }
+}
+
+impl Config {
+    /// The paper's case (physics.md §A.8): 0.2 m box, d = 1 mm, 15 x 40 pieces of 24 mm,
+    /// 2 s of flow.
+    pub fn paper() -> Self {
+        Self {
+            box_size: 0.2,
+            spacing: 1e-3,
+            piece_size: 0.024,
+            shapes: 15,
+            copies: 40,
+            end_time: 2.0,
+            output_every: 0.05,
+            ..Self::default()
+        }
+    }
+
+    /// Rough particle counts (fluid, wall) and steps of the run, from the viscous time-step
+    /// limit `0.125 h^2 rho / eta0` (which binds for the Cross model).
+    pub fn estimate(&self) -> (f64, f64, f64) {
+        let d = self.spacing;
+        let fluid = self.box_size * self.box_size * self.layer / d.powi(3);
+        let pieces = (self.shapes * self.copies) as f64;
+        // Wall particles fill each piece to 3 d below its surface (area about pi D^2 / 0.85).
+        let piece_volume = core::f64::consts::PI / 6.0 * self.piece_size.powi(3);
+        let piece_area = core::f64::consts::PI * self.piece_size.powi(2) / 0.85;
+        let shell = piece_volume.min(piece_area * 3.0 * d) / d.powi(3);
+        let h = 1.15 * d;
+        let eta0 = if self.tau_b > 0.0 { self.eta_b * self.eta_ratio } else { self.eta_b };
+        let dt_visc = 0.125 * h * h * self.density / eta0;
+        let dt_acoustic = 0.25 * h / (self.sound_speed + 1.0);
+        (fluid, pieces * shell, self.end_time / dt_visc.min(dt_acoustic))
+    }
+}
+
+/// What one output reports while the run goes.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    /// Simulated time, s.
+    pub time: f64,
+    /// End time, s.
+    pub end_time: f64,
+    /// Steps so far.
+    pub steps: u64,
+    /// Wall-clock time so far, s.
+    pub wall: f64,
+    /// Fluid particles left.
+    pub fluid: usize,
+    /// Total holdup (liquid in the bed over the bed volume).
+    pub holdup: f64,
+}
+
+/// The run's figures (also written as `summary.json`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// The bed.
+    pub bed: BedReport,
+    /// Bed volume (box cross-section x bed height), m^3.
+    pub bed_volume: f64,
+    /// Fluid and wall particles at the start.
+    pub particles: (usize, usize),
+    /// Steps and wall time, s.
+    pub steps: u64,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Liquid mass at the start, kg.
+    pub mass_initial: f64,
+    /// Liquid mass that left through the outflow, kg.
+    pub mass_drained: f64,
+    /// Liquid mass left in the box at the end, kg.
+    pub mass_final: f64,
+    /// Liquid volume (sum of m / rho) at the start and the end, m^3.
+    pub volume: (f64, f64),
+    /// Holdup at the end: total, static, dynamic (m^3 / m^3).
+    pub holdup: (f64, f64, f64),
+    /// Droplets at the end: count and volumes (m^3), largest first.
+    pub droplets: Vec<f64>,
+    /// Sum of the last vertical profile, m^3 (equals the in-box liquid volume).
+    pub profile_volume: f64,
+}
+
+impl Summary {
+    /// The summary as JSON.
+    pub fn to_json(&self, cfg: &Config) -> String {
+        let d = &self.droplets;
+        format!(
+            concat!(
+                "{{\"tau_b_pa\":{},\"contact_angle_deg\":{},\"spacing_m\":{},\"box_m\":{},",
+                "\"porosity\":{},\"bed_height_m\":{},\"piece_diameter_m\":{},\"sphericity\":{},",
+                "\"fluid_particles\":{},\"wall_particles\":{},\"steps\":{},\"wall_s\":{},",
+                "\"mass_initial_kg\":{},\"mass_drained_kg\":{},\"mass_final_kg\":{},",
+                "\"holdup_total\":{},\"holdup_static\":{},\"holdup_dynamic\":{},",
+                "\"droplets\":{},\"largest_droplet_m3\":{}}}\n"
+            ),
+            cfg.tau_b,
+            cfg.contact_angle,
+            cfg.spacing,
+            cfg.box_size,
+            self.bed.porosity,
+            self.bed.height,
+            self.bed.equivalent_diameter,
+            self.bed.sphericity,
+            self.particles.0,
+            self.particles.1,
+            self.steps,
+            self.wall_s,
+            self.mass_initial,
+            self.mass_drained,
+            self.mass_final,
+            self.holdup.0,
+            self.holdup.1,
+            self.holdup.2,
+            d.len(),
+            d.first().copied().unwrap_or(0.0),
+        )
+    }
+}
+
+fn xyz(v: DVec3) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+type Sim =
+    sph_sim::Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), Cross<f64>, Kondo>;
+
+/// The assembled scene: the bed, its wall particles, the simulation, the outflow level and the
+/// top of the side walls (m).
+struct Scene {
+    bed: Bed,
+    coke: Vec<DVec3>,
+    sim: Sim,
+    z_lo: f64,
+    z_hi: f64,
+}
+
+/// Generates the bed, writes `bed.vtu`, and builds the simulation.
+fn build_scene(cfg: &Config) -> Result<Scene, Error> {
+    std::fs::create_dir_all(&cfg.out)?;
+    let d = cfg.spacing;
+    let l = cfg.box_size;
+    let bed = generate_bed(&BedSpec {
+        lo: DVec3::ZERO,
+        hi: DVec3::new(l, l, l),
+        shapes: cfg.shapes,
+        copies: cfg.copies,
+        size: cfg.piece_size,
+        seed: cfg.seed,
+        ..BedSpec::default()
+    })?;
+    let layers = layers_for_support(2.0 * 1.15 * d, d)?;
+    let n_side = (l / d).round() as usize;
+    let origin = DVec3::ZERO;
+    let coke = bed.wall_particles(d, layers, origin);
+    write_bed(cfg, &bed, &coke)?;
+    // Slag layer above the bed, on the fluid lattice.
+    let z0 = ((bed.report.height / d).ceil() + 1.0) * d;
+    let nz = (cfg.layer / d).round().max(1.0) as usize;
+    let slag = lattice::cell_centred_lattice::<S>(DVec3::new(0.0, 0.0, z0), [n_side, n_side, nz], d);
+    // Side walls from below the bed floor (the outflow) to above the slag.
+    let z_lo = -4.0 * d;
+    let z_hi = z0 + (nz as f64 + 4.0) * d;
+    let sides = box_walls::<S>(
+        DVec3::new(0.0, 0.0, z_lo),
+        DVec3::new(n_side as f64 * d, n_side as f64 * d, z_lo + ((z_hi - z_lo) / d).round() * d),
+        d,
+        layers,
+        Faces { closed: [[true; 2], [true; 2], [false; 2]] },
+    )?;
+    let wetting = Wetting::ContactAngle(cfg.contact_angle);
+    let slag_model = Cross::bingham_with(cfg.eta_b, cfg.tau_b, cfg.eta_ratio, CrossMapping::Matched)?;
+    let sim = SimulationBuilder::<S>::new(d)
+        .reference_density(cfg.density)
+        .sound_speed(cfg.sound_speed)
+        .gravity(DVec3::new(0.0, 0.0, -9.81))
+        .negative_pressure(NegativePressure::ClampToZero)
+        .rheology(slag_model)
+        .domain(DVec3::new(-l, -l, z_lo - l), DVec3::new(2.0 * l, 2.0 * l, z_hi + l))
+        .fluid_positions(&slag)
+        .wall(WallSet::new(sides)?.with_wetting(wetting)?)
+        .wall(WallSet::new(coke.clone())?.with_wetting(wetting)?)
+        .surface_tension(Kondo::new(cfg.sigma)?)
+        .build()?;
+    Ok(Scene { bed, coke, sim, z_lo, z_hi })
+}
+
+/// Builds the bed and runs the scene, calling `progress` at every output.
+pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary, Error> {
+    let Scene { bed, coke, mut sim, z_lo, z_hi } = build_scene(cfg)?;
+    let d = cfg.spacing;
+    let l = cfg.box_size;
+    let wall_particles = sim.wall(0).map_or(0, sph_sim::core::Particles::len) + coke.len();
+    let fluid0 = sim.fluid().len();
+    let mass_initial: f64 = sim.fluid().mass().iter().sum();
+    let volume_of = |f: &sph_sim::core::Particles<S>| -> Vec<f64> {
+        f.mass().iter().zip(f.density()).map(|(m, r)| m / r).collect()
+    };
+    let volume_initial: f64 = volume_of(sim.fluid()).iter().sum();
+    let bed_top = bed.report.height;
+    let bed_volume = l * l * bed_top;
+    let mut classifier = StaticClassifier::new(cfg.static_speed, cfg.static_window)?;
+    let (mut mass_drained, mut history, mut profiles) = (0.0, Vec::new(), Vec::new());
+    let dz = 0.005f64.min(bed_top / 4.0).max(d);
+    let bins = (z_hi / dz).ceil() as usize;
+    let start = Instant::now();
+    let mut next_output = 0.0;
+    let mut frame = 0;
+    let mut last_holdup = (0.0, 0.0, 0.0);
+    loop {
+        let t = sim.time();
+        classifier.update::<S>(t, sim.fluid().vel());
+        if t >= next_output - 1e-12 || t >= cfg.end_time {
+            let f = sim.fluid();
+            let vol = volume_of(f);
+            let in_bed: Vec<bool> = f.pos().iter().map(|x| x.z >= 0.0 && x.z <= bed_top).collect();
+            let held = classifier.is_static();
+            let h = holdup(&vol, &in_bed, &held, bed_volume)?;
+            last_holdup = (h.total, h.static_, h.dynamic);
+            history.push(vec![t, h.total, h.static_, h.dynamic, mass_drained, f.len() as f64]);
+            let profile = vertical_profile::<S>(f.pos(), &vol, 2, 0.0, dz, bins)?;
+            let held_vol: Vec<f64> = vol.iter().zip(&held).map(|(v, s)| if *s { *v } else { 0.0 }).collect();
+            let held_profile = vertical_profile::<S>(f.pos(), &held_vol, 2, 0.0, dz, bins)?;
+            for k in 0..bins {
+                profiles.push(vec![t, (k as f64 + 0.5) * dz, profile[k], held_profile[k]]);
+            }
+            if cfg.vtu {
+                write_fluid(cfg, &sim, &vol, &held, frame)?;
+            }
+            progress(&Progress {
+                time: t,
+                end_time: cfg.end_time,
+                steps: sim.steps(),
+                wall: start.elapsed().as_secs_f64(),
+                fluid: f.len(),
+                holdup: h.total,
+            });
+            frame += 1;
+            next_output += cfg.output_every;
+        }
+        if t >= cfg.end_time * (1.0 - 1e-12) || sim.fluid().is_empty() {
+            break;
+        }
+        sim.step()?;
+        // The outflow: liquid below the bed floor leaves.
+        let masses = sim.fluid().mass().to_vec();
+        let mut drained = 0.0;
+        sim.remove_fluid(|i, x| {
+            let out = x.z < z_lo + 2.0 * d;
+            if out {
+                drained += masses[i];
+            }
+            out
+        });
+        mass_drained += drained;
+    }
+    let f = sim.fluid();
+    let vol = volume_of(f);
+    let summary = Summary {
+        bed: bed.report,
+        bed_volume,
+        particles: (fluid0, wall_particles),
+        steps: sim.steps(),
+        wall_s: start.elapsed().as_secs_f64(),
+        mass_initial,
+        mass_drained,
+        mass_final: f.mass().iter().sum(),
+        volume: (volume_initial, vol.iter().sum()),
+        holdup: last_holdup,
+        droplets: Vec::new(),
+        profile_volume: profiles.iter().rev().take(bins).map(|r| r[2]).sum(),
+    };
+    finish(cfg, &sim, &vol, summary, &history, &profiles)
+}
+
+/// Droplets, the CSV tables and the JSON summary at the end of a run.
+fn finish(
+    cfg: &Config,
+    sim: &Sim,
+    vol: &[f64],
+    mut summary: Summary,
+    history: &[Vec<f64>],
+    profiles: &[Vec<f64>],
+) -> Result<Summary, Error> {
+    let f = sim.fluid();
+    let drops = droplets::<S>(f.pos(), vol, 2.0 * sim.smoothing_length(), &Periodicity::none())?;
+    summary.droplets = drops.droplets.iter().map(|x| x.volume).collect();
+    let hist = log_histogram(&summary.droplets, 1e-10, 1e-4, 12)?;
+    write_csv(
+        &cfg.out.join("droplet_histogram.csv"),
+        &["v_lo_m3", "v_hi_m3", "count", "volume_m3"],
+        &hist.iter().map(|b| vec![b.lo, b.hi, b.count as f64, b.sum]).collect::<Vec<_>>(),
+    )?;
+    write_csv(
+        &cfg.out.join("holdup.csv"),
+        &["t_s", "total", "static", "dynamic", "drained_kg", "fluid_particles"],
+        history,
+    )?;
+    write_csv(&cfg.out.join("profiles.csv"), &["t_s", "z_m", "liquid_m3", "static_m3"], profiles)?;
+    write_text(&cfg.out.join("summary.json"), &summary.to_json(cfg))?;
+    Ok(summary)
+}
+
+fn write_bed(cfg: &Config, bed: &Bed, coke: &[DVec3]) -> Result<(), Error> {
+    let piece: Vec<u32> = coke
+        .iter()
+        .map(|&x| {
+            bed.pieces
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.signed_distance(x).total_cmp(&b.1.signed_distance(x)))
+                .map_or(0, |(k, _)| k as u32)
+        })
+        .collect();
+    let pts: Vec<[f64; 3]> = coke.iter().map(|&x| xyz(x)).collect();
+    write_vtu(&cfg.out.join("bed.vtu"), &pts, &[Field::Label("piece", &piece)])?;
+    Ok(())
+}
+
+fn write_fluid(cfg: &Config, sim: &Sim, vol: &[f64], held: &[bool], frame: usize) -> Result<(), Error> {
+    let f = sim.fluid();
+    let pts: Vec<[f64; 3]> = f.pos().iter().map(|&x| xyz(x)).collect();
+    let vel: Vec<[f64; 3]> = f.vel().iter().map(|&x| xyz(x)).collect();
+    let drops = droplets::<S>(f.pos(), vol, 2.0 * sim.smoothing_length(), &Periodicity::none())?;
+    let held: Vec<u32> = held.iter().map(|&s| u32::from(s)).collect();
+    let n = f.len();
+    let (gdot, eta) = if sim.shear_rates().len() == n {
+        (sim.shear_rates().to_vec(), sim.viscosities().to_vec())
+    } else {
+        (vec![0.0; n], vec![0.0; n])
+    };
+    write_vtu(
+        &cfg.out.join(format!("fluid_{frame:04}.vtu")),
+        &pts,
+        &[
+            Field::Vector("velocity_m_s", &vel),
+            Field::Scalar("pressure_Pa", f.pressure()),
+            Field::Scalar("density_kg_m3", f.density()),
+            Field::Scalar("viscosity_Pa_s", &eta),
+            Field::Scalar("shear_rate_1_s", &gdot),
+            Field::Label("droplet", &drops.label),
+            Field::Label("static", &held),
+        ],
+    )?;
+    Ok(())
+}
