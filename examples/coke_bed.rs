@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use sph_examples::coke_bed::{Config, Progress, run};
+use sph_examples::coke_bed::{Config, Progress, Summary, run};
 
 /// Slag trickle flow through a packed coke bed.
 #[derive(Parser, Debug)]
@@ -31,6 +31,12 @@ struct Args {
     /// Simulated time, s.
     #[arg(long)]
     end_time: Option<f64>,
+    /// Sound speed, m/s.
+    #[arg(long)]
+    sound_speed: Option<f64>,
+    /// Surface tension, N/m.
+    #[arg(long)]
+    sigma: Option<f64>,
     /// Slag/coke contact angle, degrees.
     #[arg(long)]
     contact_angle: Option<f64>,
@@ -49,6 +55,12 @@ struct Args {
     /// Do not write fluid VTU frames.
     #[arg(long)]
     no_vtu: bool,
+    /// Monaghan artificial viscosity alpha.
+    #[arg(long)]
+    artificial_viscosity: Option<f64>,
+    /// Dynamic boundary particles for the coke (default: Adami walls).
+    #[arg(long)]
+    dynamic_coke: bool,
 }
 
 fn main() -> ExitCode {
@@ -70,6 +82,12 @@ fn main() -> ExitCode {
     if let Some(v) = args.end_time {
         base.end_time = v;
     }
+    if let Some(v) = args.sound_speed {
+        base.sound_speed = v;
+    }
+    if let Some(v) = args.sigma {
+        base.sigma = v;
+    }
     if let Some(v) = args.contact_angle {
         base.contact_angle = v;
     }
@@ -77,6 +95,10 @@ fn main() -> ExitCode {
         base.seed = v;
     }
     base.vtu = !args.no_vtu;
+    base.dynamic_coke = args.dynamic_coke;
+    if let Some(v) = args.artificial_viscosity {
+        base.artificial_viscosity = v;
+    }
     let taus: Vec<f64> = if args.sweep { vec![0.0, 0.2, 2.0, 20.0] } else { vec![args.tau_b] };
     let (fluid, walls, steps) =
         Config { tau_b: taus.iter().copied().fold(0.0, f64::max), ..base.clone() }.estimate();
@@ -86,11 +108,12 @@ fn main() -> ExitCode {
     );
     if args.preset.is_some() && !args.yes {
         println!(
-            "(at ~1e6 particle-steps/s on 2 cores: {:.1} h; pass --yes to start)",
-            fluid * steps / 1e6 / 3600.0
+            "(at the ~3e5 fluid particle-steps/s of the default case on 2 cores: {:.0} h per run; pass --yes to start)",
+            fluid * steps / 3e5 / 3600.0
         );
         return ExitCode::SUCCESS;
     }
+    let mut runs = Vec::new();
     for tau in taus {
         let out = if args.sweep { args.out.join(format!("tau_{tau}")) } else { args.out.clone() };
         let cfg = Config { tau_b: tau, out: out.clone(), ..base.clone() };
@@ -120,7 +143,10 @@ fn main() -> ExitCode {
                     s.steps,
                     s.wall_s
                 );
+                let (cp, hs) = s.ohgusu(&cfg);
+                println!("  Ohgusu: Cp*_m = {cp:.1}, predicted static holdup {hs:.4}");
                 println!("  outputs: {}", out.display());
+                runs.push((tau, s));
             }
             Err(e) => {
                 eprintln!("tau_B = {tau} Pa failed: {e}");
@@ -128,5 +154,48 @@ fn main() -> ExitCode {
             }
         }
     }
+    if runs.len() > 1 {
+        if let Err(e) = coincidences(&runs, &args.out, base.spacing) {
+            eprintln!("coincidence: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
     ExitCode::SUCCESS
+}
+
+/// Holdup-site coincidence of every run with the first (tau_B = 0) one, within r_c = h and
+/// 2h (physics.md §A.7, the paper's Fig. 6), printed and written to `coincidence.csv`.
+fn coincidences(
+    runs: &[(f64, Summary)],
+    out: &std::path::Path,
+    d: f64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    use sph_sim::core::{D3, Periodicity};
+    use sph_sim::post::coincidence;
+    let (_, reference) = &runs[0];
+    let ref_pos: Vec<_> = reference.held.iter().map(|h| h.0).collect();
+    let ref_vol: f64 = reference.held.iter().map(|h| h.1).sum();
+    let mut rows = Vec::new();
+    for (tau, s) in &runs[1..] {
+        let pos: Vec<_> = s.held.iter().map(|h| h.0).collect();
+        let vol: Vec<f64> = s.held.iter().map(|h| h.1).collect();
+        for radius in [1.15 * d, 2.3 * d] {
+            if ref_vol > 0.0 {
+                let c = coincidence::<D3<f64>>(&ref_pos, ref_vol, &pos, &vol, radius, &Periodicity::none())?;
+                println!(
+                    "tau_B = {tau} Pa vs 0: r_c = {radius:.4} m: at Newtonian sites {:.3}, elsewhere {:.3}",
+                    c.site, c.off
+                );
+                rows.push(vec![*tau, radius, c.site, c.off]);
+            } else {
+                println!("tau_B = {tau} Pa vs 0: the Newtonian run holds no static liquid; no coincidence");
+            }
+        }
+    }
+    sph_sim::post::output::write_csv(
+        &out.join("coincidence.csv"),
+        &["tau_b_pa", "r_c_m", "f_site", "f_off"],
+        &rows,
+    )?;
+    Ok(())
 }

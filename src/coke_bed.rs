@@ -52,7 +52,9 @@ pub struct Config {
     pub sigma: f64,
     /// Slag/coke contact angle, degrees (default 160: poor wetting, physics.md §A.3).
     pub contact_angle: f64,
-    /// Sound speed, m/s (paper: not given; 10x the free-fall speed over the box).
+    /// Sound speed, m/s (paper: not given; default 20, 20x the free-fall speed over the
+    /// reduced box: at 10 m/s the default run stops at t = 0.08 s with a particle squeezed to
+    /// 1.5 rho0 between coke pieces).
     pub sound_speed: f64,
     /// Simulated time, s (paper: 2).
     pub end_time: f64,
@@ -68,6 +70,11 @@ pub struct Config {
     pub out: PathBuf,
     /// Whether to write VTU files of the fluid at every output.
     pub vtu: bool,
+    /// Monaghan artificial viscosity alpha (default 0.02, as for the dam break's splashing
+    /// front).
+    pub artificial_viscosity: f64,
+    /// Coke wall treatment (default Adami 2012).
+    pub dynamic_coke: bool,
 }
 
 impl Default for Config {
@@ -85,7 +92,7 @@ impl Default for Config {
             density: 2600.0,
             sigma: 0.5,
             contact_angle: 160.0,
-            sound_speed: 10.0,
+            sound_speed: 20.0,
             end_time: 0.3,
             output_every: 0.025,
             seed: 1,
@@ -93,6 +100,8 @@ impl Default for Config {
             static_window: 0.05,
             out: PathBuf::from("coke_bed_output"),
             vtu: true,
+            artificial_viscosity: 0.02,
+            dynamic_coke: false,
         }
     }
 }
@@ -173,11 +182,31 @@ pub struct Summary {
     pub holdup: (f64, f64, f64),
     /// Droplets at the end: count and volumes (m^3), largest first.
     pub droplets: Vec<f64>,
-    /// Sum of the last vertical profile, m^3 (equals the in-box liquid volume).
+    /// Sum of the last vertical profile, m^3 (equals the in-box liquid volume above the bed
+    /// floor).
     pub profile_volume: f64,
+    /// The static (held-up) particles inside the bed at the end: position (m) and volume (m^3),
+    /// for site coincidence between runs ([`sph_sim::post::coincidence`]).
+    pub held: Vec<(DVec3, f64)>,
 }
 
 impl Summary {
+    /// The modified capillary number of this bed and the static holdup Ohgusu et al.'s
+    /// correlation predicts for it (physics.md §A.7), with the bed's measured porosity,
+    /// piece sphericity and equivalent diameter and the run's contact angle.
+    pub fn ohgusu(&self, cfg: &Config) -> (f64, f64) {
+        let cp = sph_sim::post::modified_capillary_number(
+            cfg.density,
+            9.81,
+            self.bed.sphericity,
+            self.bed.porosity,
+            self.bed.equivalent_diameter,
+            cfg.sigma,
+            cfg.contact_angle,
+        );
+        (cp, sph_sim::post::ohgusu_static_holdup(cp))
+    }
+
     /// The summary as JSON.
     pub fn to_json(&self, cfg: &Config) -> String {
         let d = &self.droplets;
@@ -188,7 +217,8 @@ impl Summary {
                 "\"fluid_particles\":{},\"wall_particles\":{},\"steps\":{},\"wall_s\":{},",
                 "\"mass_initial_kg\":{},\"mass_drained_kg\":{},\"mass_final_kg\":{},",
                 "\"holdup_total\":{},\"holdup_static\":{},\"holdup_dynamic\":{},",
-                "\"droplets\":{},\"largest_droplet_m3\":{}}}\n"
+                "\"droplets\":{},\"largest_droplet_m3\":{},",
+                "\"ohgusu_capillary_number\":{},\"ohgusu_static_holdup\":{}}}\n"
             ),
             cfg.tau_b,
             cfg.contact_angle,
@@ -210,6 +240,8 @@ impl Summary {
             self.holdup.2,
             d.len(),
             d.first().copied().unwrap_or(0.0),
+            self.ohgusu(cfg).0,
+            self.ohgusu(cfg).1,
         )
     }
 }
@@ -271,11 +303,15 @@ fn build_scene(cfg: &Config) -> Result<Scene, Error> {
         .sound_speed(cfg.sound_speed)
         .gravity(DVec3::new(0.0, 0.0, -9.81))
         .negative_pressure(NegativePressure::ClampToZero)
+        .artificial_viscosity(cfg.artificial_viscosity)
         .rheology(slag_model)
         .domain(DVec3::new(-l, -l, z_lo - l), DVec3::new(2.0 * l, 2.0 * l, z_hi + l))
         .fluid_positions(&slag)
         .wall(WallSet::new(sides)?.with_wetting(wetting)?)
-        .wall(WallSet::new(coke.clone())?.with_wetting(wetting)?)
+        .wall({
+            let w = WallSet::new(coke.clone())?.with_wetting(wetting)?;
+            if cfg.dynamic_coke { w.with_treatment(sph_sim::boundary::WallTreatment::Dynamic) } else { w }
+        })
         .surface_tension(Kondo::new(cfg.sigma)?)
         .build()?;
     Ok(Scene { bed, coke, sim, z_lo, z_hi })
@@ -365,6 +401,14 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
         holdup: last_holdup,
         droplets: Vec::new(),
         profile_volume: profiles.iter().rev().take(bins).map(|r| r[2]).sum(),
+        held: f
+            .pos()
+            .iter()
+            .zip(&vol)
+            .zip(classifier.is_static())
+            .filter(|((x, _), s)| *s && x.z >= 0.0 && x.z <= bed_top)
+            .map(|((x, v), _)| (*x, *v))
+            .collect(),
     };
     finish(cfg, &sim, &vol, summary, &history, &profiles)
 }
