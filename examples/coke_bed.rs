@@ -13,6 +13,8 @@ use clap::Parser;
 use sph_examples::coke_bed::{Config, Progress, Summary, run};
 
 /// Slag trickle flow through a packed coke bed.
+// Command-line switches are naturally bools.
+#[allow(clippy::struct_excessive_bools)]
 #[derive(Parser, Debug)]
 #[command(version, about)]
 struct Args {
