@@ -33,6 +33,9 @@ struct Args {
     /// Simulated time, s.
     #[arg(long)]
     end_time: Option<f64>,
+    /// Fraction of the smallest stability limit used as dt, (0, 1].
+    #[arg(long)]
+    dt_safety: Option<f64>,
     /// Sound speed, m/s.
     #[arg(long)]
     sound_speed: Option<f64>,
@@ -83,6 +86,9 @@ fn main() -> ExitCode {
     }
     if let Some(v) = args.end_time {
         base.end_time = v;
+    }
+    if let Some(v) = args.dt_safety {
+        base.dt_safety = v;
     }
     if let Some(v) = args.sound_speed {
         base.sound_speed = v;

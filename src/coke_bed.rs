@@ -75,6 +75,8 @@ pub struct Config {
     pub artificial_viscosity: f64,
     /// Coke wall treatment (default Adami 2012).
     pub dynamic_coke: bool,
+    /// Fraction of the smallest stability limit used as dt (0, 1]; default 1.
+    pub dt_safety: f64,
 }
 
 impl Default for Config {
@@ -102,6 +104,7 @@ impl Default for Config {
             vtu: true,
             artificial_viscosity: 0.02,
             dynamic_coke: false,
+            dt_safety: 1.0,
         }
     }
 }
@@ -304,6 +307,7 @@ fn build_scene(cfg: &Config) -> Result<Scene, Error> {
         .gravity(DVec3::new(0.0, 0.0, -9.81))
         .negative_pressure(NegativePressure::ClampToZero)
         .artificial_viscosity(cfg.artificial_viscosity)
+        .time_step(sph_sim::TimeStep::Adaptive { safety: cfg.dt_safety, max: f64::INFINITY })
         .rheology(slag_model)
         .domain(DVec3::new(-l, -l, z_lo - l), DVec3::new(2.0 * l, 2.0 * l, z_hi + l))
         .fluid_positions(&slag)
@@ -373,7 +377,25 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
         if t >= cfg.end_time * (1.0 - 1e-12) || sim.fluid().is_empty() {
             break;
         }
-        sim.step()?;
+        if let Err(e) = sim.step() {
+            // Say where it happened: position and distance to the nearest coke surface.
+            let at = match e {
+                sph_sim::StepError::DensityBlowUp { particle, .. }
+                | sph_sim::StepError::NonFinite { particle, .. }
+                    if particle < sim.fluid().len() =>
+                {
+                    let x = sim.fluid().pos()[particle];
+                    let s = bed.pieces.iter().map(|p| p.signed_distance(x)).fold(f64::INFINITY, f64::min);
+                    format!(
+                        " (at {x:.4} m, {:.2} d from the nearest coke surface, t = {:.4} s)",
+                        s / d,
+                        sim.time()
+                    )
+                }
+                _ => String::new(),
+            };
+            return Err(format!("{e}{at}").into());
+        }
         // The outflow: liquid below the bed floor leaves.
         let masses = sim.fluid().mass().to_vec();
         let mut drained = 0.0;
