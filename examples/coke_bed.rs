@@ -36,6 +36,12 @@ struct Args {
     /// Fraction of the smallest stability limit used as dt, (0, 1].
     #[arg(long)]
     dt_safety: Option<f64>,
+    /// Steps between MLS re-initialisations of the density.
+    #[arg(long)]
+    reinit_every: Option<u32>,
+    /// Also re-initialise the density next to walls.
+    #[arg(long)]
+    reinit_near_walls: bool,
     /// Sound speed, m/s.
     #[arg(long)]
     sound_speed: Option<f64>,
@@ -89,6 +95,10 @@ fn main() -> ExitCode {
     }
     if let Some(v) = args.dt_safety {
         base.dt_safety = v;
+    }
+    base.reinit_near_walls = args.reinit_near_walls;
+    if let Some(v) = args.reinit_every {
+        base.reinit_every = v;
     }
     if let Some(v) = args.sound_speed {
         base.sound_speed = v;

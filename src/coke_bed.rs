@@ -77,6 +77,11 @@ pub struct Config {
     pub dynamic_coke: bool,
     /// Fraction of the smallest stability limit used as dt (0, 1]; default 1.
     pub dt_safety: f64,
+    /// Steps between MLS re-initialisations of the continuity density (default 100).
+    pub reinit_every: u32,
+    /// Whether the re-initialisation also applies next to walls (default false: the MLS
+    /// re-initialisation drives a near-wall instability, docs/verification.md).
+    pub reinit_near_walls: bool,
 }
 
 impl Default for Config {
@@ -95,7 +100,7 @@ impl Default for Config {
             sigma: 0.5,
             contact_angle: 160.0,
             sound_speed: 20.0,
-            end_time: 0.3,
+            end_time: 0.25,
             output_every: 0.025,
             seed: 1,
             static_speed: 1e-3,
@@ -105,6 +110,8 @@ impl Default for Config {
             artificial_viscosity: 0.02,
             dynamic_coke: false,
             dt_safety: 1.0,
+            reinit_every: 100,
+            reinit_near_walls: false,
         }
     }
 }
@@ -307,6 +314,8 @@ fn build_scene(cfg: &Config) -> Result<Scene, Error> {
         .gravity(DVec3::new(0.0, 0.0, -9.81))
         .negative_pressure(NegativePressure::ClampToZero)
         .artificial_viscosity(cfg.artificial_viscosity)
+        .density_mode(sph_sim::DensityMode::Continuity { reinit_every: cfg.reinit_every })
+        .reinit_near_walls(cfg.reinit_near_walls)
         .time_step(sph_sim::TimeStep::Adaptive { safety: cfg.dt_safety, max: f64::INFINITY })
         .rheology(slag_model)
         .domain(DVec3::new(-l, -l, z_lo - l), DVec3::new(2.0 * l, 2.0 * l, z_hi + l))
