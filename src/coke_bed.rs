@@ -386,25 +386,7 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
         if t >= cfg.end_time * (1.0 - 1e-12) || sim.fluid().is_empty() {
             break;
         }
-        if let Err(e) = sim.step() {
-            // Say where it happened: position and distance to the nearest coke surface.
-            let at = match e {
-                sph_sim::StepError::DensityBlowUp { particle, .. }
-                | sph_sim::StepError::NonFinite { particle, .. }
-                    if particle < sim.fluid().len() =>
-                {
-                    let x = sim.fluid().pos()[particle];
-                    let s = bed.pieces.iter().map(|p| p.signed_distance(x)).fold(f64::INFINITY, f64::min);
-                    format!(
-                        " (at {x:.4} m, {:.2} d from the nearest coke surface, t = {:.4} s)",
-                        s / d,
-                        sim.time()
-                    )
-                }
-                _ => String::new(),
-            };
-            return Err(format!("{e}{at}").into());
-        }
+        step_or_explain(&mut sim, &bed, d)?;
         // The outflow: liquid below the bed floor leaves.
         let masses = sim.fluid().mass().to_vec();
         let mut drained = 0.0;
@@ -470,6 +452,24 @@ fn finish(
     write_csv(&cfg.out.join("profiles.csv"), &["t_s", "z_m", "liquid_m3", "static_m3"], profiles)?;
     write_text(&cfg.out.join("summary.json"), &summary.to_json(cfg))?;
     Ok(summary)
+}
+
+/// One step; a blow-up's error also names where it happened: the particle's position and
+/// its distance to the nearest coke surface.
+fn step_or_explain(sim: &mut Sim, bed: &Bed, d: f64) -> Result<(), Error> {
+    let Err(e) = sim.step() else { return Ok(()) };
+    let at = match e {
+        sph_sim::StepError::DensityBlowUp { particle, .. }
+        | sph_sim::StepError::NonFinite { particle, .. }
+            if particle < sim.fluid().len() =>
+        {
+            let x = sim.fluid().pos()[particle];
+            let s = bed.pieces.iter().map(|p| p.signed_distance(x)).fold(f64::INFINITY, f64::min);
+            format!(" (at {x:.4} m, {:.2} d from the nearest coke surface, t = {:.4} s)", s / d, sim.time())
+        }
+        _ => String::new(),
+    };
+    Err(format!("{e}{at}").into())
 }
 
 fn write_bed(cfg: &Config, bed: &Bed, coke: &[DVec3]) -> Result<(), Error> {
