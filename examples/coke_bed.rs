@@ -74,15 +74,12 @@ struct Args {
     dynamic_coke: bool,
 }
 
-fn main() -> ExitCode {
-    let args = Args::parse();
+/// The configuration the flags ask for; `None` for an unknown preset.
+fn config(args: &Args) -> Option<Config> {
     let mut base = match args.preset.as_deref() {
         None => Config::default(),
         Some("paper") => Config::paper(),
-        Some(other) => {
-            eprintln!("unknown preset {other:?} (known: paper)");
-            return ExitCode::from(2);
-        }
+        Some(_) => return None,
     };
     if let Some(v) = args.spacing {
         base.spacing = v;
@@ -117,6 +114,15 @@ fn main() -> ExitCode {
     if let Some(v) = args.artificial_viscosity {
         base.artificial_viscosity = v;
     }
+    Some(base)
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let Some(base) = config(&args) else {
+        eprintln!("unknown preset {:?} (known: paper)", args.preset.unwrap_or_default());
+        return ExitCode::from(2);
+    };
     let taus: Vec<f64> = if args.sweep { vec![0.0, 0.2, 2.0, 20.0] } else { vec![args.tau_b] };
     let (fluid, walls, steps) =
         Config { tau_b: taus.iter().copied().fold(0.0, f64::max), ..base.clone() }.estimate();
