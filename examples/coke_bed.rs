@@ -138,6 +138,7 @@ fn main() -> ExitCode {
         return ExitCode::SUCCESS;
     }
     let mut runs = Vec::new();
+    let mut failed = false;
     for tau in taus {
         let out = if args.sweep { args.out.join(format!("tau_{tau}")) } else { args.out.clone() };
         let cfg = Config { tau_b: tau, out: out.clone(), ..base.clone() };
@@ -173,18 +174,19 @@ fn main() -> ExitCode {
                 runs.push((tau, s));
             }
             Err(e) => {
+                // The other runs of a sweep still go.
                 eprintln!("tau_B = {tau} Pa failed: {e}");
-                return ExitCode::FAILURE;
+                failed = true;
             }
         }
     }
-    if runs.len() > 1 {
+    if runs.len() > 1 && runs[0].0 == 0.0 {
         if let Err(e) = coincidences(&runs, &args.out, base.spacing) {
             eprintln!("coincidence: {e}");
             return ExitCode::FAILURE;
         }
     }
-    ExitCode::SUCCESS
+    if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS }
 }
 
 /// Holdup-site coincidence of every run with the first (tau_B = 0) one, within r_c = h and
