@@ -389,15 +389,13 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
         step_or_explain(&mut sim, &bed, d)?;
         // The outflow: liquid below the bed floor leaves.
         let masses = sim.fluid().mass().to_vec();
-        let mut drained = 0.0;
+        let mut keep = vec![true; masses.len()];
         sim.remove_fluid(|i, x| {
-            let out = x.z < z_lo + 2.0 * d;
-            if out {
-                drained += masses[i];
-            }
-            out
+            keep[i] = x.z >= z_lo + 2.0 * d;
+            !keep[i]
         });
-        mass_drained += drained;
+        mass_drained += masses.iter().zip(&keep).filter(|(_, k)| !**k).map(|(m, _)| m).sum::<f64>();
+        classifier.retain(&keep);
     }
     let f = sim.fluid();
     let vol = volume_of(f);

@@ -37,7 +37,8 @@ impl StaticClassifier {
     }
 
     /// Records the velocities (m/s) at `time` (s). The first call, or a call with a different
-    /// particle count, restarts every particle's window at `time`.
+    /// particle count, restarts every particle's window at `time` (after removing particles,
+    /// call [`retain`](Self::retain) first).
     pub fn update<S: Space>(&mut self, time: f64, vel: &[S::Vector]) {
         if self.last_moving.len() != vel.len() {
             self.last_moving = vec![time; vel.len()];
@@ -49,6 +50,15 @@ impl StaticClassifier {
             }
         }
         self.time = time;
+    }
+
+    /// Follows a removal of particles (an outflow): keeps the records whose `keep` entry is
+    /// true, in order. Does nothing if `keep` does not have one entry per recorded particle.
+    pub fn retain(&mut self, keep: &[bool]) {
+        if keep.len() == self.last_moving.len() {
+            let mut k = keep.iter();
+            self.last_moving.retain(|_| *k.next().unwrap_or(&false));
+        }
     }
 
     /// Whether each particle counts as static at the last update.

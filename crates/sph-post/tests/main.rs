@@ -88,6 +88,10 @@ fn static_classification_needs_the_whole_window() {
     c.update::<D2<f64>>(0.09, &[fast, slow]);
     assert_eq!(c.is_static(), vec![false, true]);
     assert!(StaticClassifier::new(0.0, 0.05).is_err());
+    // Removing particle 0 keeps particle 1's record (still static at 0.12).
+    c.retain(&[false, true]);
+    c.update::<D2<f64>>(0.12, &[slow]);
+    assert_eq!(c.is_static(), vec![true]);
 }
 
 #[test]
