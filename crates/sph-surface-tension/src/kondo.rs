@@ -73,6 +73,58 @@ impl Kondo {
     }
 }
 
+impl Kondo {
+    /// One sweep over the fluid: for each particle `i`, the total pair force over C, `F_i / C`,
+    /// and the virial over C, `sum_j x_ij . F_ij / C`, walls included with their Young factors,
+    /// handed to `finish(i, out_i, F_i / C, virial / C)`. False before calibration.
+    fn sweep<S: Space, O: Send>(
+        &self,
+        ctx: &SurfaceContext<'_, S>,
+        out: &mut [O],
+        finish: impl Fn(usize, &mut O, S::Vector, S::Real) + Sync,
+    ) -> bool {
+        let Some(cal) = self.calibrated else { return false };
+        let d = S::Real::from_f64(cal.lattice.spacing);
+        let re = S::Real::from_f64(cal.lattice.cutoff);
+        let factors: Vec<S::Real> =
+            ctx.walls.iter().map(|w| S::Real::from_f64(w.wetting.young_factor())).collect();
+        // F_ij / C and x_ij . F_ij / C = (r - d)(r - r_e) r.
+        let pair = |x_ij: S::Vector| -> (S::Vector, S::Real) {
+            let r2 = x_ij.length_squared();
+            if r2 == S::Real::ZERO || r2 >= re * re {
+                return (S::Vector::ZERO, S::Real::ZERO);
+            }
+            let r = r2.sqrt();
+            let k = (r - d) * (r - re);
+            (x_ij * (k / r), k * r)
+        };
+        ctx.par.for_each_mut(out, |i, o| {
+            let x_i = ctx.pos[i];
+            let (mut f, mut v) = (S::Vector::ZERO, S::Real::ZERO);
+            for &j in ctx.neighbors.neighbors(i) {
+                let (fp, vp) = pair(ctx.periodic.displacement(x_i, ctx.pos[j as usize]));
+                f += fp;
+                v += vp;
+            }
+            for (w, &delta) in ctx.walls.iter().zip(&factors) {
+                if delta == S::Real::ZERO {
+                    continue;
+                }
+                let (mut fw, mut vw) = (S::Vector::ZERO, S::Real::ZERO);
+                for &j in w.neighbors.neighbors(i) {
+                    let (fp, vp) = pair(ctx.periodic.displacement(x_i, w.pos[j as usize]));
+                    fw += fp;
+                    vw += vp;
+                }
+                f += fw * delta;
+                v += vw * delta;
+            }
+            finish(i, o, f, v);
+        });
+        true
+    }
+}
+
 impl<S: Space> SurfaceTension<S> for Kondo {
     fn name(&self) -> &'static str {
         "kondo"
@@ -93,38 +145,8 @@ impl<S: Space> SurfaceTension<S> for Kondo {
     }
 
     fn accelerate<K: Kernel<S>>(&mut self, _kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [S::Vector]) {
-        let Some(cal) = self.calibrated else { return };
-        let c = S::Real::from_f64(cal.c);
-        let d = S::Real::from_f64(cal.lattice.spacing);
-        let re = S::Real::from_f64(cal.lattice.cutoff);
-        let factors: Vec<S::Real> =
-            ctx.walls.iter().map(|w| S::Real::from_f64(w.wetting.young_factor())).collect();
-        let pair = |x_ij: S::Vector| -> S::Vector {
-            let r2 = x_ij.length_squared();
-            if r2 == S::Real::ZERO || r2 >= re * re {
-                return S::Vector::ZERO;
-            }
-            let r = r2.sqrt();
-            x_ij * ((r - d) * (r - re) / r)
-        };
-        ctx.par.for_each_mut(acc, |i, a| {
-            let x_i = ctx.pos[i];
-            let mut f = S::Vector::ZERO;
-            for &j in ctx.neighbors.neighbors(i) {
-                f += pair(ctx.periodic.displacement(x_i, ctx.pos[j as usize]));
-            }
-            for (w, &delta) in ctx.walls.iter().zip(&factors) {
-                if delta == S::Real::ZERO {
-                    continue;
-                }
-                let mut fw = S::Vector::ZERO;
-                for &j in w.neighbors.neighbors(i) {
-                    fw += pair(ctx.periodic.displacement(x_i, w.pos[j as usize]));
-                }
-                f += fw * delta;
-            }
-            *a += f * (c / ctx.mass[i]);
-        });
+        let c = S::Real::from_f64(self.coefficient().unwrap_or(0.0));
+        self.sweep(ctx, acc, |i, a, f, _| *a += f * (c / ctx.mass[i]));
     }
 
     fn virial_pressure_into<K: Kernel<S>>(
@@ -133,32 +155,9 @@ impl<S: Space> SurfaceTension<S> for Kondo {
         ctx: &SurfaceContext<'_, S>,
         out: &mut [S::Real],
     ) -> bool {
-        let Some(cal) = self.calibrated else { return false };
-        let c = S::Real::from_f64(cal.c);
-        let d = S::Real::from_f64(cal.lattice.spacing);
-        let re = S::Real::from_f64(cal.lattice.cutoff);
+        let c = S::Real::from_f64(self.coefficient().unwrap_or(0.0));
         let half_over_dim = S::Real::from_f64(0.5 / S::DIM as f64);
-        let factors: Vec<S::Real> =
-            ctx.walls.iter().map(|w| S::Real::from_f64(w.wetting.young_factor())).collect();
-        // x_ij . F_ij / C = (r - d)(r - r_e) r.
-        let pair = |x_ij: S::Vector| -> S::Real {
-            let r = x_ij.length();
-            if r == S::Real::ZERO || r >= re { S::Real::ZERO } else { (r - d) * (r - re) * r }
-        };
-        ctx.par.for_each_mut(out, |i, p| {
-            let x_i = ctx.pos[i];
-            let mut s = S::Real::ZERO;
-            for &j in ctx.neighbors.neighbors(i) {
-                s += pair(ctx.periodic.displacement(x_i, ctx.pos[j as usize]));
-            }
-            for (w, &delta) in ctx.walls.iter().zip(&factors) {
-                for &j in w.neighbors.neighbors(i) {
-                    s += pair(ctx.periodic.displacement(x_i, w.pos[j as usize])) * delta;
-                }
-            }
-            *p = s * c * half_over_dim * ctx.density[i] / ctx.mass[i];
-        });
-        true
+        self.sweep(ctx, out, |i, p, _, v| *p = v * c * half_over_dim * ctx.density[i] / ctx.mass[i])
     }
 
     fn limits(&self) -> SurfaceLimits {
