@@ -387,15 +387,16 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
             break;
         }
         step_or_explain(&mut sim, &bed, d)?;
-        // The outflow: liquid below the bed floor leaves.
-        let masses = sim.fluid().mass().to_vec();
-        let mut keep = vec![true; masses.len()];
-        sim.remove_fluid(|i, x| {
-            keep[i] = x.z >= z_lo + 2.0 * d;
-            !keep[i]
-        });
-        mass_drained += masses.iter().zip(&keep).filter(|(_, k)| !**k).map(|(m, _)| m).sum::<f64>();
-        classifier.retain(&keep);
+        // The outflow: liquid below the bed floor leaves. Most steps nothing reaches it, so
+        // look before copying anything.
+        let outflow = z_lo + 2.0 * d;
+        let f = sim.fluid();
+        if f.pos().iter().any(|x| x.z < outflow) {
+            let keep: Vec<bool> = f.pos().iter().map(|x| x.z >= outflow).collect();
+            mass_drained += f.mass().iter().zip(&keep).filter(|(_, k)| !**k).map(|(m, _)| m).sum::<f64>();
+            sim.remove_fluid(|i, _| !keep[i]);
+            classifier.retain(&keep);
+        }
     }
     let f = sim.fluid();
     let vol = volume_of(f);
