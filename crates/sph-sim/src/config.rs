@@ -47,6 +47,20 @@ impl Default for DensityMode {
 /// dam-break figures do not change (to 4 digits and 1e-3 respectively).
 pub const CONTINUITY_MAX_CONDITION: f64 = 100.0;
 
+/// Smallest support fill `tr(M_i) / D` (1 in the bulk, about 0.5 at a flat free surface, near 0
+/// for an isolated particle) at which the continuity equation uses the gradient-corrected
+/// divergence; below it the plain divergence is used.
+///
+/// For a sparse particle the inverse `L_i = M_i^-1` is large and anisotropic even at a modest
+/// condition number, and mixes the shear of the particle sliding past static wall particles into
+/// its divergence: in the coke-bed scene a lone slag particle 1.7 d from coke, with one fluid
+/// neighbour and a Shepard sum of 0.3-0.45, saw a corrected divergence of -100 to -570 1/s where
+/// the plain one was -3 to -9 1/s, and was compressed to 1.5 rho0 (blow-up at t = 0.147 s for
+/// tau_B = 0; condition numbers 5-60, under [`CONTINUITY_MAX_CONDITION`]). With this gate the
+/// same run passes 0.25 s with the largest density 1.03 rho0; the quick verification tier moves
+/// within its tolerances (docs/verification.md).
+pub const CONTINUITY_MIN_SUPPORT: f64 = 0.5;
+
 /// What happens to negative pressures from the equation of state (physics.md §A.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[non_exhaustive]

@@ -125,7 +125,8 @@ fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_j: T) -> T 
 /// `L_i = M_i^-1`, `M_i = sum_j V_j grad_i W_ij (x_j - x_i)^T` (Bonet & Lok 1999), makes the
 /// divergence exact for linear velocity fields on any particle arrangement; it falls back to
 /// the identity (the plain SPH divergence) when `M_i` is singular or its Frobenius condition
-/// exceeds `max_condition`. Without the correction a strained, anisotropic neighbourhood (a
+/// exceeds `max_condition`, or when the support is less than half full (`tr(M_i)/D` below
+/// [`CONTINUITY_MIN_SUPPORT`](crate::CONTINUITY_MIN_SUPPORT)). Without the correction a strained, anisotropic neighbourhood (a
 /// stagnation point) sees a spurious divergence that at h/d = 1.15 feeds a pressure
 /// instability.
 ///
@@ -167,7 +168,10 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
                 }
             }
         }
+        let support = (0..S::DIM).map(|a| m.entry(a, a)).fold(S::Real::ZERO, |acc, x| acc + x)
+            / S::Real::from_f64(S::DIM as f64);
         let l = max_condition
+            .filter(|_| support.to_f64() >= crate::CONTINUITY_MIN_SUPPORT)
             .and_then(|max| {
                 let det = m.determinant();
                 if det == S::Real::ZERO || !det.is_finite() {

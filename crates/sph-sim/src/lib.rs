@@ -66,8 +66,8 @@ mod wall;
 
 pub use builder::SimulationBuilder;
 pub use config::{
-    CONTINUITY_MAX_CONDITION, DensityMode, Limit, Limits, NegativePressure, Shifting, TimeStep,
-    VelocityGradient, ViscosityMean,
+    CONTINUITY_MAX_CONDITION, CONTINUITY_MIN_SUPPORT, DensityMode, Limit, Limits, NegativePressure, Shifting,
+    TimeStep, VelocityGradient, ViscosityMean,
 };
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StepReport};
