@@ -51,6 +51,15 @@ pub enum OutputError {
         /// The encoder's message.
         message: String,
     },
+    /// A chart could not be drawn (no data, a non-positive value on a log axis, a bad size,
+    /// a rendering or PNG-encoding failure).
+    #[error("{path}: plot: {message}")]
+    Plot {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
     /// The CSV encoder failed.
     #[error("{path}: CSV encoding: {message}")]
     Csv {
