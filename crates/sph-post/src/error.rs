@@ -30,6 +30,24 @@ pub enum PostError {
         /// The particle.
         index: usize,
     },
+    /// A solid particle names a piece beyond the piece count.
+    #[error("piece index {piece} of solid particle {index} is not below the piece count {pieces}")]
+    PieceOutOfRange {
+        /// The solid particle.
+        index: usize,
+        /// Its piece index.
+        piece: u32,
+        /// The piece count.
+        pieces: usize,
+    },
+    /// A vertical axis outside 0..3, or a projection asked of a 2D particle set.
+    #[error("vertical axis {axis} of a {dim}D particle set: projections need 3D and an axis 0, 1 or 2")]
+    BadAxis {
+        /// The requested axis.
+        axis: usize,
+        /// The particle set's dimension.
+        dim: usize,
+    },
     /// A histogram or profile with no bins.
     #[error("at least one bin is needed")]
     NoBins,

@@ -9,12 +9,15 @@
 //!   holdup fractions per unit bed volume;
 //! - [`vertical_profile`]: liquid volume per horizontal slab;
 //! - [`coincidence`]: how much of one run's holdup volume sits where another run's does;
+//! - [`piece_contacts`] and [`projected_areas`]: droplets touching each solid piece against the
+//!   piece's projected area (the paper's Fig. 9);
 //! - [`log_histogram`], [`fit_through_origin`], [`convex_hull_area`]: the statistics behind
 //!   the droplet-size and projected-area figures;
 //! - [`modified_capillary_number`] and [`ohgusu_static_holdup`]: the Ohgusu et al. (1992)
 //!   correlation.
 //!
-//! - [`output`]: VTU particle files for ParaView and CSV tables, written atomically.
+//! - [`output`]: VTU particle files for ParaView and CSV tables, written atomically;
+//! - [`plot`]: PNG charts (lines, points, histograms; linear or log axes), written atomically.
 //!
 //! Volumes are m^3 in 3D (m^2 in 2D), lengths m, speeds m/s.
 
@@ -23,10 +26,13 @@ mod droplets;
 mod error;
 mod holdup;
 pub mod output;
+mod pieces;
+pub mod plot;
 mod stats;
 
 pub use capillary::{modified_capillary_number, ohgusu_static_holdup};
 pub use droplets::{Coincidence, Droplet, Droplets, coincidence, droplets};
 pub use error::PostError;
 pub use holdup::{Holdup, StaticClassifier, holdup, vertical_profile};
+pub use pieces::{PieceContact, piece_contacts, projected_areas};
 pub use stats::{Bin, convex_hull_area, fit_through_origin, log_histogram};

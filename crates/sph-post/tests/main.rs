@@ -4,7 +4,8 @@ use sph_core::glam::{DVec2, DVec3};
 use sph_core::{D2, D3, Periodicity};
 use sph_post::{
     PostError, StaticClassifier, coincidence, convex_hull_area, droplets, fit_through_origin, holdup,
-    log_histogram, modified_capillary_number, ohgusu_static_holdup, vertical_profile,
+    log_histogram, modified_capillary_number, ohgusu_static_holdup, piece_contacts, projected_areas,
+    vertical_profile,
 };
 
 /// A square block of `n x n` particles at spacing `d` with lower-left corner `origin`.
@@ -245,4 +246,79 @@ mod output {
         assert!(e.to_string().contains("missing"), "{e}");
         std::fs::remove_dir_all(&d).ok();
     }
+}
+
+/// A cube of lattice points of side `n d` at `origin`.
+fn cube(origin: DVec3, n: usize, d: f64) -> Vec<DVec3> {
+    let mut out = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                out.push(origin + DVec3::new(i as f64, j as f64, k as f64) * d);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn droplets_touching_pieces_are_counted_once_per_piece() {
+    let d = 1e-3;
+    // Two solid pieces: cubes of 4 d at x = 0 and x = 10 d.
+    let mut solid = cube(DVec3::ZERO, 4, d);
+    let mut piece = vec![0u32; solid.len()];
+    solid.extend(cube(DVec3::new(10.0 * d, 0.0, 0.0), 4, d));
+    piece.resize(solid.len(), 1);
+    // Droplet A: a line of 6 particles from x = 4 d to 9 d (volume 6 d^3), 1 d from both
+    // pieces; droplet B: one particle 2 d above piece 0's top face; droplet C: far away.
+    let mut fluid: Vec<DVec3> = (4..10).map(|k| DVec3::new(k as f64, 0.0, 0.0) * d).collect();
+    fluid.push(DVec3::new(1.0, 1.0, 5.0) * d);
+    fluid.push(DVec3::new(30.0, 30.0, 30.0) * d);
+    let vol = vec![d * d * d; fluid.len()];
+    let none = Periodicity::<D3<f64>>::none();
+    let drops = droplets::<D3<f64>>(&fluid, &vol, 2.3 * d, &none).unwrap();
+    assert_eq!(drops.droplets.len(), 3);
+    let c = piece_contacts::<D3<f64>>(&drops, &fluid, &solid, &piece, 2, 2.3 * d, &none).unwrap();
+    let v = d * d * d;
+    assert_eq!(c[0].droplets, 2);
+    assert!((c[0].volume - 7.0 * v).abs() < 1e-6 * v, "{}", c[0].volume / v);
+    assert_eq!(c[1].droplets, 1);
+    assert!((c[1].volume - 6.0 * v).abs() < 1e-6 * v, "{}", c[1].volume / v);
+    // A shorter reach (1.5 d) still sees A on both sides but not B (2 d away).
+    let c = piece_contacts::<D3<f64>>(&drops, &fluid, &solid, &piece, 2, 1.5 * d, &none).unwrap();
+    assert_eq!((c[0].droplets, c[1].droplets), (1, 1));
+    // Bad input names the value.
+    let bad = piece_contacts::<D3<f64>>(&drops, &fluid, &solid, &piece, 1, 2.3 * d, &none);
+    assert!(matches!(bad, Err(PostError::PieceOutOfRange { piece: 1, pieces: 1, .. })), "{bad:?}");
+    let bad = piece_contacts::<D3<f64>>(&drops, &fluid[1..], &solid, &piece, 2, 2.3 * d, &none);
+    assert!(matches!(bad, Err(PostError::LengthMismatch { .. })), "{bad:?}");
+    let bad = piece_contacts::<D3<f64>>(&drops, &fluid, &solid, &piece, 2, -1.0, &none);
+    assert!(matches!(bad, Err(PostError::NotPositive { .. })), "{bad:?}");
+}
+
+#[test]
+fn projected_area_of_a_cube_is_its_face() {
+    let d = 1e-3;
+    let mut solid = cube(DVec3::ZERO, 4, d);
+    let mut piece = vec![0u32; solid.len()];
+    // A 2 x 5 x 3 block: its projection on the x-y plane is (1 d) x (4 d).
+    for i in 0..2 {
+        for j in 0..5 {
+            for k in 0..3 {
+                solid.push(DVec3::new(20.0 + i as f64, j as f64, k as f64) * d);
+                piece.push(1);
+            }
+        }
+    }
+    let a = projected_areas::<D3<f64>>(&solid, &piece, 3, 2).unwrap();
+    assert!((a[0] - 9.0 * d * d).abs() < 1e-12 * d * d, "{}", a[0] / (d * d));
+    assert!((a[1] - 4.0 * d * d).abs() < 1e-12 * d * d, "{}", a[1] / (d * d));
+    assert_eq!(a[2], 0.0, "a piece without particles has no area");
+    // Projected along x instead: the block's y-z face, 4 d x 2 d.
+    let a = projected_areas::<D3<f64>>(&solid, &piece, 2, 0).unwrap();
+    assert!((a[1] - 8.0 * d * d).abs() < 1e-12 * d * d);
+    assert!(matches!(
+        projected_areas::<D3<f64>>(&solid, &piece, 2, 3),
+        Err(PostError::BadAxis { axis: 3, dim: 3 })
+    ));
 }
