@@ -16,7 +16,11 @@ use sph_sim::boundary::{WallSet, Wetting};
 use sph_sim::core::{D3, Periodicity, lattice};
 use sph_sim::glam::DVec3;
 use sph_sim::post::output::{Field, write_csv, write_text, write_vtu};
-use sph_sim::post::{StaticClassifier, droplets, holdup, log_histogram, vertical_profile};
+use sph_sim::post::plot::Chart;
+use sph_sim::post::{
+    Bin, StaticClassifier, droplets, fit_through_origin, holdup, log_histogram, piece_contacts,
+    projected_areas, vertical_profile,
+};
 use sph_sim::rheology::{Cross, CrossMapping};
 use sph_sim::surface_tension::Kondo;
 use sph_sim::{NegativePressure, SimulationBuilder};
@@ -198,6 +202,11 @@ pub struct Summary {
     /// The static (held-up) particles inside the bed at the end: position (m) and volume (m^3),
     /// for site coincidence between runs ([`sph_sim::post::coincidence`]).
     pub held: Vec<(DVec3, f64)>,
+    /// Per coke piece (the paper's Fig. 9): projected area A_proj (m^2), the number of holdup
+    /// droplets touching it n_d and their volume V_d (m^3).
+    pub pieces: Vec<(f64, usize, f64)>,
+    /// The slope k of V_d = k A_proj fitted through the origin, m (None without holdup).
+    pub fig9_slope: Option<f64>,
 }
 
 impl Summary {
@@ -228,7 +237,7 @@ impl Summary {
                 "\"mass_initial_kg\":{},\"mass_drained_kg\":{},\"mass_final_kg\":{},",
                 "\"holdup_total\":{},\"holdup_static\":{},\"holdup_dynamic\":{},",
                 "\"droplets\":{},\"largest_droplet_m3\":{},",
-                "\"ohgusu_capillary_number\":{},\"ohgusu_static_holdup\":{}}}\n"
+                "\"ohgusu_capillary_number\":{},\"ohgusu_static_holdup\":{},\"fig9_slope_m\":{}}}\n"
             ),
             cfg.tau_b,
             cfg.contact_angle,
@@ -252,6 +261,7 @@ impl Summary {
             d.first().copied().unwrap_or(0.0),
             self.ohgusu(cfg).0,
             self.ohgusu(cfg).1,
+            self.fig9_slope.map_or_else(|| "null".to_string(), |k| k.to_string()),
         )
     }
 }
@@ -268,6 +278,8 @@ type Sim =
 struct Scene {
     bed: Bed,
     coke: Vec<DVec3>,
+    /// The piece of each coke particle.
+    piece_of: Vec<u32>,
     sim: Sim,
     z_lo: f64,
     z_hi: f64,
@@ -291,7 +303,8 @@ fn build_scene(cfg: &Config) -> Result<Scene, Error> {
     let n_side = (l / d).round() as usize;
     let origin = DVec3::ZERO;
     let coke = bed.wall_particles(d, layers, origin);
-    write_bed(cfg, &bed, &coke)?;
+    let piece_of = piece_labels(&bed, &coke);
+    write_bed(cfg, &coke, &piece_of)?;
     // Slag layer above the bed, on the fluid lattice.
     let z0 = ((bed.report.height / d).ceil() + 1.0) * d;
     let nz = (cfg.layer / d).round().max(1.0) as usize;
@@ -327,12 +340,12 @@ fn build_scene(cfg: &Config) -> Result<Scene, Error> {
         })
         .surface_tension(Kondo::new(cfg.sigma)?)
         .build()?;
-    Ok(Scene { bed, coke, sim, z_lo, z_hi })
+    Ok(Scene { bed, coke, piece_of, sim, z_lo, z_hi })
 }
 
 /// Builds the bed and runs the scene, calling `progress` at every output.
 pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary, Error> {
-    let Scene { bed, coke, mut sim, z_lo, z_hi } = build_scene(cfg)?;
+    let Scene { bed, coke, piece_of, mut sim, z_lo, z_hi } = build_scene(cfg)?;
     let d = cfg.spacing;
     let l = cfg.box_size;
     let wall_particles = sim.wall(0).map_or(0, sph_sim::core::Particles::len) + coke.len();
@@ -421,11 +434,22 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
             .filter(|((x, _), s)| *s && x.z >= 0.0 && x.z <= bed_top)
             .map(|((x, v), _)| (*x, *v))
             .collect(),
+        pieces: Vec::new(),
+        fig9_slope: None,
     };
-    finish(cfg, &sim, &vol, summary, &history, &profiles)
+    let coke_set = CokeSet { pos: &coke, piece_of: &piece_of, pieces: bed.pieces.len() };
+    finish(cfg, &sim, &vol, summary, &history, &profiles, &coke_set)
 }
 
-/// Droplets, the CSV tables and the JSON summary at the end of a run.
+/// The coke particles and the piece of each.
+struct CokeSet<'a> {
+    pos: &'a [DVec3],
+    piece_of: &'a [u32],
+    pieces: usize,
+}
+
+/// Droplets, the per-piece contacts, the CSV tables, the plots and the JSON summary at the end
+/// of a run.
 fn finish(
     cfg: &Config,
     sim: &Sim,
@@ -433,11 +457,35 @@ fn finish(
     mut summary: Summary,
     history: &[Vec<f64>],
     profiles: &[Vec<f64>],
+    coke: &CokeSet<'_>,
 ) -> Result<Summary, Error> {
     let f = sim.fluid();
-    let drops = droplets::<S>(f.pos(), vol, 2.0 * sim.smoothing_length(), &Periodicity::none())?;
+    let link = 2.0 * sim.smoothing_length();
+    let none = Periodicity::none();
+    let drops = droplets::<S>(f.pos(), vol, link, &none)?;
     summary.droplets = drops.droplets.iter().map(|x| x.volume).collect();
     let hist = log_histogram(&summary.droplets, 1e-10, 1e-4, 12)?;
+    // Fig. 9: holdup droplets (connected static liquid in the bed) touching each piece.
+    let held_pos: Vec<DVec3> = summary.held.iter().map(|h| h.0).collect();
+    let held_vol: Vec<f64> = summary.held.iter().map(|h| h.1).collect();
+    let held_drops = droplets::<S>(&held_pos, &held_vol, link, &none)?;
+    let contacts =
+        piece_contacts::<S>(&held_drops, &held_pos, coke.pos, coke.piece_of, coke.pieces, link, &none)?;
+    let areas = projected_areas::<S>(coke.pos, coke.piece_of, coke.pieces, 2)?;
+    summary.pieces = areas.iter().zip(&contacts).map(|(a, c)| (*a, c.droplets, c.volume)).collect();
+    let v_d: Vec<f64> = contacts.iter().map(|c| c.volume).collect();
+    summary.fig9_slope = if v_d.iter().any(|&v| v > 0.0) { fit_through_origin(&areas, &v_d) } else { None };
+    write_csv(
+        &cfg.out.join("pieces.csv"),
+        &["piece", "projected_area_m2", "holdup_droplets", "holdup_volume_m3"],
+        &summary
+            .pieces
+            .iter()
+            .enumerate()
+            .map(|(k, p)| vec![k as f64, p.0, p.1 as f64, p.2])
+            .collect::<Vec<_>>(),
+    )?;
+    write_plots(cfg, history, profiles, &hist, &summary)?;
     write_csv(
         &cfg.out.join("droplet_histogram.csv"),
         &["v_lo_m3", "v_hi_m3", "count", "volume_m3"],
@@ -451,6 +499,75 @@ fn finish(
     write_csv(&cfg.out.join("profiles.csv"), &["t_s", "z_m", "liquid_m3", "static_m3"], profiles)?;
     write_text(&cfg.out.join("summary.json"), &summary.to_json(cfg))?;
     Ok(summary)
+}
+
+/// The run's PNG plots: holdup over time, the vertical liquid profiles (the paper's Fig. 3) and
+/// those of the static liquid (Fig. 4), the droplet-volume histogram (Fig. 8) and the holdup
+/// volume per piece against its projected area with the fitted slope (Fig. 9).
+fn write_plots(
+    cfg: &Config,
+    history: &[Vec<f64>],
+    profiles: &[Vec<f64>],
+    hist: &[Bin],
+    summary: &Summary,
+) -> Result<(), Error> {
+    let (w, h) = (900, 560);
+    let column = |k: usize| history.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
+    Chart::new(&format!("Holdup, tau_B = {} Pa", cfg.tau_b), "t (s)", "holdup (m^3 liquid / m^3 bed)")
+        .line("total", &column(1))
+        .line("static", &column(2))
+        .line("dynamic", &column(3))
+        .write_png(&cfg.out.join("holdup.png"), w, h)?;
+    // Up to six output times, evenly spread, as (volume, height) curves.
+    let times: Vec<f64> = {
+        let mut t: Vec<f64> = profiles.iter().map(|r| r[0]).collect();
+        t.dedup();
+        let step = t.len().div_ceil(6).max(1);
+        t.iter().copied().step_by(step).chain(t.last().copied()).collect::<Vec<_>>()
+    };
+    for (column, name, title) in [
+        (2, "profiles.png", "Liquid volume by height (Fig. 3)"),
+        (3, "static_profiles.png", "Static (held-up) liquid by height (Fig. 4)"),
+    ] {
+        let mut chart = Chart::new(
+            &format!("{title}, tau_B = {} Pa", cfg.tau_b),
+            "liquid volume per slab (m^3)",
+            "z (m)",
+        );
+        let mut last = f64::NAN;
+        for &t in &times {
+            if t == last {
+                continue;
+            }
+            last = t;
+            let curve: Vec<(f64, f64)> =
+                profiles.iter().filter(|r| r[0] == t).map(|r| (r[column], r[1])).collect();
+            chart = chart.line(&format!("t = {t:.3} s"), &curve);
+        }
+        chart.write_png(&cfg.out.join(name), w, h)?;
+    }
+    let bars: Vec<(f64, f64, f64)> = hist.iter().map(|b| (b.lo, b.hi, b.count as f64)).collect();
+    Chart::new(
+        &format!("Droplet volumes at the end (Fig. 8), tau_B = {} Pa", cfg.tau_b),
+        "droplet volume (m^3)",
+        "droplets",
+    )
+    .log_x()
+    .bars("droplets", &bars)
+    .write_png(&cfg.out.join("droplet_histogram.png"), w, h)?;
+    let pts: Vec<(f64, f64)> = summary.pieces.iter().map(|p| (p.0, p.2)).collect();
+    let mut fig9 = Chart::new(
+        &format!("Holdup droplet volume per coke piece (Fig. 9), tau_B = {} Pa", cfg.tau_b),
+        "projected area A_proj (m^2)",
+        "V_d (m^3)",
+    )
+    .points("pieces", &pts);
+    if let Some(k) = summary.fig9_slope {
+        let a_max = pts.iter().map(|p| p.0).fold(0.0, f64::max);
+        fig9 = fig9.line(&format!("V_d = {k:.3e} m x A_proj"), &[(0.0, 0.0), (a_max, k * a_max)]);
+    }
+    fig9.write_png(&cfg.out.join("fig9_pieces.png"), w, h)?;
+    Ok(())
 }
 
 /// One step; a blow-up's error also names where it happened: the particle's position and
@@ -471,9 +588,9 @@ fn step_or_explain(sim: &mut Sim, bed: &Bed, d: f64) -> Result<(), Error> {
     Err(format!("{e}{at}").into())
 }
 
-fn write_bed(cfg: &Config, bed: &Bed, coke: &[DVec3]) -> Result<(), Error> {
-    let piece: Vec<u32> = coke
-        .iter()
+/// The piece each coke particle belongs to (the nearest piece surface).
+fn piece_labels(bed: &Bed, coke: &[DVec3]) -> Vec<u32> {
+    coke.iter()
         .map(|&x| {
             bed.pieces
                 .iter()
@@ -481,9 +598,12 @@ fn write_bed(cfg: &Config, bed: &Bed, coke: &[DVec3]) -> Result<(), Error> {
                 .min_by(|a, b| a.1.signed_distance(x).total_cmp(&b.1.signed_distance(x)))
                 .map_or(0, |(k, _)| k as u32)
         })
-        .collect();
+        .collect()
+}
+
+fn write_bed(cfg: &Config, coke: &[DVec3], piece_of: &[u32]) -> Result<(), Error> {
     let pts: Vec<[f64; 3]> = coke.iter().map(|&x| xyz(x)).collect();
-    write_vtu(&cfg.out.join("bed.vtu"), &pts, &[Field::Label("piece", &piece)])?;
+    write_vtu(&cfg.out.join("bed.vtu"), &pts, &[Field::Label("piece", piece_of)])?;
     Ok(())
 }
 

@@ -39,10 +39,29 @@ fn a_tiny_coke_bed_run_keeps_its_books() {
     );
     // Weak compressibility: the volume changed by less than 2 % (nothing drained this early).
     assert!(((s.volume.1 - s.volume.0) / s.volume.0).abs() < 0.02);
+    // Fig. 9: one row per piece, areas positive and below the box cross-section, and no piece
+    // touches more holdup volume than the bed holds.
+    assert_eq!(s.pieces.len(), cfg.shapes * cfg.copies);
+    let held: f64 = s.held.iter().map(|h| h.1).sum();
+    for &(area, n, v) in &s.pieces {
+        assert!(area > 0.0 && area < cfg.box_size * cfg.box_size, "area {area}");
+        assert!(v <= held * (1.0 + 1e-12) && (n == 0) == (v == 0.0), "{n} droplets, {v} m^3 of {held}");
+    }
     // The files exist.
-    for f in
-        ["summary.json", "holdup.csv", "profiles.csv", "droplet_histogram.csv", "bed.vtu", "fluid_0000.vtu"]
-    {
+    for f in [
+        "summary.json",
+        "holdup.csv",
+        "profiles.csv",
+        "droplet_histogram.csv",
+        "pieces.csv",
+        "bed.vtu",
+        "fluid_0000.vtu",
+        "holdup.png",
+        "profiles.png",
+        "static_profiles.png",
+        "droplet_histogram.png",
+        "fig9_pieces.png",
+    ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
