@@ -12,6 +12,7 @@ use sph_core::{Csr, D3, NeighborList, Par, Periodicity};
 use sph_neighbors::CellGrid;
 
 use crate::GeometryError;
+use crate::mesh::TriMesh;
 
 /// SplitMix64: a small, seedable, reproducible generator (Steele, Lea & Flood 2014).
 #[derive(Clone, Debug)]
@@ -70,6 +71,17 @@ impl Piece {
     /// Signed distance of `x` (m) to the piece's surface, m: negative inside.
     pub fn signed_distance(&self, x: DVec3) -> f64 {
         self.world_spheres().map(|(c, r)| (x - c).length() - r).fold(f64::INFINITY, f64::min)
+    }
+
+    /// The piece as a triangle mesh: one icosphere ([`TriMesh::icosphere`], `subdivisions`
+    /// levels) per sphere. The shells overlap; [`crate::mesh::sample_meshes`] and STL viewers
+    /// treat the overlap as inside.
+    pub fn to_mesh(&self, subdivisions: u32) -> TriMesh {
+        let mut mesh = TriMesh::default();
+        for (c, r) in self.world_spheres() {
+            mesh.append(&TriMesh::icosphere(c, r, subdivisions));
+        }
+        mesh
     }
 
     /// Bounding sphere (world centre, radius), m.
@@ -456,6 +468,16 @@ fn measure(
 }
 
 impl Bed {
+    /// The whole bed as one triangle mesh ([`Piece::to_mesh`] of every piece), e.g. for
+    /// [`TriMesh::write_stl`].
+    pub fn to_mesh(&self, subdivisions: u32) -> TriMesh {
+        let mut mesh = TriMesh::default();
+        for p in &self.pieces {
+            mesh.append(&p.to_mesh(subdivisions));
+        }
+        mesh
+    }
+
     /// Whether `x` (m) lies inside some piece.
     pub fn contains(&self, x: DVec3) -> bool {
         self.pieces.iter().any(|p| {

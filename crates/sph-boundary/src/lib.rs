@@ -12,7 +12,8 @@
 //!   ([`sample::layers_for_support`]): box-shaped containers ([`sample::box_walls`], continuing
 //!   the fluid lattice) and planes, spheres, cylinders and cones ([`shapes`]).
 //!
-//! STL import and packed-bed generation come with the coke-bed work.
+//! - Closed triangle meshes ([`mesh`]): STL import and export, and wall particles sampled
+//!   inside them; packed beds of coke-like pieces ([`bed`]).
 //!
 //! ## Example
 //!
@@ -30,6 +31,7 @@
 
 mod adami;
 pub mod bed;
+pub mod mesh;
 pub mod sample;
 pub mod shapes;
 mod wall;
@@ -106,6 +108,32 @@ pub enum GeometryError {
     BadDirection {
         /// Which vector.
         what: &'static str,
+    },
+    /// A triangle names a vertex past the end of the vertex list.
+    #[error("triangle {triangle} names vertex {index}, but the mesh has {vertices} vertices")]
+    MeshIndex {
+        /// The triangle.
+        triangle: usize,
+        /// The offending index.
+        index: u32,
+        /// The vertex count.
+        vertices: usize,
+    },
+    /// A mesh has holes or inconsistently oriented triangles, so its inside is undefined.
+    #[error("mesh {mesh} is not closed: {edges} edges lack an oppositely oriented partner")]
+    MeshOpen {
+        /// Index of the mesh in the call.
+        mesh: usize,
+        /// Unpaired directed edges.
+        edges: usize,
+    },
+    /// An STL file could not be read, parsed or written.
+    #[error("{file}: {message}")]
+    Stl {
+        /// The file (or "STL data" for bytes in memory).
+        file: String,
+        /// What went wrong.
+        message: String,
     },
     /// More particles than this sampler will create in one call.
     #[error("the geometry needs {count} particles, above the limit of {limit}")]

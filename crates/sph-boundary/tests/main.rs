@@ -3,6 +3,7 @@
 //! the curved shapes; wall sets and the Adami extrapolation.
 
 mod bed;
+mod mesh;
 mod shapes;
 mod walls;
 
