@@ -304,7 +304,7 @@ fn build_scene(cfg: &Config) -> Result<Scene, Error> {
     let origin = DVec3::ZERO;
     let coke = bed.wall_particles(d, layers, origin);
     let piece_of = piece_labels(&bed, &coke);
-    write_bed(cfg, &coke, &piece_of)?;
+    write_bed(cfg, &bed, &coke, &piece_of)?;
     // Slag layer above the bed, on the fluid lattice.
     let z0 = ((bed.report.height / d).ceil() + 1.0) * d;
     let nz = (cfg.layer / d).round().max(1.0) as usize;
@@ -601,9 +601,11 @@ fn piece_labels(bed: &Bed, coke: &[DVec3]) -> Vec<u32> {
         .collect()
 }
 
-fn write_bed(cfg: &Config, coke: &[DVec3], piece_of: &[u32]) -> Result<(), Error> {
+/// The bed as wall particles with their piece (`bed.vtu`) and as a surface mesh (`bed.stl`).
+fn write_bed(cfg: &Config, bed: &Bed, coke: &[DVec3], piece_of: &[u32]) -> Result<(), Error> {
     let pts: Vec<[f64; 3]> = coke.iter().map(|&x| xyz(x)).collect();
     write_vtu(&cfg.out.join("bed.vtu"), &pts, &[Field::Label("piece", piece_of)])?;
+    bed.to_mesh(2).write_stl(&cfg.out.join("bed.stl"))?;
     Ok(())
 }
 

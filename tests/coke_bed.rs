@@ -55,6 +55,7 @@ fn a_tiny_coke_bed_run_keeps_its_books() {
         "droplet_histogram.csv",
         "pieces.csv",
         "bed.vtu",
+        "bed.stl",
         "fluid_0000.vtu",
         "holdup.png",
         "profiles.png",
