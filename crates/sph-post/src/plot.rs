@@ -1,7 +1,7 @@
 //! PNG charts of post-processed results: line and point series, bar histograms, linear or
 //! logarithmic axes. Rendered in memory with `plotters` and the embedded DejaVu Sans font (no
 //! system fonts needed), then written atomically like every other output file
-//! ([`write_atomically`](crate::output::write_atomically)).
+//! ([`crate::output::write_atomically`]).
 //!
 //! ```no_run
 //! use sph_post::plot::Chart;
