@@ -180,6 +180,12 @@ fn main() -> ExitCode {
             }
         }
     }
+    if runs.len() > 1 {
+        if let Err(e) = sweep_table(&runs, &args.out) {
+            eprintln!("sweep table: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
     if runs.len() > 1 && runs[0].0 == 0.0 {
         if let Err(e) = coincidences(&runs, &args.out, base.spacing) {
             eprintln!("coincidence: {e}");
@@ -187,6 +193,49 @@ fn main() -> ExitCode {
         }
     }
     if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS }
+}
+
+/// The sweep's holdup against tau_B: `sweep.csv` and `holdup_vs_tau.png` (tau_B = 0 is drawn at
+/// 0.02 Pa on the log axis).
+fn sweep_table(runs: &[(f64, Summary)], out: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
+    use sph_sim::post::plot::Chart;
+    let rows: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|(tau, s)| {
+            vec![
+                *tau,
+                s.holdup.0,
+                s.holdup.1,
+                s.holdup.2,
+                s.mass_drained,
+                s.droplets.len() as f64,
+                s.fig9_slope.unwrap_or(0.0),
+            ]
+        })
+        .collect();
+    sph_sim::post::output::write_csv(
+        &out.join("sweep.csv"),
+        &[
+            "tau_b_pa",
+            "holdup_total",
+            "holdup_static",
+            "holdup_dynamic",
+            "drained_kg",
+            "droplets",
+            "fig9_slope_m",
+        ],
+        &rows,
+    )?;
+    let x = |tau: f64| if tau > 0.0 { tau } else { 0.02 };
+    let series = |k: usize| rows.iter().map(|r| (x(r[0]), r[k])).collect::<Vec<_>>();
+    Chart::new("Holdup against yield stress (tau_B = 0 at 0.02 Pa)", "tau_B (Pa)", "holdup (m^3 / m^3 bed)")
+        .log_x()
+        .line("total", &series(1))
+        .line("static", &series(2))
+        .line("dynamic", &series(3))
+        .write_png(&out.join("holdup_vs_tau.png"), 900, 560)?;
+    println!("sweep: {} and {}", out.join("sweep.csv").display(), out.join("holdup_vs_tau.png").display());
+    Ok(())
 }
 
 /// Holdup-site coincidence of every run with the first (tau_B = 0) one, within r_c = h and

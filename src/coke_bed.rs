@@ -226,6 +226,47 @@ impl Summary {
         (cp, sph_sim::post::ohgusu_static_holdup(cp))
     }
 
+    /// The summary as a few lines of text (also written as `summary.txt`).
+    pub fn to_text(&self, cfg: &Config) -> String {
+        let (cp, hs) = self.ohgusu(cfg);
+        let g = 1e3;
+        format!(
+            concat!(
+                "coke bed, tau_B = {} Pa, d = {} m, box {} m, contact angle {} deg\n",
+                "bed: porosity {:.3}, height {:.4} m, piece diameter {:.4} m, sphericity {:.3}\n",
+                "particles: {} fluid, {} wall; {} steps in {:.0} s\n",
+                "liquid: {:.2} g at the start, {:.2} g drained, {:.2} g left\n",
+                "holdup: total {:.4}, static {:.4}, dynamic {:.4}\n",
+                "droplets: {} (largest {:.3e} m^3)\n",
+                "Fig. 9 slope V_d / A_proj: {}\n",
+                "Ohgusu: Cp*_m = {:.2}, predicted static holdup {:.4}\n"
+            ),
+            cfg.tau_b,
+            cfg.spacing,
+            cfg.box_size,
+            cfg.contact_angle,
+            self.bed.porosity,
+            self.bed.height,
+            self.bed.equivalent_diameter,
+            self.bed.sphericity,
+            self.particles.0,
+            self.particles.1,
+            self.steps,
+            self.wall_s,
+            self.mass_initial * g,
+            self.mass_drained * g,
+            self.mass_final * g,
+            self.holdup.0,
+            self.holdup.1,
+            self.holdup.2,
+            self.droplets.len(),
+            self.droplets.first().copied().unwrap_or(0.0),
+            self.fig9_slope.map_or_else(|| "none (no holdup droplets)".to_string(), |k| format!("{k:.3e} m")),
+            cp,
+            hs,
+        )
+    }
+
     /// The summary as JSON.
     pub fn to_json(&self, cfg: &Config) -> String {
         let d = &self.droplets;
@@ -498,6 +539,7 @@ fn finish(
     )?;
     write_csv(&cfg.out.join("profiles.csv"), &["t_s", "z_m", "liquid_m3", "static_m3"], profiles)?;
     write_text(&cfg.out.join("summary.json"), &summary.to_json(cfg))?;
+    write_text(&cfg.out.join("summary.txt"), &summary.to_text(cfg))?;
     Ok(summary)
 }
 

@@ -50,6 +50,7 @@ fn a_tiny_coke_bed_run_keeps_its_books() {
     // The files exist.
     for f in [
         "summary.json",
+        "summary.txt",
         "holdup.csv",
         "profiles.csv",
         "droplet_histogram.csv",
