@@ -262,7 +262,7 @@ pub fn column(
     let stream_volume = pos.iter().zip(vol).filter(|(x, _)| x.z <= 0.0).map(|(_, v)| v).sum();
     Ok(ColumnState {
         time,
-        attached_length: -lowest,
+        attached_length: if lowest < 0.0 { -lowest } else { 0.0 },
         drops: broken,
         break_z: (broken > 0).then_some(lowest),
         funnel_volume,
