@@ -137,7 +137,8 @@ impl Config {
     }
 
     /// Rough particle counts (fluid, wall) and steps of the run, from the viscous time-step
-    /// limit `0.125 h^2 rho / eta0` (which binds for the Cross model).
+    /// limit `0.136 h^2 rho / eta0` (3D, Wendland C4 at h/d = 1.15; it binds for the Cross
+    /// model).
     pub fn estimate(&self) -> (f64, f64, f64) {
         let d = self.spacing;
         let fluid = self.box_size * self.box_size * self.layer / d.powi(3);
@@ -148,7 +149,7 @@ impl Config {
         let shell = piece_volume.min(piece_area * 3.0 * d) / d.powi(3);
         let h = 1.15 * d;
         let eta0 = if self.tau_b > 0.0 { self.eta_b * self.eta_ratio } else { self.eta_b };
-        let dt_visc = 0.125 * h * h * self.density / eta0;
+        let dt_visc = 0.136 * h * h * self.density / eta0;
         let dt_acoustic = 0.25 * h / (self.sound_speed + 1.0);
         (fluid, pieces * shell, self.end_time / dt_visc.min(dt_acoustic))
     }

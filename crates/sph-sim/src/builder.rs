@@ -439,6 +439,8 @@ where
             viscosity_mean: self.core.viscosity_mean,
             gradient: self.core.gradient,
             viscous_factor: kappa,
+            viscous_dt: crate::VISCOUS_SAFETY * 2.0
+                / crate::forces::viscous_eigenvalue(&kernel, self.core.spacing, kappa),
             pressure_factor: kappa_p,
             shifting: self.core.shifting,
             artificial: self.core.artificial,

@@ -47,19 +47,35 @@ impl Default for DensityMode {
 /// dam-break figures do not change (to 4 digits and 1e-3 respectively).
 pub const CONTINUITY_MAX_CONDITION: f64 = 100.0;
 
-/// Smallest support fill `tr(M_i) / D` (1 in the bulk, about 0.5 at a flat free surface, near 0
-/// for an isolated particle) at which the continuity equation uses the gradient-corrected
-/// divergence; below it the plain divergence is used.
+/// Fraction of the viscous operator's exact stability bound used as the viscous time-step
+/// limit.
 ///
-/// For a sparse particle the inverse `L_i = M_i^-1` is large and anisotropic even at a modest
-/// condition number, and mixes the shear of the particle sliding past static wall particles into
-/// its divergence: in the coke-bed scene a lone slag particle 1.7 d from coke, with one fluid
-/// neighbour and a Shepard sum of 0.3-0.45, saw a corrected divergence of -100 to -570 1/s where
-/// the plain one was -3 to -9 1/s, and was compressed to 1.5 rho0 (blow-up at t = 0.147 s for
-/// tau_B = 0; condition numbers 5-60, under [`CONTINUITY_MAX_CONDITION`]). With this gate the
-/// same run passes 0.25 s with the largest density 1.03 rho0; the quick verification tier moves
-/// within its tolerances (docs/verification.md).
-pub const CONTINUITY_MIN_SUPPORT: f64 = 0.5;
+/// For uniform viscosity the Morris operator is `a_i = -nu sum_j c_j (v_i - v_j)`, and the
+/// kick-drift-kick step multiplies a mode of eigenvalue `lambda` by `1 - dt lambda` per step:
+/// stable while `dt <= 2 / lambda_max`. On the lattice `lambda_max` is the checkerboard mode's:
+/// `lambda_max h^2 / nu = 7.64` (2D) and 8.81 (3D) for Wendland C4 at h/d = 1.15, i.e.
+/// `dt_crit = 0.262 h^2 / nu` (2D) and 0.227 (3D), computed at build for the scene's kernel,
+/// h/d and lattice normalisation. The limit is 0.6 of that: 0.157 and 0.136 h^2 / nu, below the
+/// Gershgorin bound `1 / max_i sum_j c_ij` of the same lattice (0.220, 0.166), which holds
+/// for any mode shape. Twice the limit (1.2 dt_crit) is unstable, so the check is necessary,
+/// not merely conservative (physics.md §C.2); Morris et al.'s general 0.125 would be 0.48 of the
+/// 2D bound, where twice it is still stable.
+pub const VISCOUS_SAFETY: f64 = 0.6;
+
+/// Smallest support fill `tr(M_i) / D` (about 1 in the bulk) at which the continuity equation
+/// uses the gradient-corrected divergence; below it the plain divergence is used.
+///
+/// Liquid keeps far more than this: a flat free surface 0.68 (2D) and 0.75 (3D) of the bulk
+/// value, the outer ring of a 2D drop of R/d = 10 0.50, a corner 0.43 (2D) and 0.38 (3D)
+/// (Wendland C4, h/d = 1.15). A sparse particle does not: a lone slag particle 1.7 d from coke
+/// in the coke-bed scene (one fluid neighbour near the edge of its support) had 0.003-0.08. For
+/// such a particle `L_i = M_i^-1` is large and anisotropic even at a modest condition number
+/// (5-60, under [`CONTINUITY_MAX_CONDITION`]) and mixes the shear of the particle sliding past
+/// static wall particles into its divergence: a corrected divergence of -100 to -570 1/s where
+/// the plain one was -3 to -9 1/s compressed it to 1.5 rho0 (the tau_B = 0 run stopped at
+/// t = 0.147 s). With this gate that run continues past 0.5 s with the largest density below
+/// 1.04 rho0 (docs/coke-bed.md).
+pub const CONTINUITY_MIN_SUPPORT: f64 = 0.2;
 
 /// What happens to negative pressures from the equation of state (physics.md §A.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -108,7 +124,8 @@ impl Default for TimeStep {
 pub enum Limit {
     /// Acoustic CFL `0.25 h / (c_max + v_max)` (Monaghan 1992; Morris et al. 1997).
     Acoustic,
-    /// Viscous `0.125 h^2 / nu_max` (Morris et al. 1997).
+    /// Viscous `C h^2 / nu_max`, C = [`VISCOUS_SAFETY`] times the viscous operator's exact
+    /// stability bound on the lattice (see [`VISCOUS_SAFETY`]).
     Viscous,
     /// Body force `0.25 sqrt(h / a_max)` (Monaghan 1992), a_max the largest acceleration.
     BodyForce,
@@ -141,7 +158,10 @@ impl fmt::Display for Limit {
 pub struct Limits {
     /// `0.25 h / (c_max + v_max)`.
     pub acoustic: f64,
-    /// `0.125 h^2 / nu_max`, `nu_max = eta_max / rho0`.
+    /// `C h^2 / nu_max`, `nu_max = eta_max / rho0` (the largest viscosity the rheology can
+    /// produce; eta0 for Cross). [`Limits::evaluate`] uses Morris et al.'s `C = 0.125`; a
+    /// simulation uses [`VISCOUS_SAFETY`] times its operator's exact bound
+    /// ([`Simulation::viscous_coefficient`](crate::Simulation::viscous_coefficient)).
     pub viscous: f64,
     /// `0.25 sqrt(h / a_max)`.
     pub body_force: f64,

@@ -125,7 +125,7 @@ fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_j: T) -> T 
 /// `L_i = M_i^-1`, `M_i = sum_j V_j grad_i W_ij (x_j - x_i)^T` (Bonet & Lok 1999), makes the
 /// divergence exact for linear velocity fields on any particle arrangement; it falls back to
 /// the identity (the plain SPH divergence) when `M_i` is singular or its Frobenius condition
-/// exceeds `max_condition`, or when the support is less than half full (`tr(M_i)/D` below
+/// exceeds `max_condition`, or when the support is nearly empty (`tr(M_i)/D` below
 /// [`CONTINUITY_MIN_SUPPORT`](crate::CONTINUITY_MIN_SUPPORT)). Without the correction a strained, anisotropic neighbourhood (a
 /// stagnation point) sees a spurious divergence that at h/d = 1.15 feeds a pressure
 /// instability.
@@ -215,4 +215,47 @@ pub(crate) fn lattice_factors<S: Space, K: Kernel<S>>(kernel: &K, spacing: f64) 
     }
     let dim = S::DIM as f64;
     (dim / -grad, dim / -lap)
+}
+
+/// The largest eigenvalue over nu of the (lattice-normalised) Morris viscous operator on the
+/// lattice of spacing `d` (m), 1/m^2: `max_k sum_j c_j (1 - cos(k . r_j))` with
+/// `c_j = 2 kappa_v d^D |F(r_j)| r_j^2 / (r_j^2 + 0.01 h^2)` (the operator of
+/// [`accelerations_into`] for uniform viscosity, `a_i = -nu sum_j c_j (v_i - v_j)`), over wave
+/// vectors `k` on a grid of the Brillouin zone `[0, pi/d]^D` (the maximum lies at its corner,
+/// the checkerboard mode, for the Wendland kernels). The kick-drift-kick step is stable for
+/// this operator while `dt lambda <= 2`.
+pub(crate) fn viscous_eigenvalue<S: Space, K: Kernel<S>>(kernel: &K, spacing: f64, kappa_v: f64) -> f64 {
+    /// Wave-vector steps per axis of the Brillouin-zone scan.
+    const STEPS: usize = 8;
+    let d = S::Real::from_f64(spacing);
+    let n = (kernel.support_radius() / d).to_f64().ceil() as usize + 1;
+    let h = kernel.smoothing_length().to_f64();
+    let eps = 0.01 * h * h;
+    let volume = spacing.powi(S::DIM as i32);
+    let mut terms: Vec<([f64; 3], f64)> = Vec::new();
+    for x in lattice::centred_block::<S>(n, d) {
+        let r2 = x.length_squared().to_f64();
+        if r2 > 0.0 && r2.sqrt() < kernel.support_radius().to_f64() {
+            let f = kernel.grad_factor(x.length()).to_f64().abs();
+            let mut c = [0.0; 3];
+            for (a, v) in x.to_components().iter().enumerate().take(S::DIM) {
+                c[a] = v.to_f64();
+            }
+            terms.push((c, 2.0 * kappa_v * volume * f * r2 / (r2 + eps)));
+        }
+    }
+    let mut best = 0.0f64;
+    let total = (STEPS + 1).pow(S::DIM as u32);
+    for idx in 0..total {
+        let mut k = [0.0; 3];
+        let mut rest = idx;
+        for ka in k.iter_mut().take(S::DIM) {
+            *ka = (rest % (STEPS + 1)) as f64 / STEPS as f64 * core::f64::consts::PI / spacing;
+            rest /= STEPS + 1;
+        }
+        let lambda: f64 =
+            terms.iter().map(|(x, c)| c * (1.0 - (k[0] * x[0] + k[1] * x[1] + k[2] * x[2]).cos())).sum();
+        best = best.max(lambda);
+    }
+    best
 }

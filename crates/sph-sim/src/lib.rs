@@ -67,7 +67,7 @@ mod wall;
 pub use builder::SimulationBuilder;
 pub use config::{
     CONTINUITY_MAX_CONDITION, CONTINUITY_MIN_SUPPORT, DensityMode, Limit, Limits, NegativePressure, Shifting,
-    TimeStep, VelocityGradient, ViscosityMean,
+    TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean,
 };
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StepReport};

@@ -25,6 +25,8 @@ pub(crate) struct Params<S: Space> {
     pub gradient: crate::VelocityGradient,
     /// Lattice normalisation of the viscous operator (1 when off).
     pub viscous_factor: f64,
+    /// `VISCOUS_SAFETY * 2 / (lambda_max / nu)`, m^2: the viscous limit is this over nu_max.
+    pub viscous_dt: f64,
     /// Lattice normalisation of the pressure sum (1 when off).
     pub pressure_factor: f64,
     pub shifting: crate::Shifting,
@@ -447,6 +449,14 @@ where
         &self.eta
     }
 
+    /// The viscous time-step limit's coefficient `C` in `dt <= C h^2 / nu_max`:
+    /// [`VISCOUS_SAFETY`](crate::VISCOUS_SAFETY) times the exact stability bound of this scene's
+    /// viscous operator on its lattice (0.157 for Wendland C4 at h/d = 1.15 in 2D, 0.136 in 3D;
+    /// Morris et al.'s general 0.125 sits at 0.48 and 0.55 of those bounds).
+    pub fn viscous_coefficient(&self) -> f64 {
+        self.params.viscous_dt / (self.params.h * self.params.h)
+    }
+
     /// The constants `(kappa_p, kappa_v)` the pressure and viscous sums are scaled by (1 and 1
     /// without the lattice correction); see
     /// [`SimulationBuilder::lattice_correction`](crate::SimulationBuilder::lattice_correction).
@@ -510,7 +520,8 @@ where
         let nu = self.rheology.max_viscosity().to_f64() / rho0;
         Summary {
             limits: {
-                let l = Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt());
+                let mut l = Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt());
+                l.viscous = if nu > 0.0 { self.params.viscous_dt / nu } else { f64::INFINITY };
                 if T::ACTIVE {
                     let s = self.surface.limits();
                     l.with_surface(s.capillary, s.pair_spring)

@@ -162,11 +162,14 @@ fn a_newtonian_scene_computes_no_shear_rate_and_a_cross_one_does() {
 fn the_viscous_limit_comes_from_the_largest_viscosity_of_the_model() {
     use sph_sim::rheology::Cross;
     use sph_sim::{BuildError, Limit, TimeStep};
-    // eta0 = 1000 eta_B = 100 Pa s, rho 1000: 0.125 h^2 rho / eta0 = 1.65e-4 s (h = 0.0115 m).
-    let model = Cross::bingham(0.1, 20.0).unwrap();
-    let limit = 0.125 * 0.0115f64.powi(2) * 1000.0 / 100.0;
+    // eta0 = 1000 eta_B = 1000 Pa s, rho 1000, h = 0.0115 m. The checkerboard mode of the
+    // lattice-normalised Morris operator (Wendland C4, h/d = 1.15, 2D) has lambda h^2 / nu =
+    // 7.644466 (computed independently by a Brillouin-zone scan); the limit is 0.6 x 2 / lambda.
+    let model = Cross::bingham(1.0, 20.0).unwrap();
+    let limit = 0.6 * 2.0 / 7.644466 * 0.0115f64.powi(2) * 1000.0 / 1000.0;
     let sim = tank_builder().rheology(model).build().unwrap();
-    assert!((sim.limits().viscous - limit).abs() < 1e-9 * limit);
+    assert!((sim.limits().viscous - limit).abs() < 1e-5 * limit, "{} vs {limit}", sim.limits().viscous);
+    assert!((sim.viscous_coefficient() - 0.6 * 2.0 / 7.644466).abs() < 1e-5);
     // A fixed dt twice the viscous limit is refused.
     let e = tank_builder().rheology(model).time_step(TimeStep::Fixed(2.0 * limit)).build().unwrap_err();
     assert!(matches!(e, BuildError::TimeStepAboveLimit { which: Limit::Viscous, .. }), "{e:?}");

@@ -57,7 +57,7 @@ fn fixed_time_step_above_the_limits_is_refused() {
         }
         other => panic!("unexpected {other:?}"),
     }
-    // eta = 1000 Pa s, nu = 1 m^2/s: viscous limit 0.125 h^2 / nu = 1.65e-5 s.
+    // eta = 1000 Pa s, nu = 1 m^2/s: viscous limit 0.157 h^2 / nu = 2.1e-5 s.
     let e = tank_builder().viscosity(1000.0).time_step(TimeStep::Fixed(1e-4)).build().unwrap_err();
     assert!(matches!(e, BuildError::TimeStepAboveLimit { which: Limit::Viscous, .. }), "{e:?}");
     let e = tank_builder().time_step(TimeStep::Fixed(0.0)).build().unwrap_err();

@@ -183,8 +183,8 @@ fn slot_with<R: Rheology<f64>>(
 /// The `viscous-stiffness` stress case (physics.md §C.2): eta0 / eta_B = 1e3, 1e4, 1e5 with
 /// adaptive dt stay stable (no blow-up, eta within [eta_B, eta0], speed bounded by the
 /// Newtonian eta_B profile) for `steps` steps; a fixed dt twice the viscous limit is refused by
-/// the builder; with the check switched off a Newtonian eta0 fluid blows up (at 4x the limit)
-/// and the blow-up is reported.
+/// the builder; with the check switched off a Newtonian eta0 fluid blows up (at 2x the limit,
+/// the smallest factor tried) and the blow-up is reported.
 pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "viscous-stiffness";
     let n = opts.resolution.unwrap_or(6).clamp(4, 40);
@@ -236,7 +236,10 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     // short-wave modes shear, which thins the fluid towards eta_B and stabilises them (the
     // run is then merely wrong). A Newtonian fluid at eta0 shows what the limit prevents: the
     // smallest multiple (2, 3, 4, 6, 8) that blows up within 20,000 steps, and whether the
-    // blow-up is reported as a `StepError`.
+    // blow-up is reported as a `StepError`. The slot is uniform along x, so round-off alone
+    // never excites the checkerboard mode that sets the stability bound (only modes across the
+    // slot, stable to 3x Morris's 0.125); a 1e-9 m/s random velocity field excites every mode,
+    // as any real flow does.
     let newtonian = match sph_sim::rheology::Newtonian::new(ETA_B * 1e3) {
         Ok(m) => m,
         Err(e) => return failure(CASE, "model", &e),
@@ -247,6 +250,14 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
             Ok(s) => s,
             Err(e) => return failure(CASE, "build", &*e),
         };
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut noise = || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2e-9
+        };
+        for v in unchecked.fluid_columns_mut().vel.iter_mut() {
+            *v += DVec2::new(noise(), noise());
+        }
         let detected = (0..20_000).any(|_| unchecked.step().is_err());
         total_steps += unchecked.steps();
         if detected {
@@ -254,13 +265,13 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
             break;
         }
     }
-    // Measured: 2x and 3x stay stable for 20,000 steps, 4x blows up (the 0.125 constant of
-    // the limit carries a 3-4x margin for this operator at h/d = 1.15); the metric asks that
-    // some factor up to 8 blows up and that the blow-up is reported, and `measured` records it.
+    // The limit is 0.6 of the operator's exact bound (`VISCOUS_SAFETY`), so 2x (1.2 times the
+    // bound) must blow up; the metric asks that some factor up to 8 blows up and that the
+    // blow-up is reported, and `measured` records the smallest factor that did.
     let mut r = CaseResult::new(
         CASE,
-        "newtonian_eta0_unchecked_blow_up_not_reported",
-        f64::from(u8::from(blew_at.is_none())),
+        "newtonian_eta0_2x_limit_unchecked_no_reported_blow_up",
+        f64::from(u8::from(blew_at.is_none_or(|(f, _)| f > 2.0))),
         0.0,
     );
     r.measured = blew_at.map(|(f, _)| f);
