@@ -208,7 +208,13 @@ pub struct Summary {
     pub pieces: Vec<(f64, usize, f64)>,
     /// The slope k of V_d = k A_proj fitted through the origin, m (None without holdup).
     pub fig9_slope: Option<f64>,
+    /// Static holdup at the end for the speed thresholds [`SENSITIVITY_SPEEDS`] (m/s) with the
+    /// same window: `(v_s, h_s)`.
+    pub static_sensitivity: Vec<(f64, f64)>,
 }
+
+/// Speed thresholds, m/s, at which the static holdup's sensitivity is reported.
+pub const SENSITIVITY_SPEEDS: [f64; 3] = [1e-3, 3e-3, 1e-2];
 
 impl Summary {
     /// The modified capillary number of this bed and the static holdup Ohgusu et al.'s
@@ -240,6 +246,7 @@ impl Summary {
                 "holdup: total {:.4}, static {:.4}, dynamic {:.4}\n",
                 "droplets: {} (largest {:.3e} m^3)\n",
                 "Fig. 9 slope V_d / A_proj: {}\n",
+                "static holdup by speed threshold: {}\n",
                 "Ohgusu: Cp*_m = {:.2}, predicted static holdup {:.4}\n"
             ),
             cfg.tau_b,
@@ -263,6 +270,11 @@ impl Summary {
             self.droplets.len(),
             self.droplets.first().copied().unwrap_or(0.0),
             self.fig9_slope.map_or_else(|| "none (no holdup droplets)".to_string(), |k| format!("{k:.3e} m")),
+            self.static_sensitivity
+                .iter()
+                .map(|(v, h)| format!("{h:.4} at {v:e} m/s"))
+                .collect::<Vec<_>>()
+                .join(", "),
             cp,
             hs,
         )
@@ -279,7 +291,7 @@ impl Summary {
                 "\"mass_initial_kg\":{},\"mass_drained_kg\":{},\"mass_final_kg\":{},",
                 "\"holdup_total\":{},\"holdup_static\":{},\"holdup_dynamic\":{},",
                 "\"droplets\":{},\"largest_droplet_m3\":{},",
-                "\"ohgusu_capillary_number\":{},\"ohgusu_static_holdup\":{},\"fig9_slope_m\":{}}}\n"
+                "\"ohgusu_capillary_number\":{},\"ohgusu_static_holdup\":{},\"fig9_slope_m\":{},\"static_holdup_by_speed\":[{}]}}\n"
             ),
             cfg.tau_b,
             cfg.contact_angle,
@@ -304,6 +316,7 @@ impl Summary {
             self.ohgusu(cfg).0,
             self.ohgusu(cfg).1,
             self.fig9_slope.map_or_else(|| "null".to_string(), |k| k.to_string()),
+            self.static_sensitivity.iter().map(|(v, h)| format!("[{v},{h}]")).collect::<Vec<_>>().join(","),
         )
     }
 }
@@ -385,6 +398,52 @@ fn build_scene(cfg: &Config) -> Result<Scene, Error> {
     Ok(Scene { bed, coke, piece_of, sim, z_lo, z_hi })
 }
 
+/// The static-liquid classifier of the run and those of the sensitivity thresholds.
+struct Classifiers {
+    main: StaticClassifier,
+    extra: Vec<StaticClassifier>,
+}
+
+impl Classifiers {
+    fn new(cfg: &Config) -> Result<Self, Error> {
+        let extra = SENSITIVITY_SPEEDS.iter().map(|&v| StaticClassifier::new(v, cfg.static_window));
+        Ok(Self {
+            main: StaticClassifier::new(cfg.static_speed, cfg.static_window)?,
+            extra: extra.collect::<Result<_, _>>()?,
+        })
+    }
+
+    fn update(&mut self, t: f64, vel: &[DVec3]) {
+        self.main.update::<S>(t, vel);
+        for c in &mut self.extra {
+            c.update::<S>(t, vel);
+        }
+    }
+
+    /// `(v_s, h_s)` for each sensitivity threshold.
+    fn sensitivity(
+        &self,
+        pos: &[DVec3],
+        vol: &[f64],
+        bed_top: f64,
+        bed_volume: f64,
+    ) -> Result<Vec<(f64, f64)>, Error> {
+        let in_bed: Vec<bool> = pos.iter().map(|x| x.z >= 0.0 && x.z <= bed_top).collect();
+        let mut rows = Vec::new();
+        for (c, &v) in self.extra.iter().zip(&SENSITIVITY_SPEEDS) {
+            rows.push((v, holdup(vol, &in_bed, &c.is_static(), bed_volume)?.static_));
+        }
+        Ok(rows)
+    }
+
+    fn retain(&mut self, keep: &[bool]) {
+        self.main.retain(keep);
+        for c in &mut self.extra {
+            c.retain(keep);
+        }
+    }
+}
+
 /// Builds the bed and runs the scene, calling `progress` at every output.
 pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary, Error> {
     let Scene { bed, coke, piece_of, mut sim, z_lo, z_hi } = build_scene(cfg)?;
@@ -399,7 +458,7 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
     let volume_initial: f64 = volume_of(sim.fluid()).iter().sum();
     let bed_top = bed.report.height;
     let bed_volume = l * l * bed_top;
-    let mut classifier = StaticClassifier::new(cfg.static_speed, cfg.static_window)?;
+    let mut classifiers = Classifiers::new(cfg)?;
     let (mut mass_drained, mut history, mut profiles) = (0.0, Vec::new(), Vec::new());
     let dz = 0.005f64.min(bed_top / 4.0).max(d);
     let bins = (z_hi / dz).ceil() as usize;
@@ -409,7 +468,8 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
     let mut last_holdup = (0.0, 0.0, 0.0);
     loop {
         let t = sim.time();
-        classifier.update::<S>(t, sim.fluid().vel());
+        classifiers.update(t, sim.fluid().vel());
+        let classifier = &classifiers.main;
         if t >= next_output - 1e-12 || t >= cfg.end_time {
             let f = sim.fluid();
             let vol = volume_of(f);
@@ -450,7 +510,7 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
             let keep: Vec<bool> = f.pos().iter().map(|x| x.z >= outflow).collect();
             mass_drained += f.mass().iter().zip(&keep).filter(|(_, k)| !**k).map(|(m, _)| m).sum::<f64>();
             sim.remove_fluid(|i, _| !keep[i]);
-            classifier.retain(&keep);
+            classifiers.retain(&keep);
         }
     }
     let f = sim.fluid();
@@ -472,12 +532,13 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
             .pos()
             .iter()
             .zip(&vol)
-            .zip(classifier.is_static())
+            .zip(classifiers.main.is_static())
             .filter(|((x, _), s)| *s && x.z >= 0.0 && x.z <= bed_top)
             .map(|((x, v), _)| (*x, *v))
             .collect(),
         pieces: Vec::new(),
         fig9_slope: None,
+        static_sensitivity: classifiers.sensitivity(f.pos(), &vol, bed_top, bed_volume)?,
     };
     let coke_set = CokeSet { pos: &coke, piece_of: &piece_of, pieces: bed.pieces.len() };
     finish(cfg, &sim, &vol, summary, &history, &profiles, &coke_set)

@@ -47,6 +47,11 @@ fn a_tiny_coke_bed_run_keeps_its_books() {
         assert!(area > 0.0 && area < cfg.box_size * cfg.box_size, "area {area}");
         assert!(v <= held * (1.0 + 1e-12) && (n == 0) == (v == 0.0), "{n} droplets, {v} m^3 of {held}");
     }
+    // A looser speed threshold classifies at least as much liquid as static.
+    let hs: Vec<f64> = s.static_sensitivity.iter().map(|r| r.1).collect();
+    assert_eq!(hs.len(), 3);
+    assert!(hs.windows(2).all(|w| w[0] <= w[1] + 1e-15), "{hs:?}");
+    assert!((hs[0] - st).abs() < 1e-15, "the default threshold's row is the summary's static holdup");
     // The files exist.
     for f in [
         "summary.json",
