@@ -170,7 +170,7 @@ fn main() -> ExitCode {
                 );
                 let (cp, hs) = s.ohgusu(&cfg);
                 println!("  Ohgusu: Cp*_m = {cp:.1}, predicted static holdup {hs:.4}");
-                println!("  outputs: {}", out.display());
+                println!("  state hash {:016x}; outputs: {}", s.state_hash, out.display());
                 runs.push((tau, s));
             }
             Err(e) => {

@@ -81,8 +81,8 @@ fn main() -> ExitCode {
             Ok(s) => {
                 let first = s.first_break.map_or_else(|| "never".to_string(), |t| format!("at t = {t:.3} s"));
                 println!(
-                    "  {} fluid and {} wall particles, {} steps in {:.0} s; the column first broke {first}",
-                    s.particles.0, s.particles.1, s.steps, s.wall_s
+                    "  {} fluid and {} wall particles, {} steps in {:.0} s; the column first broke {first}; state hash {:016x}",
+                    s.particles.0, s.particles.1, s.steps, s.wall_s, s.state_hash
                 );
             }
             Err(e) => {

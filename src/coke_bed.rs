@@ -208,6 +208,8 @@ pub struct Summary {
     pub pieces: Vec<(f64, usize, f64)>,
     /// The slope k of V_d = k A_proj fitted through the origin, m (None without holdup).
     pub fig9_slope: Option<f64>,
+    /// [`sph_sim::Simulation::state_hash`] of the final state (determinism checks).
+    pub state_hash: u64,
     /// Static holdup at the end for the speed thresholds [`SENSITIVITY_SPEEDS`] (m/s) with the
     /// same window: `(v_s, h_s)`.
     pub static_sensitivity: Vec<(f64, f64)>,
@@ -247,7 +249,8 @@ impl Summary {
                 "droplets: {} (largest {:.3e} m^3)\n",
                 "Fig. 9 slope V_d / A_proj: {}\n",
                 "static holdup by speed threshold: {}\n",
-                "Ohgusu: Cp*_m = {:.2}, predicted static holdup {:.4}\n"
+                "Ohgusu: Cp*_m = {:.2}, predicted static holdup {:.4}\n",
+                "state hash {:016x}\n"
             ),
             cfg.tau_b,
             cfg.spacing,
@@ -277,6 +280,7 @@ impl Summary {
                 .join(", "),
             cp,
             hs,
+            self.state_hash,
         )
     }
 
@@ -291,7 +295,7 @@ impl Summary {
                 "\"mass_initial_kg\":{},\"mass_drained_kg\":{},\"mass_final_kg\":{},",
                 "\"holdup_total\":{},\"holdup_static\":{},\"holdup_dynamic\":{},",
                 "\"droplets\":{},\"largest_droplet_m3\":{},",
-                "\"ohgusu_capillary_number\":{},\"ohgusu_static_holdup\":{},\"fig9_slope_m\":{},\"static_holdup_by_speed\":[{}]}}\n"
+                "\"ohgusu_capillary_number\":{},\"ohgusu_static_holdup\":{},\"fig9_slope_m\":{},\"static_holdup_by_speed\":[{}],\"state_hash\":\"{:016x}\"}}\n"
             ),
             cfg.tau_b,
             cfg.contact_angle,
@@ -317,6 +321,7 @@ impl Summary {
             self.ohgusu(cfg).1,
             self.fig9_slope.map_or_else(|| "null".to_string(), |k| k.to_string()),
             self.static_sensitivity.iter().map(|(v, h)| format!("[{v},{h}]")).collect::<Vec<_>>().join(","),
+            self.state_hash,
         )
     }
 }
@@ -538,6 +543,7 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(&Progress)) -> Result<Summary,
             .collect(),
         pieces: Vec::new(),
         fig9_slope: None,
+        state_hash: sim.state_hash(),
         static_sensitivity: classifiers.sensitivity(f.pos(), &vol, bed_top, bed_volume)?,
     };
     let coke_set = CokeSet { pos: &coke, piece_of: &piece_of, pieces: bed.pieces.len() };

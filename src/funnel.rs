@@ -120,6 +120,8 @@ pub struct FunnelSummary {
     pub history: Vec<ColumnState>,
     /// First time the column was seen broken, s.
     pub first_break: Option<f64>,
+    /// [`sph_sim::Simulation::state_hash`] of the final state.
+    pub state_hash: u64,
 }
 
 /// The liquid's rheology for the solid fraction.
@@ -225,6 +227,7 @@ pub fn run_funnel(
         wall_s: start.elapsed().as_secs_f64(),
         history,
         first_break,
+        state_hash: sim.state_hash(),
     };
     write_outputs(cfg, &summary)?;
     Ok(summary)
@@ -305,7 +308,7 @@ fn write_outputs(cfg: &FunnelConfig, s: &FunnelSummary) -> Result<(), Error> {
         .points("broken-off drops x 1 mm", &rows.iter().map(|r| (r[0], r[2] * 1e-3)).collect::<Vec<_>>())
         .write_png(&cfg.out.join("column.png"), 900, 560)?;
     let json = format!(
-        "{{\"solid_fraction\":{},\"sigma_n_m\":{},\"spacing_m\":{},\"fluid_particles\":{},\"wall_particles\":{},\"steps\":{},\"wall_s\":{},\"first_break_s\":{},\"final_attached_length_m\":{}}}\n",
+        "{{\"solid_fraction\":{},\"sigma_n_m\":{},\"spacing_m\":{},\"fluid_particles\":{},\"wall_particles\":{},\"steps\":{},\"wall_s\":{},\"first_break_s\":{},\"final_attached_length_m\":{},\"state_hash\":\"{:016x}\"}}\n",
         cfg.solid_fraction,
         cfg.sigma,
         cfg.spacing,
@@ -315,6 +318,7 @@ fn write_outputs(cfg: &FunnelConfig, s: &FunnelSummary) -> Result<(), Error> {
         s.wall_s,
         s.first_break.map_or_else(|| "null".into(), |t| t.to_string()),
         s.history.last().map_or(0.0, |c| c.attached_length),
+        s.state_hash,
     );
     write_text(&cfg.out.join("summary.json"), &json)?;
     Ok(())

@@ -73,5 +73,9 @@ fn a_tiny_coke_bed_run_keeps_its_books() {
     }
     let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(json.contains("\"holdup_static\""), "{json}");
+    assert!(json.contains(&format!("\"state_hash\":\"{:016x}\"", s.state_hash)), "{json}");
+    // The run is deterministic: the same configuration gives the same final state, bit for bit.
+    let again = run(&Config { out: out.join("again"), vtu: false, ..cfg.clone() }, |_| {}).unwrap();
+    assert_eq!(again.state_hash, s.state_hash);
     std::fs::remove_dir_all(&out).ok();
 }

@@ -395,6 +395,33 @@ where
         self.steps
     }
 
+    /// A 64-bit FNV-1a hash of the state: time, steps, and the bytes (native byte order) of
+    /// the fluid's positions, velocities, masses and densities and of every wall's positions
+    /// and velocities. Equal states hash equal, bit for bit; any changed bit changes it (up to
+    /// hash collisions). For determinism checks across thread counts and runs; print it as
+    /// `{:016x}`.
+    pub fn state_hash(&self) -> u64 {
+        use sph_core::Column;
+        const PRIME: u64 = 0x0000_0100_0000_01b3;
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |bytes: &[u8]| {
+            for &b in bytes {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(PRIME);
+            }
+        };
+        eat(&self.time.to_bits().to_le_bytes());
+        eat(&self.steps.to_le_bytes());
+        for c in [Column::Pos, Column::Vel, Column::Mass, Column::Density] {
+            eat(self.fluid.column_bytes(c));
+        }
+        for w in &self.walls {
+            eat(w.particles.column_bytes(Column::Pos));
+            eat(w.particles.column_bytes(Column::Vel));
+        }
+        h
+    }
+
     /// The surface-tension model (calibrated).
     pub fn surface_tension(&self) -> &T {
         &self.surface

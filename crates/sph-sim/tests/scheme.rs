@@ -33,6 +33,12 @@ fn sequential_and_parallel_runs_are_bitwise_identical() {
     assert_eq!(a.fluid().pos(), b.fluid().pos());
     assert_eq!(a.fluid().vel(), b.fluid().vel());
     assert_eq!(a.fluid().density(), b.fluid().density());
+    assert_eq!(a.state_hash(), b.state_hash());
+    // One ulp of one velocity component changes the hash.
+    let before = a.state_hash();
+    let v = &mut a.fluid_columns_mut().vel[7];
+    v.x = f64::from_bits(v.x.to_bits() + 1);
+    assert_ne!(a.state_hash(), before);
 }
 
 #[test]
