@@ -284,45 +284,37 @@ impl Summary {
         )
     }
 
-    /// The summary as JSON.
+    /// The summary as JSON (one object, one line).
     pub fn to_json(&self, cfg: &Config) -> String {
-        let d = &self.droplets;
-        format!(
-            concat!(
-                "{{\"tau_b_pa\":{},\"contact_angle_deg\":{},\"spacing_m\":{},\"box_m\":{},",
-                "\"porosity\":{},\"bed_height_m\":{},\"piece_diameter_m\":{},\"sphericity\":{},",
-                "\"fluid_particles\":{},\"wall_particles\":{},\"steps\":{},\"wall_s\":{},",
-                "\"mass_initial_kg\":{},\"mass_drained_kg\":{},\"mass_final_kg\":{},",
-                "\"holdup_total\":{},\"holdup_static\":{},\"holdup_dynamic\":{},",
-                "\"droplets\":{},\"largest_droplet_m3\":{},",
-                "\"ohgusu_capillary_number\":{},\"ohgusu_static_holdup\":{},\"fig9_slope_m\":{},\"static_holdup_by_speed\":[{}],\"state_hash\":\"{:016x}\"}}\n"
-            ),
-            cfg.tau_b,
-            cfg.contact_angle,
-            cfg.spacing,
-            cfg.box_size,
-            self.bed.porosity,
-            self.bed.height,
-            self.bed.equivalent_diameter,
-            self.bed.sphericity,
-            self.particles.0,
-            self.particles.1,
-            self.steps,
-            self.wall_s,
-            self.mass_initial,
-            self.mass_drained,
-            self.mass_final,
-            self.holdup.0,
-            self.holdup.1,
-            self.holdup.2,
-            d.len(),
-            d.first().copied().unwrap_or(0.0),
-            self.ohgusu(cfg).0,
-            self.ohgusu(cfg).1,
-            self.fig9_slope.map_or_else(|| "null".to_string(), |k| k.to_string()),
-            self.static_sensitivity.iter().map(|(v, h)| format!("[{v},{h}]")).collect::<Vec<_>>().join(","),
-            self.state_hash,
-        )
+        let (cp, hs) = self.ohgusu(cfg);
+        let v = serde_json::json!({
+            "tau_b_pa": cfg.tau_b,
+            "contact_angle_deg": cfg.contact_angle,
+            "spacing_m": cfg.spacing,
+            "box_m": cfg.box_size,
+            "porosity": self.bed.porosity,
+            "bed_height_m": self.bed.height,
+            "piece_diameter_m": self.bed.equivalent_diameter,
+            "sphericity": self.bed.sphericity,
+            "fluid_particles": self.particles.0,
+            "wall_particles": self.particles.1,
+            "steps": self.steps,
+            "wall_s": self.wall_s,
+            "mass_initial_kg": self.mass_initial,
+            "mass_drained_kg": self.mass_drained,
+            "mass_final_kg": self.mass_final,
+            "holdup_total": self.holdup.0,
+            "holdup_static": self.holdup.1,
+            "holdup_dynamic": self.holdup.2,
+            "static_holdup_by_speed": self.static_sensitivity,
+            "droplets": self.droplets.len(),
+            "largest_droplet_m3": self.droplets.first().copied().unwrap_or(0.0),
+            "fig9_slope_m": self.fig9_slope,
+            "ohgusu_capillary_number": cp,
+            "ohgusu_static_holdup": hs,
+            "state_hash": format!("{:016x}", self.state_hash),
+        });
+        format!("{v}\n")
     }
 }
 

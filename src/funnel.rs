@@ -307,19 +307,19 @@ fn write_outputs(cfg: &FunnelConfig, s: &FunnelSummary) -> Result<(), Error> {
         .line("attached length", &pts(1))
         .points("broken-off drops x 1 mm", &rows.iter().map(|r| (r[0], r[2] * 1e-3)).collect::<Vec<_>>())
         .write_png(&cfg.out.join("column.png"), 900, 560)?;
-    let json = format!(
-        "{{\"solid_fraction\":{},\"sigma_n_m\":{},\"spacing_m\":{},\"fluid_particles\":{},\"wall_particles\":{},\"steps\":{},\"wall_s\":{},\"first_break_s\":{},\"final_attached_length_m\":{},\"state_hash\":\"{:016x}\"}}\n",
-        cfg.solid_fraction,
-        cfg.sigma,
-        cfg.spacing,
-        s.particles.0,
-        s.particles.1,
-        s.steps,
-        s.wall_s,
-        s.first_break.map_or_else(|| "null".into(), |t| t.to_string()),
-        s.history.last().map_or(0.0, |c| c.attached_length),
-        s.state_hash,
-    );
+    let json = serde_json::json!({
+        "solid_fraction": cfg.solid_fraction,
+        "sigma_n_m": cfg.sigma,
+        "spacing_m": cfg.spacing,
+        "fluid_particles": s.particles.0,
+        "wall_particles": s.particles.1,
+        "steps": s.steps,
+        "wall_s": s.wall_s,
+        "first_break_s": s.first_break,
+        "final_attached_length_m": s.history.last().map_or(0.0, |c| c.attached_length),
+        "state_hash": format!("{:016x}", s.state_hash),
+    });
+    let json = format!("{json}\n");
     write_text(&cfg.out.join("summary.json"), &json)?;
     Ok(())
 }

@@ -73,7 +73,9 @@ fn a_tiny_coke_bed_run_keeps_its_books() {
     }
     let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(json.contains("\"holdup_static\""), "{json}");
-    assert!(json.contains(&format!("\"state_hash\":\"{:016x}\"", s.state_hash)), "{json}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["holdup_static"].as_f64(), Some(st));
+    assert_eq!(v["state_hash"].as_str(), Some(format!("{:016x}", s.state_hash).as_str()));
     // The run is deterministic: the same configuration gives the same final state, bit for bit.
     let again = run(&Config { out: out.join("again"), vtu: false, ..cfg.clone() }, |_| {}).unwrap();
     assert_eq!(again.state_hash, s.state_hash);
