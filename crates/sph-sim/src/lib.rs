@@ -56,6 +56,7 @@
 //! ```
 
 mod builder;
+pub mod checkpoint;
 mod config;
 mod error;
 mod forces;

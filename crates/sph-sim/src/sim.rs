@@ -562,14 +562,14 @@ where
         }
     }
 
-    /// Neighbors, density, pressure, walls, accelerations, extra passes. `dt` is the step just
-    /// drifted (for the continuity equation); `None` when evaluating without a step.
-    pub(crate) fn refresh(&mut self, dt: Option<f64>) -> Result<(), StepError> {
+    /// The fluid grid and neighbor lists, and each wall's lists with the fluid (and, for moving
+    /// walls or when `all_walls`, the wall grid and a dynamic wall's own lists).
+    pub(crate) fn rebuild_neighbors(&mut self, all_walls: bool) -> Result<(), StepError> {
         let par = self.params.par;
         self.grid.rebuild(self.fluid.pos())?;
         self.grid.query_into(self.fluid.pos(), par, &mut self.neighbors)?;
         for w in &mut self.walls {
-            if w.moving {
+            if w.moving || all_walls {
                 w.grid.rebuild(w.particles.pos())?;
                 if w.treatment == WallTreatment::Dynamic {
                     w.grid.query_into(w.particles.pos(), par, &mut w.own)?;
@@ -578,6 +578,14 @@ where
             w.grid.query_into(self.fluid.pos(), par, &mut w.from_fluid)?;
             self.grid.query_into(w.particles.pos(), par, &mut w.to_fluid)?;
         }
+        Ok(())
+    }
+
+    /// Neighbors, density, pressure, walls, accelerations, extra passes. `dt` is the step just
+    /// drifted (for the continuity equation); `None` when evaluating without a step.
+    pub(crate) fn refresh(&mut self, dt: Option<f64>) -> Result<(), StepError> {
+        let par = self.params.par;
+        self.rebuild_neighbors(false)?;
         self.update_density(dt);
         self.update_pressure();
         self.update_walls();

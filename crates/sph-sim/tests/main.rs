@@ -1,6 +1,7 @@
 //! Integration tests of the WCSPH solver: input validation, the embedding API, determinism
 //! and conservation.
 
+mod checkpoint;
 mod embedding;
 mod scheme;
 mod surface;

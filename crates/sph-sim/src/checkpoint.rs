@@ -1,0 +1,405 @@
+//! Checkpoint and restart: the evolving state of a scene in a versioned binary file.
+//!
+//! A checkpoint holds what changes while a scene runs: time, steps, the stability limits and
+//! the initial dt, the fluid's columns (position, velocity, acceleration, mass, density,
+//! pressure), the external forces, and every wall's columns. To restart, build the same scene
+//! again with the same [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings,
+//! the kernel, the rheology and the surface-tension model are code, not data), then call
+//! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
+//! (test: a split run and an unsplit one end with the same
+//! [`Simulation::state_hash`]). Extra passes' own state, if they keep any, is not saved.
+//!
+//! Layout (little-endian): the magic `b"SPHCKPT\0"`, the format version (u32), the dimension
+//! (u32) and the byte width of a real (u32), then u64 counts and f64 scalars, the raw column
+//! bytes, and last a 64-bit FNV-1a checksum of everything before it. Files are written
+//! atomically (a temporary file in the same folder, synced, then renamed), so an interrupted
+//! write leaves an earlier checkpoint at the same path intact.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use sph_core::{Column, Real, Space, Vector};
+use sph_eos::EquationOfState;
+use sph_kernels::Kernel;
+use sph_rheology::Rheology;
+use sph_surface_tension::SurfaceTension;
+
+use crate::{Limits, Simulation};
+
+/// The checkpoint format version this build writes and reads.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+const MAGIC: &[u8; 8] = b"SPHCKPT\0";
+
+/// Why a checkpoint could not be written or restored. A failed restore leaves the simulation
+/// unchanged; a failed write leaves any earlier file at the path unchanged.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CheckpointError {
+    /// The file system refused (path named).
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Not a checkpoint: the first bytes are not the magic.
+    #[error("not an sph checkpoint (bad magic bytes)")]
+    BadMagic,
+    /// Written by another format version.
+    #[error("checkpoint format version {found}, this build reads version {expected}")]
+    Version {
+        /// The file's version.
+        found: u32,
+        /// The version this build reads.
+        expected: u32,
+    },
+    /// The data ends early.
+    #[error("checkpoint truncated: {needed} bytes needed, {got} present")]
+    Truncated {
+        /// Bytes the header says are needed.
+        needed: usize,
+        /// Bytes present.
+        got: usize,
+    },
+    /// The checksum does not match: the file is corrupted.
+    #[error("checkpoint checksum {stored:016x} does not match its contents ({computed:016x}): corrupted")]
+    Checksum {
+        /// The stored checksum.
+        stored: u64,
+        /// The checksum of the contents.
+        computed: u64,
+    },
+    /// The checkpoint belongs to a different scene (dimension, precision, wall sets, particle
+    /// counts).
+    #[error("checkpoint does not fit this scene: {what} is {file} in the file, {scene} here")]
+    Mismatch {
+        /// What differs.
+        what: &'static str,
+        /// The file's value.
+        file: u64,
+        /// The scene's value.
+        scene: u64,
+    },
+    /// Restoring the state failed in the neighbour search (e.g. a position outside the grid).
+    #[error("restored state: {0}")]
+    State(#[from] crate::StepError),
+}
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// A cursor over checkpoint bytes that reports truncation instead of panicking.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], CheckpointError> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
+        let Some(end) = end else {
+            return Err(CheckpointError::Truncated {
+                needed: self.at.saturating_add(n),
+                got: self.bytes.len(),
+            });
+        };
+        let out = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(out)
+    }
+    fn u32(&mut self) -> Result<u32, CheckpointError> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap_or([0; 4])))
+    }
+    fn u64(&mut self) -> Result<u64, CheckpointError> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap_or([0; 8])))
+    }
+    fn f64(&mut self) -> Result<f64, CheckpointError> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+    /// A column of `count` entries of `width` bytes each.
+    fn column(&mut self, count: usize, width: usize) -> Result<&'a [u8], CheckpointError> {
+        let n = count
+            .checked_mul(width)
+            .ok_or(CheckpointError::Truncated { needed: usize::MAX, got: self.bytes.len() })?;
+        self.take(n)
+    }
+}
+
+fn check(what: &'static str, file: u64, scene: u64) -> Result<(), CheckpointError> {
+    if file == scene { Ok(()) } else { Err(CheckpointError::Mismatch { what, file, scene }) }
+}
+
+/// Copies little-endian column bytes over a column (the host's byte order is little-endian on
+/// every supported target; a big-endian host is refused at compile time below).
+fn fill<T: bytemuck::Pod>(dst: &mut [T], src: &[u8]) {
+    bytemuck::cast_slice_mut::<T, u8>(dst).copy_from_slice(src);
+}
+
+#[cfg(target_endian = "big")]
+compile_error!("checkpoints store native column bytes and are defined little-endian");
+
+const FLUID_COLUMNS: [Column; 6] =
+    [Column::Pos, Column::Vel, Column::Acc, Column::Mass, Column::Density, Column::Pressure];
+const WALL_COLUMNS: [Column; 5] = [Column::Pos, Column::Vel, Column::Mass, Column::Density, Column::Pressure];
+
+impl<S, K, E, P, R, T> Simulation<S, K, E, P, R, T>
+where
+    S: Space,
+    K: Kernel<S>,
+    E: EquationOfState<S::Real>,
+    P: sph_core::Pass<S>,
+    R: Rheology<S::Real>,
+    T: SurfaceTension<S>,
+{
+    /// The checkpoint of the current state, as bytes (see the module documentation).
+    pub fn checkpoint_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&CHECKPOINT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(S::DIM as u32).to_le_bytes());
+        out.extend_from_slice(&(size_of::<S::Real>() as u32).to_le_bytes());
+        let put64 = |out: &mut Vec<u8>, v: u64| out.extend_from_slice(&v.to_le_bytes());
+        put64(&mut out, self.time.to_bits());
+        put64(&mut out, self.steps);
+        put64(&mut out, self.initial_dt.to_bits());
+        put64(&mut out, u64::from(self.fresh));
+        let l = self.limits;
+        for v in [l.acoustic, l.viscous, l.body_force, l.capillary, l.pair_spring] {
+            put64(&mut out, v.to_bits());
+        }
+        put64(&mut out, self.fluid.len() as u64);
+        for c in FLUID_COLUMNS {
+            out.extend_from_slice(self.fluid.column_bytes(c));
+        }
+        put64(&mut out, self.external.len() as u64);
+        out.extend_from_slice(bytemuck::cast_slice(&self.external));
+        put64(&mut out, self.walls.len() as u64);
+        for w in &self.walls {
+            put64(&mut out, w.particles.len() as u64);
+            for c in WALL_COLUMNS {
+                out.extend_from_slice(w.particles.column_bytes(c));
+            }
+        }
+        let sum = fnv1a(&out);
+        put64(&mut out, sum);
+        out
+    }
+
+    /// Writes [`Simulation::checkpoint_bytes`] to `path`, atomically: a temporary file next to
+    /// it is written, synced and renamed over it, so a failure at any point leaves an earlier
+    /// checkpoint at `path` as it was.
+    ///
+    /// Errors: [`CheckpointError::Io`].
+    pub fn save_checkpoint(&self, path: &Path) -> Result<(), CheckpointError> {
+        write_atomic(path, &self.checkpoint_bytes(), |_| Ok(()))
+    }
+
+    /// Restores a checkpoint file written by [`Simulation::save_checkpoint`] of the same scene.
+    ///
+    /// Errors: [`CheckpointError::Io`] and those of [`Simulation::restore_checkpoint_bytes`].
+    pub fn restore_checkpoint(&mut self, path: &Path) -> Result<(), CheckpointError> {
+        let bytes =
+            std::fs::read(path).map_err(|source| CheckpointError::Io { path: path.to_path_buf(), source })?;
+        self.restore_checkpoint_bytes(&bytes)
+    }
+
+    /// Restores checkpoint bytes into this scene, which must have been built like the one that
+    /// wrote them. Everything is checked before anything changes: on error the simulation is
+    /// as it was.
+    ///
+    /// Errors: [`CheckpointError::BadMagic`], [`CheckpointError::Version`],
+    /// [`CheckpointError::Truncated`], [`CheckpointError::Checksum`],
+    /// [`CheckpointError::Mismatch`] (dimension, precision, wall sets or wall-particle counts
+    /// differ), [`CheckpointError::State`].
+    pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8]) -> Result<(), CheckpointError> {
+        let counts: Vec<usize> = self.walls.iter().map(|w| w.particles.len()).collect();
+        let Parsed { time, steps, initial_dt, fresh, limits, n, fluid, n_ext, external, walls } =
+            parse::<S>(bytes, &counts)?;
+        // Everything is read and checked: apply.
+        let zero = sph_core::ParticleInit {
+            pos: S::Vector::ZERO,
+            vel: S::Vector::ZERO,
+            mass: S::Real::ONE,
+            density: S::Real::ONE,
+        };
+        if n != self.fluid.len() {
+            // The fluid grew or shrank in the saved run (particles added or removed): passes
+            // follow the count; their per-particle state is not part of the checkpoint.
+            self.extra.resize(n);
+        }
+        self.fluid.clear();
+        for _ in 0..n {
+            // A unit mass and density are valid; every column is overwritten below.
+            let _ = self.fluid.try_push(zero);
+        }
+        {
+            let c = self.fluid.split_mut();
+            fill(c.pos, fluid[0]);
+            fill(c.vel, fluid[1]);
+            fill(c.acc, fluid[2]);
+            fill(c.mass, fluid[3]);
+            fill(c.density, fluid[4]);
+            fill(c.pressure, fluid[5]);
+        }
+        self.external.clear();
+        self.external.resize(n_ext, S::Vector::ZERO);
+        fill(&mut self.external, external);
+        for (w, cols) in self.walls.iter_mut().zip(&walls) {
+            let c = w.particles.split_mut();
+            fill(c.pos, cols[0]);
+            fill(c.vel, cols[1]);
+            fill(c.mass, cols[2]);
+            fill(c.density, cols[3]);
+            fill(c.pressure, cols[4]);
+        }
+        self.time = time;
+        self.steps = steps;
+        self.initial_dt = initial_dt;
+        self.limits = limits;
+        self.fresh = fresh;
+        for column in [&mut self.rho_prev, &mut self.drho] {
+            column.clear();
+            column.resize(n, S::Real::ZERO);
+        }
+        if !R::CONSTANT {
+            self.shear.resize(n, S::Real::ZERO);
+            self.eta.resize(n, S::Real::ZERO);
+        }
+        self.method.resize(n, sph_kernels::DensityMethod::Mls);
+        self.shift.clear();
+        self.rebuild_neighbors(true)?;
+        Ok(())
+    }
+}
+
+/// A checked checkpoint: scalars and borrowed column bytes.
+struct Parsed<'a> {
+    time: f64,
+    steps: u64,
+    initial_dt: f64,
+    fresh: bool,
+    limits: Limits,
+    n: usize,
+    fluid: Vec<&'a [u8]>,
+    n_ext: usize,
+    external: &'a [u8],
+    walls: Vec<Vec<&'a [u8]>>,
+}
+
+/// Checks and splits checkpoint bytes for a scene of space `S` whose wall sets hold
+/// `wall_counts` particles.
+fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<'a>, CheckpointError> {
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        return Err(CheckpointError::BadMagic);
+    }
+    if bytes.len() < MAGIC.len() + 4 + 8 {
+        return Err(CheckpointError::Truncated { needed: MAGIC.len() + 12, got: bytes.len() });
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap_or([0; 4]));
+    if version != CHECKPOINT_VERSION {
+        return Err(CheckpointError::Version { found: version, expected: CHECKPOINT_VERSION });
+    }
+    let (body, tail) = bytes.split_at(bytes.len() - 8);
+    let stored = u64::from_le_bytes(tail.try_into().unwrap_or([0; 8]));
+    let computed = fnv1a(body);
+    if stored != computed {
+        return Err(CheckpointError::Checksum { stored, computed });
+    }
+    let mut r = Reader { bytes: body, at: 12 };
+    check("dimension", u64::from(r.u32()?), S::DIM as u64)?;
+    let real = size_of::<S::Real>();
+    check("bytes per real", u64::from(r.u32()?), real as u64)?;
+    let vector = size_of::<S::Vector>();
+    let time = r.f64()?;
+    let steps = r.u64()?;
+    let initial_dt = r.f64()?;
+    let fresh = r.u64()? != 0;
+    let limits = Limits {
+        acoustic: r.f64()?,
+        viscous: r.f64()?,
+        body_force: r.f64()?,
+        capillary: r.f64()?,
+        pair_spring: r.f64()?,
+    };
+    let n = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
+    let widths = [vector, vector, vector, real, real, real];
+    let mut fluid = Vec::new();
+    for w in widths {
+        fluid.push(r.column(n, w)?);
+    }
+    let n_ext = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
+    let external = r.column(n_ext, vector)?;
+    check("wall sets", r.u64()?, wall_counts.len() as u64)?;
+    let mut walls = Vec::new();
+    for &count in wall_counts {
+        let m = r.u64()?;
+        check("wall particles", m, count as u64)?;
+        let m = m as usize;
+        let mut cols = Vec::new();
+        for width in [vector, vector, real, real, real] {
+            cols.push(r.column(m, width)?);
+        }
+        walls.push(cols);
+    }
+    if r.at != body.len() {
+        return Err(CheckpointError::Mismatch {
+            what: "trailing bytes",
+            file: (body.len() - r.at) as u64,
+            scene: 0,
+        });
+    }
+    Ok(Parsed { time, steps, initial_dt, fresh, limits, n, fluid, n_ext, external, walls })
+}
+
+/// Writes `bytes` to a temporary file next to `path`, runs `before_rename` (a failure there
+/// stands for a crash between write and rename), syncs and renames it over `path`; on any
+/// error the temporary file is removed and `path` is untouched.
+pub(crate) fn write_atomic(
+    path: &Path,
+    bytes: &[u8],
+    before_rename: impl FnOnce(&Path) -> std::io::Result<()>,
+) -> Result<(), CheckpointError> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut file = File::create(&tmp)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
+        before_rename(&tmp)?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(|source| CheckpointError::Io { path: path.to_path_buf(), source })
+}
+
+/// For tests of the atomic write: writes like
+/// [`Simulation::save_checkpoint`] but fails after the temporary file is written and before the
+/// rename, as a crash there would.
+#[doc(hidden)]
+pub fn save_checkpoint_interrupted<S, K, E, P, R, T>(
+    sim: &Simulation<S, K, E, P, R, T>,
+    path: &Path,
+) -> Result<(), CheckpointError>
+where
+    S: Space,
+    K: Kernel<S>,
+    E: EquationOfState<S::Real>,
+    P: sph_core::Pass<S>,
+    R: Rheology<S::Real>,
+    T: SurfaceTension<S>,
+{
+    write_atomic(path, &sim.checkpoint_bytes(), |_| {
+        Err(std::io::Error::other("simulated crash before rename"))
+    })
+}

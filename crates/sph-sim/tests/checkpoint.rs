@@ -1,0 +1,153 @@
+//! Checkpoint and restart: a split run continues bit for bit; bad checkpoints are refused with
+//! a typed error and change nothing; an interrupted write leaves the previous file readable.
+
+use proptest::prelude::*;
+use sph_sim::boundary::WallSet;
+use sph_sim::boundary::sample::{Faces, box_walls};
+use sph_sim::checkpoint::{CHECKPOINT_VERSION, CheckpointError, save_checkpoint_interrupted};
+use sph_sim::core::lattice;
+use sph_sim::glam::DVec2;
+use sph_sim::rheology::Cross;
+use sph_sim::{DensityMode, Simulation, SimulationBuilder};
+
+use super::{D, S};
+
+type Sim = Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), Cross<f64>>;
+
+/// A 10 x 10 block collapsing in a 0.3 m wide tank: Cross rheology (shear-rate and viscosity
+/// fields), MLS re-initialisation every 10 steps.
+fn collapse() -> Sim {
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [10, 10, 1], D);
+    let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(0.3, 0.2), D, 3, Faces::open_top::<S>()).unwrap();
+    SimulationBuilder::<S>::new(D)
+        .reference_density(1000.0)
+        .sound_speed(15.0)
+        .rheology(Cross::bingham(0.01, 0.5).unwrap())
+        .gravity(DVec2::new(0.0, -9.81))
+        .density_mode(DensityMode::Continuity { reinit_every: 10 })
+        .fluid_positions(&fluid)
+        .wall(WallSet::new(walls).unwrap())
+        .build()
+        .unwrap()
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("sph-sim-checkpoint-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn a_split_run_continues_bit_for_bit() {
+    let mut whole = collapse();
+    let mut first = collapse();
+    for _ in 0..37 {
+        whole.step().unwrap();
+        first.step().unwrap();
+    }
+    // Remove some fluid before the checkpoint, as an outflow would: the count changes.
+    let cut = |_: usize, x: DVec2| x.x < 0.02 && x.y < 0.02;
+    assert!(whole.remove_fluid(cut) > 0);
+    first.remove_fluid(cut);
+    let path = tmp("split.ckpt");
+    first.save_checkpoint(&path).unwrap();
+    drop(first);
+    let mut second = collapse();
+    second.restore_checkpoint(&path).unwrap();
+    assert_eq!(second.state_hash(), whole.state_hash());
+    for _ in 37..90 {
+        let (a, b) = (whole.step().unwrap(), second.step().unwrap());
+        assert_eq!(a.dt.to_bits(), b.dt.to_bits());
+    }
+    assert_eq!(second.state_hash(), whole.state_hash());
+    assert_eq!(second.fluid().pos(), whole.fluid().pos());
+    assert_eq!(second.viscosities(), whole.viscosities());
+    assert!(whole.fluid().vel().iter().any(|v| v.length() > 0.05), "the block really moved");
+}
+
+#[test]
+fn bad_checkpoints_are_refused_and_change_nothing() {
+    let mut sim = collapse();
+    for _ in 0..5 {
+        sim.step().unwrap();
+    }
+    let good = sim.checkpoint_bytes();
+    let mut target = collapse();
+    let before = target.state_hash();
+    let refuse = |target: &mut Sim, bytes: &[u8]| target.restore_checkpoint_bytes(bytes).unwrap_err();
+    assert!(matches!(refuse(&mut target, b"not a checkpoint"), CheckpointError::BadMagic));
+    assert!(matches!(refuse(&mut target, &good[..good.len() / 2]), CheckpointError::Checksum { .. }));
+    assert!(matches!(refuse(&mut target, &good[..10]), CheckpointError::Truncated { .. }));
+    let mut flipped = good.clone();
+    flipped[100] ^= 0x10;
+    assert!(matches!(refuse(&mut target, &flipped), CheckpointError::Checksum { .. }));
+    let mut version = good.clone();
+    version[8..12].copy_from_slice(&(CHECKPOINT_VERSION + 1).to_le_bytes());
+    let e = refuse(&mut target, &version);
+    assert!(
+        matches!(e, CheckpointError::Version { found, expected } if found == CHECKPOINT_VERSION + 1 && expected == CHECKPOINT_VERSION)
+    );
+    // Another scene: the tank of the other tests has a different wall.
+    let mut other = super::tank();
+    let e = other.restore_checkpoint_bytes(&good).unwrap_err();
+    assert!(matches!(e, CheckpointError::Mismatch { what: "wall particles", .. }), "{e}");
+    assert!(e.to_string().contains("wall particles"));
+    let missing = target.restore_checkpoint(&tmp("no-such.ckpt")).unwrap_err();
+    assert!(matches!(missing, CheckpointError::Io { .. }));
+    assert_eq!(target.state_hash(), before, "nothing changed");
+    // The good one restores.
+    target.restore_checkpoint_bytes(&good).unwrap();
+    assert_eq!(target.state_hash(), sim.state_hash());
+}
+
+#[test]
+fn an_interrupted_write_leaves_the_previous_checkpoint_readable() {
+    let mut sim = collapse();
+    sim.step().unwrap();
+    let path = tmp("keep.ckpt");
+    sim.save_checkpoint(&path).unwrap();
+    let saved = sim.state_hash();
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+    assert!(matches!(save_checkpoint_interrupted(&sim, &path), Err(CheckpointError::Io { .. })));
+    let mut back = collapse();
+    back.restore_checkpoint(&path).unwrap();
+    assert_eq!(back.state_hash(), saved);
+    let leftovers = std::fs::read_dir(path.parent().unwrap())
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".keep.ckpt.tmp"))
+        .count();
+    assert_eq!(leftovers, 0, "the temporary file is removed");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(10_000))]
+    /// Random bytes, with or without a valid magic, version and checksum around them, never
+    /// panic the reader and never change the scene unless accepted.
+    #[test]
+    fn random_bytes_never_panic_the_checkpoint_reader(body in proptest::collection::vec(any::<u8>(), 0..300), framed in any::<bool>()) {
+        let bytes = if framed {
+            let mut b = b"SPHCKPT\0".to_vec();
+            b.extend_from_slice(&CHECKPOINT_VERSION.to_le_bytes());
+            b.extend_from_slice(&body);
+            let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+            for &x in &b {
+                h ^= u64::from(x);
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+            b.extend_from_slice(&h.to_le_bytes());
+            b
+        } else {
+            body
+        };
+        thread_local! { static SIM: std::cell::RefCell<Sim> = std::cell::RefCell::new(collapse()); }
+        SIM.with(|s| {
+            let mut s = s.borrow_mut();
+            let before = s.state_hash();
+            if s.restore_checkpoint_bytes(&bytes).is_err() {
+                assert_eq!(s.state_hash(), before);
+            }
+        });
+    }
+}
