@@ -48,6 +48,11 @@ pub struct CaseResult {
     /// The measured quantity, where the metric compares against a reference.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub measured: Option<f64>,
+    /// 64-bit FNV-1a hash (16 hex digits) of the final states of every simulation the case
+    /// ran ([`sph_sim::Simulation::state_hash`], in order), or, for a case without a
+    /// simulation, of its computed values: equal across runs and thread counts when the
+    /// computation is deterministic. Set by [`run_case`].
+    pub state_hash: String,
 }
 
 impl CaseResult {
@@ -64,6 +69,7 @@ impl CaseResult {
             wall_s: 0.0,
             reference: None,
             measured: None,
+            state_hash: String::new(),
         }
     }
 
@@ -115,11 +121,32 @@ pub fn find(name: &str) -> Option<&'static Case> {
 
 /// Runs `case`, filling in the wall time of each of its results.
 pub fn run_case(case: &Case, options: &RunOptions) -> Vec<CaseResult> {
+    STATES.with(|s| s.borrow_mut().clear());
     let start = Instant::now();
     let mut results = (case.run)(options);
     let wall = start.elapsed().as_secs_f64();
+    let mut bytes: Vec<u8> = STATES.with(|s| s.borrow().iter().flat_map(|h| h.to_le_bytes()).collect());
+    if bytes.is_empty() {
+        bytes = results.iter().flat_map(|r| r.value.to_bits().to_le_bytes()).collect();
+    }
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
     for r in &mut results {
         r.wall_s = wall;
+        r.state_hash = format!("{h:016x}");
     }
     results
+}
+
+thread_local! {
+    /// Final-state hashes of the simulations the running case has finished.
+    static STATES: std::cell::RefCell<Vec<u64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Records the final-state hash of a simulation the running case finished.
+pub(crate) fn note_state(hash: u64) {
+    STATES.with(|s| s.borrow_mut().push(hash));
 }

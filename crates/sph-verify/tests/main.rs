@@ -79,9 +79,26 @@ fn json_lines_have_the_documented_keys() {
     let case = sph_verify::find("lattice-sums").expect("registered");
     let r = &run_case(case, &RunOptions { resolution: None })[0];
     let v: serde_json::Value = serde_json::from_str(&serde_json::to_string(r).unwrap()).unwrap();
-    for key in ["case", "metric", "value", "tolerance", "passed", "particles", "steps", "wall_s"] {
+    for key in
+        ["case", "metric", "value", "tolerance", "passed", "particles", "steps", "wall_s", "state_hash"]
+    {
         assert!(v.get(key).is_some(), "missing key {key}");
     }
+}
+
+#[test]
+fn state_hashes_repeat_run_to_run() {
+    let case = sph_verify::find("momentum").expect("registered");
+    let opts = RunOptions { resolution: case.quick };
+    let (a, b) = (run_case(case, &opts), run_case(case, &opts));
+    let h = &a[0].state_hash;
+    assert_eq!(h.len(), 16);
+    assert!(h.chars().all(|c| c.is_ascii_hexdigit()), "{h}");
+    assert!(a.iter().chain(&b).all(|r| &r.state_hash == h), "every line of a case carries its hash");
+    // A static case hashes its values: a different case, a different hash.
+    let lattice =
+        run_case(sph_verify::find("lattice-sums").expect("registered"), &RunOptions { resolution: None });
+    assert_ne!(&lattice[0].state_hash, h);
 }
 
 #[test]

@@ -88,6 +88,7 @@ fn fronts(n: usize) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> 
         let front = sim.fluid().pos().iter().map(|x| x.x).fold(f64::MIN, f64::max) + 0.5 * d;
         out.push((t_exp, z_exp, front / A));
     }
+    crate::note_state(sim.state_hash());
     let particles = sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len);
     Ok((out, particles, sim.steps()))
 }

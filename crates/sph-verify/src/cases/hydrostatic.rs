@@ -73,6 +73,7 @@ fn run_at<S: Space>(n: usize, width: f64, t_end: f64) -> Result<Outcome, Box<dyn
         .build()?;
     let top0 = sim.fluid().pos().iter().map(|x| x[up].to_f64()).fold(f64::MIN, f64::max);
     sim.run_until(t_end, |_, _| core::ops::ControlFlow::Continue(()))?;
+    crate::note_state(sim.state_hash());
     let f = sim.fluid();
     let (mut num, mut den) = (0.0, 0.0);
     for (x, p) in f.pos().iter().zip(f.pressure()) {

@@ -89,6 +89,7 @@ fn worst_change<R: Rheology<f64>, T: SurfaceTension<S>>(
         worst = worst.max((p - previous).length() / scale);
         previous = p;
     }
+    crate::note_state(sim.state_hash());
     Ok((worst, sim.fluid().len()))
 }
 

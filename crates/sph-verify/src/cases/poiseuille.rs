@@ -112,6 +112,7 @@ fn profile_errors(flow: Flow, n: usize) -> Result<(Vec<f64>, usize, u64), Box<dy
     let mut errors = Vec::new();
     for &t in &TIMES {
         sim.run_until(t, |_, _| core::ops::ControlFlow::Continue(()))?;
+        crate::note_state(sim.state_hash());
         let time = sim.time();
         let centre = match flow {
             Flow::Poiseuille => exact(0.5 * GAP, time),

@@ -105,6 +105,7 @@ fn averaged_pressure<T: SurfaceTension<S>>(
             }
         }
     }
+    crate::note_state(sim.state_hash());
     if samples == 0 {
         return Err("no interior particle to average".into());
     }
@@ -238,6 +239,7 @@ fn oscillation_one<T: SurfaceTension<S>>(
         (t_prev, q_prev) = (sim.time(), q_now);
     }
     let retained = q_prev / q0;
+    crate::note_state(sim.state_hash());
     if crossings.len() < 2 {
         return Ok((None, retained, sim.fluid().len(), sim.steps()));
     }
@@ -330,6 +332,7 @@ fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<(
         .with_treatment(sph_sim::boundary::WallTreatment::Dynamic);
     let mut sim = scene(d, CAP_C, CAP_NU * RHO0, &fluid).wall(wall).surface_tension(model).build()?;
     sim.run_until(CAP_T, |_, _| ControlFlow::Continue(()))?;
+    crate::note_state(sim.state_hash());
     let angle = cap_angle(sim.fluid().pos(), d);
     Ok((angle, sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len), sim.steps()))
 }
@@ -414,6 +417,7 @@ fn strong_one<T: SurfaceTension<S>>(model: T, n: usize) -> Result<(f64, f64, usi
         min = min.min(pair_statistics(sim.fluid().pos(), 0.8 * d).0);
     }
     let crowded = pair_statistics(sim.fluid().pos(), 0.8 * d).1;
+    crate::note_state(sim.state_hash());
     Ok((min / d, crowded, sim.fluid().len(), sim.steps()))
 }
 
@@ -434,6 +438,7 @@ fn resting_one<T: SurfaceTension<S>>(model: T, n: usize, steps: u64) -> Result<(
             worst = worst.max(ke);
         }
     }
+    crate::note_state(sim.state_hash());
     Ok((worst / (2.0 * core::f64::consts::PI * DROP_R * SIGMA), sim.fluid().len()))
 }
 

@@ -78,6 +78,7 @@ fn run_at(n: usize) -> Result<(f64, f64, usize, u64), Box<dyn std::error::Error>
         log_e.push(energy(&sim).ln());
         next += 0.05;
     }
+    crate::note_state(sim.state_hash());
     // Kinetic energy decays at 2b.
     let b_fit = 0.5 * slope(&times, &log_e);
     let rate_error = (b_fit / decay_rate() - 1.0).abs();

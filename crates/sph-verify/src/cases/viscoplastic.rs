@@ -62,6 +62,7 @@ fn run_slot<R: Rheology<f64>>(
 ) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
     let mut sim = slot_with(n, 8, model, TimeStep::default())?;
     sim.run_until(t_end, |_, _| core::ops::ControlFlow::Continue(()))?;
+    crate::note_state(sim.state_hash());
     let f = sim.fluid();
     let rows =
         f.pos().iter().zip(f.vel()).zip(sim.shear_rates()).map(|((x, v), g)| (x.y - H, v.x, *g)).collect();
@@ -206,6 +207,7 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
             }
         }
         total_steps += sim.steps();
+        crate::note_state(sim.state_hash());
         let eta0 = ETA_B * ratio;
         let outside = sim
             .viscosities()
@@ -260,6 +262,7 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
         }
         let detected = (0..20_000).any(|_| unchecked.step().is_err());
         total_steps += unchecked.steps();
+        crate::note_state(unchecked.state_hash());
         if detected {
             blew_at = Some((factor, unchecked.steps()));
             break;
@@ -357,6 +360,7 @@ fn ribbed_drop(n: usize, tau_b: f64) -> Result<(f64, usize, usize, u64), Box<dyn
         .wall(WallSet::new(ribs)?)
         .build()?;
     sim.run_until(0.1, |_, _| core::ops::ControlFlow::Continue(()))?;
+    crate::note_state(sim.state_hash());
     let f = sim.fluid();
     let kept = f.pos().iter().filter(|x| x.x < first_rib_end).count();
     let eta0 = eta_b * 1000.0;
