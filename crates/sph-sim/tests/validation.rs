@@ -125,3 +125,92 @@ fn errors_have_messages_naming_the_value() {
     let e = BuildError::TimeStepAboveLimit { dt: 1e-3, limit: 2e-4, which: Limit::Acoustic };
     assert!(e.to_string().contains("acoustic"), "{e}");
 }
+
+/// A value that is often bad: NaN, infinities, zero, negative, tiny, huge, or a plausible one.
+fn wild(plausible: f64) -> impl proptest::strategy::Strategy<Value = f64> {
+    use proptest::prelude::*;
+    // Mostly plausible (half to twice the usual value), so that a good share of the
+    // configurations build and step.
+    prop_oneof![
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(0.0),
+        1 => Just(-plausible),
+        1 => Just(1e-300),
+        1 => Just(1e300),
+        40 => (0.5f64..2.0).prop_map(move |k| k * plausible),
+    ]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(10_000))]
+    /// Random builder settings (each often NaN, infinite, zero, negative or extreme) build a
+    /// valid scene or give a typed error; never a panic. A scene that builds takes a step or
+    /// reports a typed step error.
+    #[test]
+    fn random_builder_configurations_never_panic(
+        spacing in wild(D),
+        ratio in wild(1.15),
+        rho0 in wild(1000.0),
+        c0 in wild(15.0),
+        eta in wild(1e-3),
+        gy in wild(9.81),
+        alpha in wild(0.02),
+        band in wild(0.5),
+        delta in wild(0.1),
+        background in wild(10.0),
+        dt in wild(1e-4),
+        fixed in proptest::prelude::any::<bool>(),
+    ) {
+        let fluid: Vec<DVec2> = (0..9).map(|k| DVec2::new(0.01 + 0.01 * (k % 3) as f64, 0.01 + 0.01 * (k / 3) as f64)).collect();
+        let mut b = SimulationBuilder::<S>::new(spacing)
+            .smoothing_ratio(ratio)
+            .reference_density(rho0)
+            .sound_speed(c0)
+            .viscosity(eta)
+            .gravity(DVec2::new(0.0, -gy))
+            .artificial_viscosity(alpha)
+            .max_density_error(band)
+            .density_diffusion(delta)
+            .background_pressure(background)
+            .fluid_positions(&fluid);
+        if fixed {
+            b = b.time_step(TimeStep::Fixed(dt));
+        }
+        if let Ok(mut sim) = b.build() {
+            if sim.step().is_ok() {
+                proptest::prop_assert!(sim.fluid().pos().iter().all(|x| x.is_finite()));
+            }
+        }
+    }
+}
+
+#[test]
+fn random_builder_configurations_reach_the_solver() {
+    // The strategy of the proptest above lets a good share of configurations through to the
+    // solver (checked on its first four settings).
+    use proptest::strategy::{Strategy, ValueTree};
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let (mut built, total) = (0, 500);
+    for _ in 0..total {
+        let v: Vec<f64> = (wild(D), wild(1.15), wild(1000.0), wild(15.0))
+            .new_tree(&mut runner)
+            .map(|t| {
+                let (a, b, c, d) = t.current();
+                vec![a, b, c, d]
+            })
+            .unwrap();
+        let fluid = [DVec2::new(0.01, 0.01), DVec2::new(0.02, 0.01)];
+        let ok = SimulationBuilder::<S>::new(v[0])
+            .smoothing_ratio(v[1])
+            .reference_density(v[2])
+            .sound_speed(v[3])
+            .fluid_positions(&fluid)
+            .build()
+            .is_ok();
+        built += usize::from(ok);
+    }
+    assert!(built > total / 10, "{built} of {total} configurations built");
+    assert!(built < total, "some configurations must be refused");
+}
