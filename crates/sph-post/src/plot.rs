@@ -183,6 +183,8 @@ impl Chart {
             let mut encoder = png::Encoder::new(w, width, height);
             encoder.set_color(png::ColorType::Rgb);
             encoder.set_depth(png::BitDepth::Eight);
+            encoder.set_compression(png::Compression::Best);
+            encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
             encoder
                 .write_header()
                 .and_then(|mut writer| writer.write_image_data(&rgb))
