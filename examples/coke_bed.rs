@@ -24,6 +24,9 @@ struct Args {
     /// Run the paper's sweep tau_B = 0, 0.2, 2, 20 Pa (one sub-folder each).
     #[arg(long)]
     sweep: bool,
+    /// Run a sweep over these tau_B values instead, Pa (comma-separated, e.g. `0,20`).
+    #[arg(long, value_delimiter = ',')]
+    taus: Option<Vec<f64>>,
     /// Particle spacing d, m.
     #[arg(long)]
     spacing: Option<f64>,
@@ -123,7 +126,16 @@ fn main() -> ExitCode {
         eprintln!("unknown preset {:?} (known: paper)", args.preset.unwrap_or_default());
         return ExitCode::from(2);
     };
-    let taus: Vec<f64> = if args.sweep { vec![0.0, 0.2, 2.0, 20.0] } else { vec![args.tau_b] };
+    let taus: Vec<f64> = match (&args.taus, args.sweep) {
+        (Some(t), _) => t.clone(),
+        (None, true) => vec![0.0, 0.2, 2.0, 20.0],
+        (None, false) => vec![args.tau_b],
+    };
+    let sweep = taus.len() > 1 || args.sweep;
+    if let Some(bad) = taus.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
+        eprintln!("tau_B = {bad} Pa: a yield stress must be finite and >= 0");
+        return ExitCode::from(2);
+    }
     let (fluid, walls, steps) =
         Config { tau_b: taus.iter().copied().fold(0.0, f64::max), ..base.clone() }.estimate();
     println!(
@@ -140,7 +152,7 @@ fn main() -> ExitCode {
     let mut runs = Vec::new();
     let mut failed = false;
     for tau in taus {
-        let out = if args.sweep { args.out.join(format!("tau_{tau}")) } else { args.out.clone() };
+        let out = if sweep { args.out.join(format!("tau_{tau}")) } else { args.out.clone() };
         let cfg = Config { tau_b: tau, out: out.clone(), ..base.clone() };
         println!("tau_B = {tau} Pa: writing to {}", out.display());
         let report = |p: &Progress| {
