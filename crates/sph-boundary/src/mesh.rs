@@ -7,6 +7,23 @@
 //! the mesh (piece) it belongs to. Inside is decided by the winding number along a vertical ray
 //! (signed crossings), so overlapping shells (a piece made of overlapping spheres) and either
 //! global orientation are handled; a mesh with holes is refused.
+//!
+//! ```
+//! use sph_boundary::mesh::{TriMesh, sample_meshes};
+//! use sph_boundary::WallSet;
+//! use sph_core::glam::DVec3;
+//! // A piece from an STL file (here written first: a 10 mm sphere).
+//! let path = std::env::temp_dir().join("sph-boundary-doc-piece.stl");
+//! TriMesh::icosphere(DVec3::splat(0.01), 0.005, 3).write_stl(&path)?;
+//! let piece = TriMesh::read_stl(&path)?;
+//! assert_eq!(piece.open_edges(), 0);
+//! // Wall particles on the fluid lattice (d = 1 mm), 3 layers deep, labelled by mesh.
+//! let (walls, label) = sample_meshes(&[piece], 1e-3, 3, DVec3::ZERO)?;
+//! assert!(walls.len() > 300 && label.iter().all(|&l| l == 0));
+//! let wall = WallSet::<sph_core::D3<f64>>::new(walls)?; // ready for the builder
+//! # std::fs::remove_file(&path).ok();
+//! # Ok::<(), sph_boundary::GeometryError>(())
+//! ```
 
 use std::collections::HashMap;
 use std::io::Write;
