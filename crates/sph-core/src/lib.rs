@@ -36,6 +36,7 @@
 //! # Ok::<(), sph_core::ParticleError>(())
 //! ```
 
+mod hash;
 pub mod lattice;
 mod neighbor_list;
 mod par;
@@ -47,6 +48,7 @@ mod space;
 pub mod testing;
 mod vector;
 
+pub use hash::Fnv1a;
 pub use neighbor_list::{Csr, NeighborList};
 pub use par::Par;
 pub use particles::{

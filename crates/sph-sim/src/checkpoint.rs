@@ -88,15 +88,6 @@ pub enum CheckpointError {
     State(#[from] crate::StepError),
 }
 
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 /// A cursor over checkpoint bytes that reports truncation instead of panicking.
 struct Reader<'a> {
     bytes: &'a [u8],
@@ -189,7 +180,7 @@ where
                 out.extend_from_slice(w.particles.column_bytes(c));
             }
         }
-        let sum = fnv1a(&out);
+        let sum = sph_core::Fnv1a::hash(&out);
         put64(&mut out, sum);
         out
     }
@@ -310,7 +301,7 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
     }
     let (body, tail) = bytes.split_at(bytes.len() - 8);
     let stored = u64::from_le_bytes(tail.try_into().unwrap_or([0; 8]));
-    let computed = fnv1a(body);
+    let computed = sph_core::Fnv1a::hash(body);
     if stored != computed {
         return Err(CheckpointError::Checksum { stored, computed });
     }

@@ -402,24 +402,17 @@ where
     /// `{:016x}`.
     pub fn state_hash(&self) -> u64 {
         use sph_core::Column;
-        const PRIME: u64 = 0x0000_0100_0000_01b3;
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut eat = |bytes: &[u8]| {
-            for &b in bytes {
-                h ^= u64::from(b);
-                h = h.wrapping_mul(PRIME);
-            }
-        };
-        eat(&self.time.to_bits().to_le_bytes());
-        eat(&self.steps.to_le_bytes());
+        let mut h = sph_core::Fnv1a::new();
+        h.write(&self.time.to_bits().to_le_bytes());
+        h.write(&self.steps.to_le_bytes());
         for c in [Column::Pos, Column::Vel, Column::Mass, Column::Density] {
-            eat(self.fluid.column_bytes(c));
+            h.write(self.fluid.column_bytes(c));
         }
         for w in &self.walls {
-            eat(w.particles.column_bytes(Column::Pos));
-            eat(w.particles.column_bytes(Column::Vel));
+            h.write(w.particles.column_bytes(Column::Pos));
+            h.write(w.particles.column_bytes(Column::Vel));
         }
-        h
+        h.finish()
     }
 
     /// The surface-tension model (calibrated).

@@ -131,12 +131,7 @@ proptest! {
             let mut b = b"SPHCKPT\0".to_vec();
             b.extend_from_slice(&CHECKPOINT_VERSION.to_le_bytes());
             b.extend_from_slice(&body);
-            let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-            for &x in &b {
-                h ^= u64::from(x);
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
-            b.extend_from_slice(&h.to_le_bytes());
+            b.extend_from_slice(&sph_sim::core::Fnv1a::hash(&b).to_le_bytes());
             b
         } else {
             body

@@ -129,11 +129,7 @@ pub fn run_case(case: &Case, options: &RunOptions) -> Vec<CaseResult> {
     if bytes.is_empty() {
         bytes = results.iter().flat_map(|r| r.value.to_bits().to_le_bytes()).collect();
     }
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
+    let h = sph_sim::core::Fnv1a::hash(&bytes);
     for r in &mut results {
         r.wall_s = wall;
         r.state_hash = format!("{h:016x}");
