@@ -57,8 +57,8 @@ pub struct Config {
     /// Slag/coke contact angle, degrees (default 160: poor wetting, physics.md §A.3).
     pub contact_angle: f64,
     /// Sound speed, m/s (paper: not given; default 20, 20x the free-fall speed over the
-    /// reduced box: at 10 m/s the default run stops at t = 0.08 s with a particle squeezed to
-    /// 1.5 rho0 between coke pieces).
+    /// reduced box; 10 m/s stopped at t = 0.08 s before the continuity equation's support
+    /// gate, and has not been rerun since).
     pub sound_speed: f64,
     /// Simulated time, s (paper: 2).
     pub end_time: f64,
