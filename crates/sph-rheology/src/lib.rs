@@ -61,6 +61,7 @@ pub trait Rheology<T: Real>: Copy + Send + Sync + core::fmt::Debug {
     /// Apparent viscosity at shear rate `gdot` (1/s, finite, >= 0), Pa s; finite and > 0.
     fn viscosity(&self, gdot: T) -> T;
     /// The largest viscosity the model can return, Pa s (e.g. eta0 for Cross): sets the viscous
-    /// time-step limit `0.125 h^2 rho / eta_max`.
+    /// time-step limit `C h^2 rho / eta_max` (C about 0.14-0.16 for Wendland C4 at h/d = 1.15:
+    /// `sph_sim::VISCOUS_SAFETY` times the viscous operator's stability bound).
     fn max_viscosity(&self) -> T;
 }
