@@ -283,17 +283,11 @@ fn write_outputs(cfg: &FunnelConfig, s: &FunnelSummary) -> Result<(), Error> {
                 c.time,
                 c.attached_length,
                 c.drops as f64,
-                c.break_z.unwrap_or(f64::NAN),
+                // CSV cells must be finite: a continuous column writes its break height as 0.
+                c.break_z.unwrap_or(0.0),
                 c.funnel_volume,
                 c.drained_volume,
             ]
-        })
-        .map(|mut r| {
-            // CSV cells must be finite: a continuous column writes its break height as 0.
-            if r[3].is_nan() {
-                r[3] = 0.0;
-            }
-            r
         })
         .collect();
     write_csv(

@@ -194,6 +194,15 @@ where
         write_atomic(path, &self.checkpoint_bytes(), |_| Ok(()))
     }
 
+    /// For tests of the atomic write: writes like [`Simulation::save_checkpoint`] but fails
+    /// after the temporary file is written and before the rename, as a crash there would.
+    #[doc(hidden)]
+    pub fn save_checkpoint_interrupted(&self, path: &Path) -> Result<(), CheckpointError> {
+        write_atomic(path, &self.checkpoint_bytes(), |_| {
+            Err(std::io::Error::other("simulated crash before rename"))
+        })
+    }
+
     /// Restores a checkpoint file written by [`Simulation::save_checkpoint`] of the same scene.
     ///
     /// Errors: [`CheckpointError::Io`] and those of [`Simulation::restore_checkpoint_bytes`].
@@ -372,25 +381,4 @@ pub(crate) fn write_atomic(
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(|source| CheckpointError::Io { path: path.to_path_buf(), source })
-}
-
-/// For tests of the atomic write: writes like
-/// [`Simulation::save_checkpoint`] but fails after the temporary file is written and before the
-/// rename, as a crash there would.
-#[doc(hidden)]
-pub fn save_checkpoint_interrupted<S, K, E, P, R, T>(
-    sim: &Simulation<S, K, E, P, R, T>,
-    path: &Path,
-) -> Result<(), CheckpointError>
-where
-    S: Space,
-    K: Kernel<S>,
-    E: EquationOfState<S::Real>,
-    P: sph_core::Pass<S>,
-    R: Rheology<S::Real>,
-    T: SurfaceTension<S>,
-{
-    write_atomic(path, &sim.checkpoint_bytes(), |_| {
-        Err(std::io::Error::other("simulated crash before rename"))
-    })
 }

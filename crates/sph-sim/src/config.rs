@@ -175,8 +175,22 @@ impl Limits {
     /// The limits for smoothing length `h` (m), largest sound speed `c_max` and speed `v_max`
     /// (m/s), kinematic viscosity `nu_max` (m^2/s) and acceleration `a_max` (m/s^2).
     pub fn evaluate(h: f64, c_max: f64, v_max: f64, nu_max: f64, a_max: f64) -> Self {
+        Self::evaluate_with_viscous(h, c_max, v_max, nu_max, a_max, 0.125 * h * h)
+    }
+
+    /// [`Limits::evaluate`] with the viscous limit `viscous_area / nu_max`, where
+    /// `viscous_area = C h^2` (m^2; a simulation uses
+    /// [`Simulation::viscous_coefficient`](crate::Simulation::viscous_coefficient) for C).
+    pub fn evaluate_with_viscous(
+        h: f64,
+        c_max: f64,
+        v_max: f64,
+        nu_max: f64,
+        a_max: f64,
+        viscous_area: f64,
+    ) -> Self {
         let acoustic = 0.25 * h / (c_max + v_max);
-        let viscous = if nu_max > 0.0 { 0.125 * h * h / nu_max } else { f64::INFINITY };
+        let viscous = if nu_max > 0.0 { viscous_area / nu_max } else { f64::INFINITY };
         let body_force = if a_max > 0.0 { 0.25 * (h / a_max).sqrt() } else { f64::INFINITY };
         Self { acoustic, viscous, body_force, capillary: f64::INFINITY, pair_spring: f64::INFINITY }
     }

@@ -540,8 +540,14 @@ where
         let nu = self.rheology.max_viscosity().to_f64() / rho0;
         Summary {
             limits: {
-                let mut l = Limits::evaluate(self.params.h, c, v2.sqrt(), nu, a2.sqrt());
-                l.viscous = if nu > 0.0 { self.params.viscous_dt / nu } else { f64::INFINITY };
+                let l = Limits::evaluate_with_viscous(
+                    self.params.h,
+                    c,
+                    v2.sqrt(),
+                    nu,
+                    a2.sqrt(),
+                    self.params.viscous_dt,
+                );
                 if T::ACTIVE {
                     let s = self.surface.limits();
                     l.with_surface(s.capillary, s.pair_spring)

@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 use sph_sim::boundary::WallSet;
 use sph_sim::boundary::sample::{Faces, box_walls};
-use sph_sim::checkpoint::{CHECKPOINT_VERSION, CheckpointError, save_checkpoint_interrupted};
+use sph_sim::checkpoint::{CHECKPOINT_VERSION, CheckpointError};
 use sph_sim::core::lattice;
 use sph_sim::glam::DVec2;
 use sph_sim::rheology::Cross;
@@ -110,7 +110,7 @@ fn an_interrupted_write_leaves_the_previous_checkpoint_readable() {
     for _ in 0..3 {
         sim.step().unwrap();
     }
-    assert!(matches!(save_checkpoint_interrupted(&sim, &path), Err(CheckpointError::Io { .. })));
+    assert!(matches!(sim.save_checkpoint_interrupted(&path), Err(CheckpointError::Io { .. })));
     let mut back = collapse();
     back.restore_checkpoint(&path).unwrap();
     assert_eq!(back.state_hash(), saved);
