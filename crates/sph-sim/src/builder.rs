@@ -10,7 +10,9 @@ use sph_neighbors::CellGrid;
 
 use crate::sim::{Params, Simulation};
 use crate::wall::Wall;
-use crate::{BuildError, DensityMode, NegativePressure, Shifting, TimeStep, VelocityGradient, ViscosityMean};
+use crate::{
+    BlowUp, BuildError, DensityMode, NegativePressure, Shifting, TimeStep, VelocityGradient, ViscosityMean,
+};
 use sph_rheology::{Newtonian, Rheology};
 use sph_surface_tension::{Calibration, NoSurfaceTension, SurfaceTension};
 
@@ -77,6 +79,8 @@ struct Core<S: Space> {
     shifting: Shifting,
     artificial: f64,
     max_density_error: f64,
+    max_speed: Option<f64>,
+    blow_up: BlowUp,
     reinit_near_walls: bool,
     diffusion: f64,
     negative: NegativePressure,
@@ -110,6 +114,8 @@ impl<S: Space> SimulationBuilder<S> {
                 shifting: Shifting::Off,
                 artificial: 0.0,
                 max_density_error: 0.5,
+                max_speed: None,
+                blow_up: BlowUp::Stop,
                 reinit_near_walls: true,
                 diffusion: 0.0,
                 negative: NegativePressure::default(),
@@ -284,6 +290,19 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         self.core.mls = config;
         self
     }
+    /// The runaway-speed bound, m/s: a fluid particle faster than this after a step is a blow-up
+    /// ([`StepError::RunawaySpeed`](crate::StepError::RunawaySpeed), or quarantined). Default:
+    /// the equation of state's reference sound speed c0 (a weakly compressible flow stays
+    /// below about 0.1 c0); `f64::INFINITY` switches the check off. Must be positive.
+    pub fn max_speed(mut self, speed: f64) -> Self {
+        self.core.max_speed = Some(speed);
+        self
+    }
+    /// What a step does when a particle blows up (default [`BlowUp::Stop`]; see [`BlowUp`]).
+    pub fn on_blow_up(mut self, policy: BlowUp) -> Self {
+        self.core.blow_up = policy;
+        self
+    }
     /// Time-step control (default adaptive, safety 1, no cap).
     pub fn time_step(mut self, ts: TimeStep) -> Self {
         self.core.time_step = ts;
@@ -382,6 +401,11 @@ struct Parts<E, P> {
     extra: P,
 }
 
+/// `value > 0`, infinity included (NaN is not).
+fn positive_or_infinite(value: f64) -> bool {
+    value > 0.0
+}
+
 fn positive(value: f64) -> bool {
     value.is_finite() && value > 0.0
 }
@@ -454,6 +478,8 @@ where
             domain: self.core.domain,
             par: self.core.par,
             max_density_error: self.core.max_density_error,
+            max_speed: self.core.max_speed.unwrap_or_else(|| eos.reference_sound_speed().to_f64()),
+            blow_up: self.core.blow_up,
             reinit_near_walls: self.core.reinit_near_walls,
             diffusion: self.core.diffusion,
             volume: self.core.spacing.powi(S::DIM as i32),
@@ -495,6 +521,11 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         }
         if !(self.core.max_density_error > 0.0 && self.core.max_density_error <= 1.0) {
             return Err(BuildError::DensityBandOutOfRange { band: self.core.max_density_error });
+        }
+        if let Some(speed) = self.core.max_speed {
+            if !positive_or_infinite(speed) {
+                return Err(BuildError::SpeedBoundInvalid { speed });
+            }
         }
         if !(self.core.diffusion.is_finite() && self.core.diffusion >= 0.0) {
             return Err(BuildError::DensityDiffusionInvalid { delta: self.core.diffusion });

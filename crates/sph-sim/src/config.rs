@@ -118,6 +118,44 @@ impl Default for TimeStep {
     }
 }
 
+/// What a step does when a fluid particle blows up: a non-finite position, velocity,
+/// acceleration, density or pressure, a density outside `rho0 (1 +- max_density_error)`, or a
+/// speed above the runaway bound ([`SimulationBuilder::max_speed`](crate::SimulationBuilder::max_speed)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum BlowUp {
+    /// The step returns the [`StepError`](crate::StepError) naming the first offending particle
+    /// (the default). The state is left as the failing step produced it.
+    #[default]
+    Stop,
+    /// The offending particles are removed from the fluid, each recorded (step, index,
+    /// quantity, value, position) in [`Simulation::quarantined`](crate::Simulation::quarantined),
+    /// the state is re-evaluated without them, and the run goes on; the step reports how many
+    /// went ([`StepReport::quarantined`](crate::StepReport::quarantined)). Once more than
+    /// `max_particles` have been removed in all, the step stops with
+    /// [`StepError::QuarantineFull`](crate::StepError::QuarantineFull).
+    Quarantine {
+        /// The most particles the run may lose before it stops (0 stops at the first).
+        max_particles: usize,
+    },
+}
+
+/// One fluid particle removed by [`BlowUp::Quarantine`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quarantined {
+    /// The step that produced the blow-up (1 = the first step).
+    pub step: u64,
+    /// The particle's index in the fluid at that step (before its removal).
+    pub particle: usize,
+    /// `"position"`, `"velocity"`, `"acceleration"`, `"density"`, `"pressure"` (non-finite),
+    /// `"density band"` (value: rho/rho0) or `"speed"` (value: m/s).
+    pub quantity: &'static str,
+    /// The offending value (NaN or infinite for a non-finite quantity).
+    pub value: f64,
+    /// Its position when removed, m (components past the dimension are 0; may be non-finite).
+    pub position: [f64; 3],
+}
+
 /// Which stability limit (or setting) fixed a step's dt.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]

@@ -139,6 +139,12 @@ pub enum BuildError {
         /// The offending band.
         band: f64,
     },
+    /// A runaway-speed bound that is not positive (NaN, zero or negative).
+    #[error("runaway-speed bound {speed} m/s must be positive")]
+    SpeedBoundInvalid {
+        /// The offending bound, m/s.
+        speed: f64,
+    },
     /// A negative or non-finite artificial-viscosity coefficient.
     #[error("artificial-viscosity coefficient {alpha} must be finite and non-negative")]
     ArtificialViscosityInvalid {
@@ -244,6 +250,33 @@ pub enum StepError {
         dt: f64,
         /// The first step's limit, s.
         initial: f64,
+    },
+    /// A fluid particle moves faster than the runaway bound
+    /// ([`SimulationBuilder::max_speed`](crate::SimulationBuilder::max_speed), default the
+    /// reference sound speed): the weakly compressible scheme has failed.
+    #[error(
+        "step {step}: fluid particle {particle} moves at {speed} m/s, above the runaway bound {bound} m/s"
+    )]
+    RunawaySpeed {
+        /// The step.
+        step: u64,
+        /// The fastest particle.
+        particle: usize,
+        /// Its speed, m/s.
+        speed: f64,
+        /// The bound, m/s.
+        bound: f64,
+    },
+    /// Under [`BlowUp::Quarantine`](crate::BlowUp::Quarantine), more particles blew up than the
+    /// run may lose. The particles of this step are removed and recorded as well.
+    #[error("step {step}: {count} fluid particles quarantined in all, more than the allowed {allowed}")]
+    QuarantineFull {
+        /// The step.
+        step: u64,
+        /// Particles removed so far, this step's included.
+        count: usize,
+        /// The `max_particles` of the policy.
+        allowed: usize,
     },
     /// A fluid particle left the domain box.
     #[error("step {step}: fluid particle {particle} left the domain at {position:?} m")]

@@ -67,8 +67,8 @@ mod wall;
 
 pub use builder::SimulationBuilder;
 pub use config::{
-    CONTINUITY_MAX_CONDITION, CONTINUITY_MIN_SUPPORT, DensityMode, Limit, Limits, NegativePressure, Shifting,
-    TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean,
+    BlowUp, CONTINUITY_MAX_CONDITION, CONTINUITY_MIN_SUPPORT, DensityMode, Limit, Limits, NegativePressure,
+    Quarantined, Shifting, TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean,
 };
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StepReport};
@@ -97,7 +97,7 @@ pub mod prelude {
     pub use sph_surface_tension::{Akinci, Kondo, NoSurfaceTension, SurfaceTension};
 
     pub use crate::{
-        BuildError, DensityMode, Limit, NegativePressure, Simulation, SimulationBuilder, StepError,
+        BlowUp, BuildError, DensityMode, Limit, NegativePressure, Simulation, SimulationBuilder, StepError,
         StepReport, TimeStep,
     };
 }

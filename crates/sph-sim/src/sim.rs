@@ -47,6 +47,10 @@ pub(crate) struct Params<S: Space> {
     pub diffusion: f64,
     /// Blow-up band on |rho/rho0 - 1|.
     pub max_density_error: f64,
+    /// Runaway-speed bound, m/s.
+    pub max_speed: f64,
+    /// What a blow-up does.
+    pub blow_up: crate::BlowUp,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
     pub volume: f64,
 }
@@ -94,6 +98,8 @@ pub struct Simulation<
     pub(crate) limits: Limits,
     /// The smallest stability limit of the initial state, s.
     pub(crate) initial_dt: f64,
+    /// Particles removed under [`crate::BlowUp::Quarantine`], in order.
+    pub(crate) quarantined: Vec<crate::Quarantined>,
 }
 
 /// The fluid-wide quantities of one state, from [`Simulation::summarise`].
@@ -104,6 +110,8 @@ pub(crate) struct Summary {
     pub max_density_error: f64,
     /// The first particle outside the blow-up band and its density over rho0.
     pub out_of_band: Option<(usize, f64)>,
+    /// The fastest particle.
+    pub fastest: usize,
 }
 
 /// What one step did.
@@ -126,6 +134,8 @@ pub struct StepReport {
     pub max_density_error: f64,
     /// Fluid particles whose MLS density fell back to Shepard or kept its previous value.
     pub density_fallbacks: usize,
+    /// Fluid particles removed by this step under [`crate::BlowUp::Quarantine`].
+    pub quarantined: usize,
 }
 
 impl<S, K, E, P, R, T> Simulation<S, K, E, P, R, T>
@@ -171,6 +181,7 @@ where
             fresh: false,
             limits: Limits::NONE,
             initial_dt: f64::INFINITY,
+            quarantined: Vec::new(),
         }
     }
 
@@ -494,6 +505,13 @@ where
         self.limits
     }
 
+    /// The fluid particles removed under [`BlowUp::Quarantine`](crate::BlowUp::Quarantine), in
+    /// the order they went (empty under the default [`BlowUp::Stop`](crate::BlowUp::Stop)).
+    /// Not saved in checkpoints.
+    pub fn quarantined(&self) -> &[crate::Quarantined] {
+        &self.quarantined
+    }
+
     /// Steps until `time() >= t_end` (s), calling `observer` after every step; the observer
     /// stops the run early by returning [`ControlFlow::Break`]. Returns the last report, or
     /// `None` if no step was needed.
@@ -526,9 +544,14 @@ where
         let (mut v2, mut a2, mut drho) = (0.0f64, 0.0f64, 0.0f64);
         let mut c = self.eos.reference_sound_speed().to_f64();
         let mut out_of_band = None;
+        let mut fastest = 0;
         let f = &self.fluid;
         for i in 0..f.len() {
-            v2 = v2.max(f.vel()[i].length_squared().to_f64());
+            let s2 = f.vel()[i].length_squared().to_f64();
+            if s2 > v2 {
+                v2 = s2;
+                fastest = i;
+            }
             a2 = a2.max(f.acc()[i].length_squared().to_f64());
             c = c.max(self.eos.sound_speed(f.density()[i]).to_f64());
             let ratio = f.density()[i].to_f64() / rho0;
@@ -558,6 +581,7 @@ where
             max_speed: v2.sqrt(),
             max_density_error: drho,
             out_of_band,
+            fastest,
         }
     }
 

@@ -7,7 +7,7 @@ use sph_rheology::Rheology;
 use sph_surface_tension::SurfaceTension;
 
 use crate::sim::{Simulation, StepReport, Summary};
-use crate::{Limit, StepError, TimeStep};
+use crate::{BlowUp, Limit, StepError, TimeStep};
 
 impl<S, K, E, P, R, T> Simulation<S, K, E, P, R, T>
 where
@@ -27,6 +27,16 @@ where
     /// moved), [`StepError::NonFinite`] naming the first particle and quantity that blew up,
     /// [`StepError::ParticleLeftDomain`], and neighbor-search or pass failures.
     pub fn step(&mut self) -> Result<StepReport, StepError> {
+        let quarantine = match self.params.blow_up {
+            BlowUp::Quarantine { max_particles } => Some(max_particles),
+            BlowUp::Stop => None,
+        };
+        let mut removed = 0;
+        if let (Some(max), false) = (quarantine, self.fresh) {
+            // State set by the user: a non-finite position or velocity must not reach the
+            // neighbor search or the neighbours' forces.
+            removed += self.quarantine(self.steps + 1, max, true)?;
+        }
         if !self.fresh {
             self.refresh(None)?;
             self.limits = self.evaluate_limits();
@@ -68,6 +78,9 @@ where
         }
         self.time += dt;
         self.steps = step;
+        if let Some(max) = quarantine {
+            removed += self.quarantine(step, max, true)?;
+        }
         if let Some((lo, hi)) = self.params.domain {
             for (particle, x) in self.fluid.pos().iter().enumerate() {
                 if (0..S::DIM).any(|k| !(x[k] >= lo[k] && x[k] <= hi[k])) {
@@ -82,13 +95,105 @@ where
             let acc = &*cols.acc;
             self.params.par.for_each_mut(cols.vel, |i, v| *v += acc[i] * half);
         }
-        self.check_finite(step)?;
-        let summary = self.summarise();
-        if let Some((particle, ratio)) = summary.out_of_band {
-            return Err(StepError::DensityBlowUp { step, particle, ratio });
+        let mut summary = self.summarise();
+        match self.params.blow_up {
+            BlowUp::Stop => {
+                self.check_finite(step)?;
+                if let Some((particle, ratio)) = summary.out_of_band {
+                    return Err(StepError::DensityBlowUp { step, particle, ratio });
+                }
+                if summary.max_speed > self.params.max_speed {
+                    let (particle, speed, bound) =
+                        (summary.fastest, summary.max_speed, self.params.max_speed);
+                    return Err(StepError::RunawaySpeed { step, particle, speed, bound });
+                }
+            }
+            BlowUp::Quarantine { max_particles } => {
+                removed += self.quarantine(step, max_particles, false)?;
+                if removed > 0 {
+                    summary = self.summarise();
+                }
+            }
         }
         self.limits = summary.limits;
-        Ok(self.report(step, dt, limit, &summary))
+        let mut report = self.report(step, dt, limit, &summary);
+        report.quarantined = removed;
+        Ok(report)
+    }
+
+    /// The first blown-up quantity of fluid particle `i`, with its value, if any.
+    /// With `kinematic_only`, only non-finite positions and velocities count (before a
+    /// neighbor search, which they would fail).
+    fn blown_up(&self, i: usize, kinematic_only: bool) -> Option<(&'static str, f64)> {
+        let f = &self.fluid;
+        let rho0 = self.eos.reference_density().to_f64();
+        let first_bad = |v: S::Vector| {
+            v.to_components().into_iter().map(Real::to_f64).find(|c| !c.is_finite()).unwrap_or(f64::NAN)
+        };
+        if !f.pos()[i].is_finite() {
+            return Some(("position", first_bad(f.pos()[i])));
+        }
+        if !f.vel()[i].is_finite() {
+            return Some(("velocity", first_bad(f.vel()[i])));
+        }
+        if kinematic_only {
+            return None;
+        }
+        if !f.acc()[i].is_finite() {
+            return Some(("acceleration", first_bad(f.acc()[i])));
+        }
+        for (name, value) in [("density", f.density()[i].to_f64()), ("pressure", f.pressure()[i].to_f64())] {
+            if !value.is_finite() {
+                return Some((name, value));
+            }
+        }
+        let ratio = f.density()[i].to_f64() / rho0;
+        if (ratio - 1.0).abs() > self.params.max_density_error {
+            return Some(("density band", ratio));
+        }
+        let speed = f.vel()[i].length().to_f64();
+        if speed > self.params.max_speed {
+            return Some(("speed", speed));
+        }
+        None
+    }
+
+    /// Removes every blown-up fluid particle, records it, and (unless `kinematic_only`, see
+    /// [`Self::blown_up`]) re-evaluates the state without them; returns how many went. Fails
+    /// once more than `max_particles` went in all.
+    fn quarantine(
+        &mut self,
+        step: u64,
+        max_particles: usize,
+        kinematic_only: bool,
+    ) -> Result<usize, StepError> {
+        let mut bad = Vec::new();
+        for i in 0..self.fluid.len() {
+            if let Some((quantity, value)) = self.blown_up(i, kinematic_only) {
+                let position = self.fluid.pos()[i].to_components().map(Real::to_f64);
+                bad.push(crate::Quarantined { step, particle: i, quantity, value, position });
+            }
+        }
+        if bad.is_empty() {
+            return Ok(0);
+        }
+        let mut flagged = vec![false; self.fluid.len()];
+        for q in &bad {
+            flagged[q.particle] = true;
+        }
+        let removed = bad.len();
+        self.quarantined.extend(bad);
+        self.remove_fluid(|i, _| flagged[i]);
+        let count = self.quarantined.len();
+        if count > max_particles {
+            return Err(StepError::QuarantineFull { step, count, allowed: max_particles });
+        }
+        if kinematic_only || self.fluid.is_empty() {
+            return Ok(removed);
+        }
+        // Densities, pressures and accelerations of the rest, without the removed particles.
+        self.refresh(None)?;
+        Ok(removed)
     }
 
     fn check_finite(&self, step: u64) -> Result<(), StepError> {
@@ -123,6 +228,7 @@ where
             max_speed: summary.max_speed,
             max_density_error: summary.max_density_error,
             density_fallbacks,
+            quarantined: 0,
         }
     }
 

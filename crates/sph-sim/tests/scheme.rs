@@ -3,7 +3,7 @@
 use proptest::prelude::*;
 use sph_sim::core::{D3, Par, ParticleInit, lattice};
 use sph_sim::glam::{DVec2, DVec3};
-use sph_sim::{SimulationBuilder, StepError};
+use sph_sim::{BlowUp, SimulationBuilder, StepError};
 
 use crate::{S, tank, tank_builder};
 
@@ -52,8 +52,76 @@ fn a_far_too_low_sound_speed_is_reported_as_blow_up() {
             assert!(step > 1);
             assert!((ratio - 1.0).abs() > 0.5, "ratio {ratio}");
         }
+        // The column falls faster than c = 0.3 m/s within 0.03 s: the runaway-speed check.
+        StepError::RunawaySpeed { step, speed, bound, .. } => {
+            assert!(step > 1);
+            assert!(speed > bound && (bound - 0.3).abs() < 1e-12, "speed {speed}, bound {bound}");
+        }
         other => panic!("unexpected {other:?}"),
     }
+}
+
+#[test]
+fn a_runaway_speed_is_reported_with_the_particle() {
+    // c0 = 15 m/s is the default bound; particle 42 is given 20 m/s.
+    let mut sim = tank();
+    sim.fluid_columns_mut().vel[42] = DVec2::new(0.0, 20.0);
+    match sim.step() {
+        Err(StepError::RunawaySpeed { step: 1, particle: 42, speed, bound }) => {
+            assert!(speed > 19.0 && (bound - 15.0).abs() < 1e-12, "speed {speed}, bound {bound}");
+        }
+        other => panic!("unexpected {other:?}"),
+    }
+    // A bound set by the user, and off.
+    let mut sim = tank_builder().max_speed(f64::INFINITY).build().unwrap();
+    sim.fluid_columns_mut().vel[42] = DVec2::new(0.0, 20.0);
+    assert!(sim.step().is_ok());
+    for bad in [f64::NAN, 0.0, -1.0] {
+        match tank_builder().max_speed(bad).build() {
+            Err(sph_sim::BuildError::SpeedBoundInvalid { speed }) => assert!(speed.is_nan() || speed == bad),
+            other => panic!("{bad}: unexpected {:?}", other.err()),
+        }
+    }
+}
+
+#[test]
+fn quarantine_removes_and_records_blown_up_particles() {
+    let mut sim = tank_builder().on_blow_up(BlowUp::Quarantine { max_particles: 10 }).build().unwrap();
+    let n = sim.fluid().len();
+    sim.fluid_columns_mut().vel[42] = DVec2::new(0.0, 20.0);
+    let r = sim.step().expect("the run goes on");
+    assert_eq!(r.quarantined, 1);
+    assert_eq!(sim.fluid().len(), n - 1);
+    let q = sim.quarantined()[0];
+    assert_eq!((q.step, q.particle, q.quantity), (1, 42, "speed"));
+    assert!(q.value > 19.0 && q.position[1] > 0.0);
+    // The rest is re-evaluated without it and keeps stepping, all finite.
+    for _ in 0..20 {
+        assert_eq!(sim.step().unwrap().quarantined, 0);
+    }
+    let f = sim.fluid();
+    assert!(f.pos().iter().chain(f.vel()).chain(f.acc()).all(|v| v.is_finite()));
+    assert!(f.density().iter().chain(f.pressure()).all(|x| x.is_finite()));
+
+    // A NaN velocity: the particle goes before it reaches a neighbour, named as non-finite,
+    // and no NaN is left behind.
+    let mut sim = tank_builder().on_blow_up(BlowUp::Quarantine { max_particles: 10 }).build().unwrap();
+    sim.fluid_columns_mut().vel[7] = DVec2::new(f64::NAN, 0.0);
+    let mut removed = 0;
+    for _ in 0..5 {
+        removed += sim.step().expect("within the allowance").quarantined;
+    }
+    assert_eq!(removed, 1, "only the NaN particle goes");
+    assert!(sim.quarantined().iter().any(|q| q.step == 1 && q.particle == 7 && q.quantity == "velocity"));
+    let f = sim.fluid();
+    assert!(f.pos().iter().chain(f.vel()).chain(f.acc()).all(|v| v.is_finite()));
+    assert!(f.density().iter().chain(f.pressure()).all(|x| x.is_finite()));
+
+    // More than the allowance stops the run, naming the count.
+    let mut sim = tank_builder().on_blow_up(BlowUp::Quarantine { max_particles: 1 }).build().unwrap();
+    sim.fluid_columns_mut().vel[3] = DVec2::new(0.0, 30.0);
+    sim.fluid_columns_mut().vel[50] = DVec2::new(0.0, -30.0);
+    assert_eq!(sim.step().unwrap_err(), StepError::QuarantineFull { step: 1, count: 2, allowed: 1 });
 }
 
 fn droplet(velocities: &[(f64, f64)]) -> sph_sim::Simulation<S> {
