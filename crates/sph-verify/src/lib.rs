@@ -22,6 +22,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 pub mod cases;
+mod stress;
 
 /// One line of a verification report: a metric, its measured error, and its tolerance.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -94,6 +95,8 @@ pub struct RunOptions {
     /// Resolution: particles along the case's reference length (cases document their use);
     /// `None` takes each case's default.
     pub resolution: Option<usize>,
+    /// Steps of the long-run stress tests (`long-run`; default 1e5); `None` takes the default.
+    pub steps: Option<u64>,
 }
 
 /// A named reference case.
@@ -117,6 +120,17 @@ pub fn registry() -> &'static [Case] {
 /// Looks a case up by name.
 pub fn find(name: &str) -> Option<&'static Case> {
     registry().iter().find(|c| c.name == name)
+}
+
+/// Every stress test of physics.md §C (`sph-verify stress`), in report order. `yield-stress-sweep`,
+/// `viscous-stiffness` and `cohesion-stability` are verification cases as well.
+pub fn stress_registry() -> &'static [Case] {
+    stress::ALL
+}
+
+/// Looks a stress test up by name.
+pub fn find_stress(name: &str) -> Option<&'static Case> {
+    stress_registry().iter().find(|c| c.name == name)
 }
 
 /// Runs `case`, filling in the wall time of each of its results.

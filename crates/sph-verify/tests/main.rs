@@ -48,7 +48,7 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
 #[test]
 fn every_case_passes() {
     for case in registry() {
-        let results = run_case(case, &RunOptions { resolution: case.quick });
+        let results = run_case(case, &RunOptions { resolution: case.quick, steps: None });
         assert!(!results.is_empty(), "{} produced no result", case.name);
         for r in results {
             let known = KNOWN_MISSES.iter().find(|(c, m, _)| *c == r.case && *m == r.metric);
@@ -77,7 +77,7 @@ fn every_case_passes() {
 #[test]
 fn json_lines_have_the_documented_keys() {
     let case = sph_verify::find("lattice-sums").expect("registered");
-    let r = &run_case(case, &RunOptions { resolution: None })[0];
+    let r = &run_case(case, &RunOptions { resolution: None, steps: None })[0];
     let v: serde_json::Value = serde_json::from_str(&serde_json::to_string(r).unwrap()).unwrap();
     for key in
         ["case", "metric", "value", "tolerance", "passed", "particles", "steps", "wall_s", "state_hash"]
@@ -89,15 +89,17 @@ fn json_lines_have_the_documented_keys() {
 #[test]
 fn state_hashes_repeat_run_to_run() {
     let case = sph_verify::find("momentum").expect("registered");
-    let opts = RunOptions { resolution: case.quick };
+    let opts = RunOptions { resolution: case.quick, steps: None };
     let (a, b) = (run_case(case, &opts), run_case(case, &opts));
     let h = &a[0].state_hash;
     assert_eq!(h.len(), 16);
     assert!(h.chars().all(|c| c.is_ascii_hexdigit()), "{h}");
     assert!(a.iter().chain(&b).all(|r| &r.state_hash == h), "every line of a case carries its hash");
     // A static case hashes its values: a different case, a different hash.
-    let lattice =
-        run_case(sph_verify::find("lattice-sums").expect("registered"), &RunOptions { resolution: None });
+    let lattice = run_case(
+        sph_verify::find("lattice-sums").expect("registered"),
+        &RunOptions { resolution: None, steps: None },
+    );
     assert_ne!(&lattice[0].state_hash, h);
 }
 

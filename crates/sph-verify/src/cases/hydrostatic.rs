@@ -10,12 +10,12 @@ use super::flow::{failure, stamp};
 use crate::{CaseResult, RunOptions};
 
 /// Water depth H, m.
-const DEPTH: f64 = 0.1;
+pub(crate) const DEPTH: f64 = 0.1;
 /// Tank width (2D) or side (3D), m.
-const WIDTH_2D: f64 = 0.1;
+pub(crate) const WIDTH_2D: f64 = 0.1;
 const WIDTH_3D: f64 = 0.05;
-const RHO0: f64 = 1000.0;
-const G: f64 = 9.81;
+pub(crate) const RHO0: f64 = 1000.0;
+pub(crate) const G: f64 = 9.81;
 /// Kinematic viscosity, m^2/s (physics.md allows 1e-3 "to damp faster").
 const NU: f64 = 1e-3;
 /// Settling time, s.
@@ -31,8 +31,16 @@ struct Outcome {
     steps: u64,
 }
 
-/// Runs a column of `n` particles over the depth in a tank of width `width`.
-fn run_at<S: Space>(n: usize, width: f64, t_end: f64) -> Result<Outcome, Box<dyn std::error::Error>> {
+/// A column scene's builder and its wall particles.
+pub(crate) type Column<S> = (SimulationBuilder<S>, Vec<<S as Space>::Vector>);
+
+/// The column scene: `n` particles over the depth H = 0.1 m in an open tank of width `width`
+/// (m), hydrostatic initial densities, c = 10 sqrt(2 g H), nu = 1e-3 m^2/s; returns the builder
+/// and the wall particles.
+pub(crate) fn column<S: Space>(
+    n: usize,
+    width: f64,
+) -> Result<Column<S>, Box<dyn std::error::Error>> {
     let d = DEPTH / n as f64;
     let nw = (width / d).round() as usize;
     let sound = 10.0 * (2.0 * G * DEPTH).sqrt();
@@ -63,14 +71,22 @@ fn run_at<S: Space>(n: usize, width: f64, t_end: f64) -> Result<Outcome, Box<dyn
     let walls = box_walls::<S>(lo, hi, S::Real::from_f64(d), layers, Faces::open_top::<S>())?;
     let mut gravity = S::Vector::ZERO;
     gravity[up] = S::Real::from_f64(-G);
-    let mut sim = SimulationBuilder::<S>::new(d)
+    let builder = SimulationBuilder::<S>::new(d)
         .reference_density(RHO0)
         .sound_speed(sound)
         .viscosity(NU * RHO0)
         .gravity(gravity)
         .fluid_particles(&fluid)
-        .wall(WallSet::new(walls.clone())?)
-        .build()?;
+        .wall(WallSet::new(walls.clone())?);
+    Ok((builder, walls))
+}
+
+/// Runs a column of `n` particles over the depth in a tank of width `width`.
+fn run_at<S: Space>(n: usize, width: f64, t_end: f64) -> Result<Outcome, Box<dyn std::error::Error>> {
+    let d = DEPTH / n as f64;
+    let up = S::DIM - 1;
+    let (builder, walls) = column::<S>(n, width)?;
+    let mut sim = builder.build()?;
     let top0 = sim.fluid().pos().iter().map(|x| x[up].to_f64()).fold(f64::MIN, f64::max);
     sim.run_until(t_end, |_, _| core::ops::ControlFlow::Continue(()))?;
     crate::note_state(sim.state_hash());

@@ -1,16 +1,16 @@
 //! The registered cases.
 
 mod dam_break;
-mod flow;
-mod hydrostatic;
+pub(crate) mod flow;
+pub(crate) mod hydrostatic;
 mod kernels;
 mod mls;
 mod momentum;
 mod neighbors;
 mod poiseuille;
-mod surface;
+pub(crate) mod surface;
 mod taylor_green;
-mod viscoplastic;
+pub(crate) mod viscoplastic;
 
 use crate::Case;
 
@@ -94,12 +94,7 @@ pub(crate) const ALL: &[Case] = &[
         run: surface::contact_angle,
         quick: Some(8),
     },
-    Case {
-        name: "cohesion-stability",
-        description: "C.3/C.4: sigma x 10 keeps pairs above 0.5 d without pairing; a resting drop's kinetic energy stays below 1e-4 of its surface energy over 1e5 steps",
-        run: surface::stability,
-        quick: Some(8),
-    },
+    COHESION_STABILITY,
     Case {
         name: "momentum",
         description: "B.10: a free droplet (no gravity, no walls, all pair forces, cohesion included) conserves linear momentum to 1e-12 per step",
@@ -118,16 +113,30 @@ pub(crate) const ALL: &[Case] = &[
         run: viscoplastic::power_law,
         quick: Some(10),
     },
-    Case {
-        name: "viscous-stiffness",
-        description: "C.2: eta0/eta_B = 1e3, 1e4, 1e5 stable with adaptive dt; 2x the viscous limit refused, and blows up (reported) when forced",
-        run: viscoplastic::stiffness,
-        quick: Some(6),
-    },
-    Case {
-        name: "yield-stress-sweep",
-        description: "C.1: slag block on an inclined ribbed wall, tau_B = 0..200 Pa: finite, eta in bounds, retained fraction non-decreasing",
-        run: viscoplastic::yield_sweep,
-        quick: Some(6),
-    },
+    VISCOUS_STIFFNESS,
+    YIELD_STRESS_SWEEP,
 ];
+
+/// The `cohesion-stability` case, also in the stress suite.
+pub(crate) const COHESION_STABILITY: Case = Case {
+    name: "cohesion-stability",
+    description: "C.3/C.4: sigma x 10 keeps pairs above 0.5 d without pairing; a resting drop's kinetic energy stays below 1e-4 of its surface energy over 1e5 steps",
+    run: surface::stability,
+    quick: Some(8),
+};
+
+/// The `viscous-stiffness` case, also in the stress suite.
+pub(crate) const VISCOUS_STIFFNESS: Case = Case {
+    name: "viscous-stiffness",
+    description: "C.2: eta0/eta_B = 1e3, 1e4, 1e5 stable with adaptive dt; 2x the viscous limit refused, and blows up (reported) when forced",
+    run: viscoplastic::stiffness,
+    quick: Some(6),
+};
+
+/// The `yield-stress-sweep` case, also in the stress suite.
+pub(crate) const YIELD_STRESS_SWEEP: Case = Case {
+    name: "yield-stress-sweep",
+    description: "C.1: slag block on an inclined ribbed wall, tau_B = 0..200 Pa: finite, eta in bounds, retained fraction non-decreasing",
+    run: viscoplastic::yield_sweep,
+    quick: Some(6),
+};

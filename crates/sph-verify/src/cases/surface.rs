@@ -13,8 +13,8 @@ use sph_sim::{Simulation, SimulationBuilder};
 use super::flow::{failure, stamp};
 use crate::{CaseResult, RunOptions};
 
-type S = D2<f64>;
-type Sim<T> = Simulation<
+pub(crate) type S = D2<f64>;
+pub(crate) type Sim<T> = Simulation<
     S,
     sph_sim::kernels::WendlandC4<S>,
     sph_sim::eos::Tait<f64>,
@@ -26,7 +26,7 @@ type Error = Box<dyn std::error::Error>;
 
 const RHO0: f64 = 1000.0;
 /// Surface tension of the reference cases, N/m.
-const SIGMA: f64 = 1.0;
+pub(crate) const SIGMA: f64 = 1.0;
 /// h/d of the scheme.
 const RATIO: f64 = 1.15;
 
@@ -302,7 +302,7 @@ pub(crate) const CASE_CONTACT: &str = "contact-angle";
 /// Requested angles, degrees (physics.md §B.8(c)).
 pub(crate) const ANGLES: [f64; 5] = [60.0, 90.0, 120.0, 150.0, 160.0];
 /// Radius of the initial half-disc, m.
-const CAP_R: f64 = 0.005;
+pub(crate) const CAP_R: f64 = 0.005;
 const CAP_NU: f64 = 1e-4;
 const CAP_C: f64 = 20.0;
 const CAP_T: f64 = 0.15;
@@ -313,6 +313,18 @@ const CAP_T: f64 = 0.15;
 /// y = 0; `h_c` is the top particle's centre plus d/2; `b` is half the spread of the particles
 /// within d of the wall plus d/2.
 fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<(f64, usize, u64), Error> {
+    let d = CAP_R / n as f64;
+    let mut sim = cap_scene(n, theta)?.surface_tension(model).build()?;
+    sim.run_until(CAP_T, |_, _| ControlFlow::Continue(()))?;
+    crate::note_state(sim.state_hash());
+    let angle = cap_angle(sim.fluid().pos(), d);
+    Ok((angle, sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len), sim.steps()))
+}
+
+/// The contact-angle scene without its surface-tension model: a block of the half-disc's area
+/// (radius [`CAP_R`], R/d = n, water density, c = 20 m/s, nu = 1e-4 m^2/s) on a dynamic-boundary
+/// floor (y < 0, 4 R either side) with wetting `theta` (degrees), zero gravity.
+pub(crate) fn cap_scene(n: usize, theta: f64) -> Result<SimulationBuilder<S>, Error> {
     let d = CAP_R / n as f64;
     let h = RATIO * d;
     let layers = (2.0 * h / d).ceil() as usize;
@@ -330,11 +342,7 @@ fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<(
     let wall = WallSet::new(floor)?
         .with_wetting(Wetting::ContactAngle(theta))?
         .with_treatment(sph_sim::boundary::WallTreatment::Dynamic);
-    let mut sim = scene(d, CAP_C, CAP_NU * RHO0, &fluid).wall(wall).surface_tension(model).build()?;
-    sim.run_until(CAP_T, |_, _| ControlFlow::Continue(()))?;
-    crate::note_state(sim.state_hash());
-    let angle = cap_angle(sim.fluid().pos(), d);
-    Ok((angle, sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len), sim.steps()))
+    Ok(scene(d, CAP_C, CAP_NU * RHO0, &fluid).wall(wall))
 }
 
 /// `2 atan(h_c / b)`, degrees, of particles resting on the wall y = 0 (see [`contact_one`]);

@@ -296,12 +296,17 @@ pub(crate) fn yield_sweep(opts: &RunOptions) -> Vec<CaseResult> {
     let mut total_steps = 0;
     let mut particles = 0;
     for tau in [0.0, 0.2, 2.0, 20.0, 50.0, 200.0] {
-        match ribbed_drop(n, tau) {
-            Ok((fraction, outside, p, s)) => {
-                out.push(CaseResult::new(CASE, &format!("eta_outside_bounds_tau{tau}"), outside as f64, 0.0));
-                retained.push((tau, fraction));
-                total_steps += s;
-                particles = p;
+        match ribbed_drop(Ribbed::new(n, tau)) {
+            Ok(run) => {
+                out.push(CaseResult::new(
+                    CASE,
+                    &format!("eta_outside_bounds_tau{tau}"),
+                    run.outside as f64,
+                    0.0,
+                ));
+                retained.push((tau, run.retained));
+                total_steps += run.steps;
+                particles = run.particles;
             }
             Err(e) => {
                 out.push(CaseResult::new(CASE, &format!("run_failed_tau{tau}: {e}"), f64::INFINITY, 0.0));
@@ -316,13 +321,56 @@ pub(crate) fn yield_sweep(opts: &RunOptions) -> Vec<CaseResult> {
     stamp(out, particles, total_steps)
 }
 
-/// One ribbed-floor run at `n` particles over the block width; returns (retained fraction,
-/// particles with eta outside [eta_B, eta0], particles, steps).
-fn ribbed_drop(n: usize, tau_b: f64) -> Result<(f64, usize, usize, u64), Box<dyn std::error::Error>> {
+/// What one ribbed-floor run ([`ribbed_drop`]) measured.
+pub(crate) struct RibbedRun {
+    /// Fraction of the fluid still behind the first rib after 0.1 s.
+    pub retained: f64,
+    /// The front (largest x of the fluid) after 0.1 s, m.
+    pub front: f64,
+    /// Particles with eta outside [eta_B, eta0].
+    pub outside: usize,
+    /// Fluid particles.
+    pub particles: usize,
+    /// Steps run.
+    pub steps: u64,
+    /// The final state's hash.
+    pub hash: u64,
+    /// Final fluid positions, m.
+    pub positions: Vec<DVec2>,
+    /// Spacing d, m.
+    pub spacing: f64,
+}
+
+/// The settings of one ribbed-floor run ([`ribbed_drop`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ribbed {
+    /// Particles over the block width.
+    pub n: usize,
+    /// Yield stress, Pa.
+    pub tau_b: f64,
+    /// Sound speed, m/s (20 in the sweep).
+    pub sound: f64,
+    /// Threads.
+    pub par: sph_sim::core::Par,
+    /// Displacement of the first particle along x, m (0: none).
+    pub perturb: f64,
+}
+
+impl Ribbed {
+    /// The sweep's settings at `n` particles across and yield stress `tau_b` (Pa).
+    pub(crate) fn new(n: usize, tau_b: f64) -> Self {
+        Self { n, tau_b, sound: 20.0, par: sph_sim::core::Par::Rayon, perturb: 0.0 }
+    }
+}
+
+/// One ribbed-floor run of the slag block (see [`yield_sweep`]).
+pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error::Error>> {
+    let Ribbed { n, tau_b, sound, par, perturb } = spec;
     let width = 5e-3;
     let d = width / n as f64;
     let (eta_b, rho) = (0.1, 2600.0);
-    let block = lattice::cell_centred_lattice::<S>(DVec2::new(0.0, 0.0), [n, n / 2 + 1, 1], d);
+    let mut block = lattice::cell_centred_lattice::<S>(DVec2::new(0.0, 0.0), [n, n / 2 + 1, 1], d);
+    block[0].x += perturb;
     let length = 6.0 * width;
     let floor = box_walls::<S>(
         DVec2::ZERO,
@@ -348,7 +396,8 @@ fn ribbed_drop(n: usize, tau_b: f64) -> Result<(f64, usize, usize, u64), Box<dyn
     let angle = 30f64.to_radians();
     let mut sim = SimulationBuilder::<S>::new(d)
         .reference_density(rho)
-        .sound_speed(20.0)
+        .sound_speed(sound)
+        .par(par)
         .rheology(model)
         .gravity(DVec2::new(g * angle.sin(), -g * angle.cos()))
         .negative_pressure(sph_sim::NegativePressure::ClampToZero)
@@ -360,7 +409,8 @@ fn ribbed_drop(n: usize, tau_b: f64) -> Result<(f64, usize, usize, u64), Box<dyn
         .wall(WallSet::new(ribs)?)
         .build()?;
     sim.run_until(0.1, |_, _| core::ops::ControlFlow::Continue(()))?;
-    crate::note_state(sim.state_hash());
+    let hash = sim.state_hash();
+    crate::note_state(hash);
     let f = sim.fluid();
     let kept = f.pos().iter().filter(|x| x.x < first_rib_end).count();
     let eta0 = eta_b * 1000.0;
@@ -369,5 +419,14 @@ fn ribbed_drop(n: usize, tau_b: f64) -> Result<(f64, usize, usize, u64), Box<dyn
         .iter()
         .filter(|&&e| !(e >= eta_b * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
         .count();
-    Ok((kept as f64 / f.len() as f64, outside, f.len(), sim.steps()))
+    Ok(RibbedRun {
+        retained: kept as f64 / f.len() as f64,
+        front: f.pos().iter().map(|x| x.x).fold(f64::MIN, f64::max),
+        outside,
+        particles: f.len(),
+        steps: sim.steps(),
+        hash,
+        positions: f.pos().to_vec(),
+        spacing: d,
+    })
 }

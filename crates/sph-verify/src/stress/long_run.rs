@@ -1,0 +1,134 @@
+//! Long runs (physics.md §C.4): a hydrostatic tank and a resting drop on a wall.
+
+use sph_sim::core::D2;
+use sph_sim::glam::DVec2;
+use sph_sim::surface_tension::{Kondo, SurfaceTension};
+
+use crate::cases::flow::{failure, stamp};
+use crate::cases::{hydrostatic, surface};
+use crate::{CaseResult, RunOptions};
+
+type S = D2<f64>;
+type Error = Box<dyn std::error::Error>;
+
+/// Case name.
+const CASE: &str = "long-run";
+/// Largest accepted kinetic energy over rho g H^3 (J/m over J/m in 2D; physics.md §C.4).
+const KE_BOUND: f64 = 1e-6;
+/// Largest accepted centroid drift over the window, in spacings.
+const DRIFT_BOUND: f64 = 0.1;
+/// Fraction of the steps left out at the start (the settling of the initial state).
+const SETTLE: f64 = 0.2;
+/// Steps between samples.
+const EVERY: u64 = 100;
+
+/// What one long run measured over its window (the steps after the settling fraction).
+struct Window {
+    /// Largest kinetic energy over rho g H^3.
+    ke_max: f64,
+    /// Largest distance of the fluid centroid from where it was at the window's start, in d.
+    drift: f64,
+    /// Mean kinetic energy of the window's last quarter over that of its first quarter.
+    heating: f64,
+    particles: usize,
+}
+
+/// Steps `sim` for `steps` steps and measures the window after [`SETTLE`] of them; `scale` is
+/// rho g H^3 (J/m).
+fn watch<T: SurfaceTension<S>>(sim: &mut surface::Sim<T>, steps: u64, scale: f64) -> Result<Window, Error> {
+    let d = sim.spacing();
+    let start = (SETTLE * steps as f64) as u64;
+    let mut kes = Vec::new();
+    let mut origin = None;
+    let mut drift = 0.0f64;
+    for k in 1..=steps {
+        sim.step()?;
+        if k >= start && k % EVERY == 0 {
+            let f = sim.fluid();
+            let ke: f64 = f.vel().iter().zip(f.mass()).map(|(v, m)| 0.5 * m * v.length_squared()).sum();
+            kes.push(ke / scale);
+            let c = f.pos().iter().copied().sum::<DVec2>() / f.len() as f64;
+            let o = *origin.get_or_insert(c);
+            drift = drift.max((c - o).length() / d);
+        }
+    }
+    crate::note_state(sim.state_hash());
+    let q = (kes.len() / 4).max(1);
+    let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
+    Ok(Window {
+        ke_max: kes.iter().copied().fold(0.0, f64::max),
+        drift,
+        heating: mean(&kes[kes.len() - q..]) / mean(&kes[..q]),
+        particles: sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len),
+    })
+}
+
+/// The three results of one window.
+fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
+    vec![
+        CaseResult::new(CASE, &format!("ke_max_over_rho_g_H3_{scene}_{steps}_steps"), w.ke_max, KE_BOUND),
+        CaseResult::new(CASE, &format!("centroid_drift_over_d_{scene}_{steps}_steps"), w.drift, DRIFT_BOUND),
+        // The kinetic energy of the last quarter may not exceed that of the first: no heating.
+        CaseResult::new(CASE, &format!("ke_last_over_first_quarter_{scene}_{steps}_steps"), w.heating, 1.0),
+    ]
+}
+
+/// The `long-run` stress case (physics.md §C.4): the 2D hydrostatic tank of the `hydrostatic`
+/// case (`resolution` particles over the 0.1 m depth, default 20) and a resting drop (the
+/// `contact-angle` scene at 90 degrees, R = 5 mm, R/d = resolution / 2, Kondo sigma = 1 N/m,
+/// with gravity) each run for `steps` steps (default 1e5; 1e6 with `--steps 1000000`). Over the
+/// steps after the first 20 % (the settling of the initial state): the kinetic energy stays
+/// below 1e-6 rho g H^3 per unit depth (H the depth or the drop radius), the fluid centroid
+/// moves less than 0.1 d, and the kinetic energy of the last quarter is not above that of the
+/// first (no slow heating).
+pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
+    let n = opts.resolution.unwrap_or(20).clamp(6, 100);
+    let steps = opts.steps.unwrap_or(100_000).max(4 * EVERY);
+    let mut out = Vec::new();
+    let mut particles = 0;
+    let tank = (|| -> Result<Window, Error> {
+        let (builder, _) = hydrostatic::column::<S>(n, hydrostatic::WIDTH_2D)?;
+        let mut sim = builder.build()?;
+        let h = hydrostatic::DEPTH;
+        watch(&mut sim, steps, hydrostatic::RHO0 * hydrostatic::G * h * h * h)
+    })();
+    match tank {
+        Ok(w) => {
+            out.extend(results(&format!("tank_n{n}"), &w, steps));
+            particles = w.particles;
+        }
+        Err(e) => out.extend(failure(CASE, "tank", &*e)),
+    }
+    let m = (n / 2).max(4);
+    let drop = (|| -> Result<Window, Error> {
+        let mut sim = surface::cap_scene(m, 90.0)?
+            .gravity(DVec2::new(0.0, -hydrostatic::G))
+            .surface_tension(Kondo::new(surface::SIGMA)?)
+            .build()?;
+        let r = surface::CAP_R;
+        watch(&mut sim, steps, hydrostatic::RHO0 * hydrostatic::G * r * r * r)
+    })();
+    match drop {
+        Ok(w) => {
+            out.extend(results(&format!("resting_drop_R{m}d"), &w, steps));
+            particles = particles.max(w.particles);
+        }
+        Err(e) => out.extend(failure(CASE, "resting drop", &*e)),
+    }
+    stamp(out, particles, 2 * steps)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_window_statistics_are_those_of_the_samples() {
+        // A fluid at rest in free space: zero kinetic energy, no drift; the heating ratio of
+        // zero over zero is NaN, which fails (a metric that cannot be computed never passes).
+        let r = super::results(
+            "x",
+            &super::Window { ke_max: 0.0, drift: 0.0, heating: f64::NAN, particles: 1 },
+            10,
+        );
+        assert!(r[0].passed && r[1].passed && !r[2].passed);
+    }
+}
