@@ -81,6 +81,7 @@ struct Core<S: Space> {
     max_density_error: f64,
     max_speed: Option<f64>,
     blow_up: BlowUp,
+    wall_guard: Option<f64>,
     reinit_near_walls: bool,
     diffusion: f64,
     negative: NegativePressure,
@@ -116,6 +117,7 @@ impl<S: Space> SimulationBuilder<S> {
                 max_density_error: 0.5,
                 max_speed: None,
                 blow_up: BlowUp::Stop,
+                wall_guard: None,
                 reinit_near_walls: true,
                 diffusion: 0.0,
                 negative: NegativePressure::default(),
@@ -296,6 +298,22 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// below about 0.1 c0); `f64::INFINITY` switches the check off. Must be positive.
     pub fn max_speed(mut self, speed: f64) -> Self {
         self.core.max_speed = Some(speed);
+        self
+    }
+    /// The wall guard against penetration (physics.md §C.5): after each drift, a fluid particle
+    /// closer than `fraction * d` to a wall particle is moved back out to that distance along
+    /// the line from the wall particle, and its velocity towards it (relative to the wall) is
+    /// removed, as an inelastic wall would. `fraction` in (0, 1]; 0.5 keeps fluid out of the
+    /// solid's face (wall particles sit d/2 inside it). Default off.
+    ///
+    /// Why: the Adami wall repels fluid with the pressure it extrapolates from the fluid, and
+    /// a thin sheet at a free surface has none (its pressure is clamped to zero), so the tip of
+    /// a lamella spreading from a 2 m/s impact slides 0.1-0.3 d into the face
+    /// (docs/robustness.md, stress test `penetration`). The guard is a kinematic correction,
+    /// not a force: it removes the momentum that would have gone into the wall and moves the
+    /// particles it touches (counted in [`StepReport::guarded`](crate::StepReport::guarded)).
+    pub fn wall_guard(mut self, fraction: f64) -> Self {
+        self.core.wall_guard = Some(fraction);
         self
     }
     /// What a step does when a particle blows up (default [`BlowUp::Stop`]; see [`BlowUp`]).
@@ -480,6 +498,7 @@ where
             max_density_error: self.core.max_density_error,
             max_speed: self.core.max_speed.unwrap_or_else(|| eos.reference_sound_speed().to_f64()),
             blow_up: self.core.blow_up,
+            wall_guard: self.core.wall_guard,
             reinit_near_walls: self.core.reinit_near_walls,
             diffusion: self.core.diffusion,
             volume: self.core.spacing.powi(S::DIM as i32),
@@ -521,6 +540,11 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         }
         if !(self.core.max_density_error > 0.0 && self.core.max_density_error <= 1.0) {
             return Err(BuildError::DensityBandOutOfRange { band: self.core.max_density_error });
+        }
+        if let Some(fraction) = self.core.wall_guard {
+            if !(fraction > 0.0 && fraction <= 1.0) {
+                return Err(BuildError::WallGuardOutOfRange { fraction });
+            }
         }
         if let Some(speed) = self.core.max_speed {
             if !positive_or_infinite(speed) {

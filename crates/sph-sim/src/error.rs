@@ -139,6 +139,12 @@ pub enum BuildError {
         /// The offending band.
         band: f64,
     },
+    /// A wall-guard distance outside (0, 1] spacings.
+    #[error("wall-guard distance {fraction} d is outside (0, 1]")]
+    WallGuardOutOfRange {
+        /// The offending fraction of d.
+        fraction: f64,
+    },
     /// A runaway-speed bound that is not positive (NaN, zero or negative).
     #[error("runaway-speed bound {speed} m/s must be positive")]
     SpeedBoundInvalid {

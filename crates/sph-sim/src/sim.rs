@@ -51,6 +51,8 @@ pub(crate) struct Params<S: Space> {
     pub max_speed: f64,
     /// What a blow-up does.
     pub blow_up: crate::BlowUp,
+    /// Wall guard: the smallest fluid-to-wall-particle distance kept, in d (`None`: off).
+    pub wall_guard: Option<f64>,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
     pub volume: f64,
 }
@@ -90,6 +92,8 @@ pub struct Simulation<
     pub(crate) rho_prev: Vec<S::Real>,
     pub(crate) drho: Vec<S::Real>,
     pub(crate) shift: Vec<S::Vector>,
+    /// Velocity corrections of the wall guard (scratch).
+    pub(crate) guard_dv: Vec<S::Vector>,
     pub(crate) external: Vec<S::Vector>,
     pub(crate) time: f64,
     pub(crate) steps: u64,
@@ -136,6 +140,9 @@ pub struct StepReport {
     pub density_fallbacks: usize,
     /// Fluid particles removed by this step under [`crate::BlowUp::Quarantine`].
     pub quarantined: usize,
+    /// Fluid particles the wall guard moved out of a wall this step
+    /// ([`SimulationBuilder::wall_guard`](crate::SimulationBuilder::wall_guard); 0 when off).
+    pub guarded: usize,
 }
 
 impl<S, K, E, P, R, T> Simulation<S, K, E, P, R, T>
@@ -175,6 +182,7 @@ where
             rho_prev: Vec::new(),
             drho: Vec::new(),
             shift: Vec::new(),
+            guard_dv: Vec::new(),
             external: Vec::new(),
             time: 0.0,
             steps: 0,

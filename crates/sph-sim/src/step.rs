@@ -76,6 +76,10 @@ where
         for w in &mut self.walls {
             w.advance(dtr, &self.params);
         }
+        let guarded = match self.params.wall_guard {
+            Some(fraction) => self.guard_walls(fraction * self.params.spacing),
+            None => 0,
+        };
         self.time += dt;
         self.steps = step;
         if let Some(max) = quarantine {
@@ -118,7 +122,54 @@ where
         self.limits = summary.limits;
         let mut report = self.report(step, dt, limit, &summary);
         report.quarantined = removed;
+        report.guarded = guarded;
         Ok(report)
+    }
+
+    /// The wall guard ([`SimulationBuilder::wall_guard`](crate::SimulationBuilder::wall_guard)):
+    /// every fluid particle closer than `min_distance` (m) to a wall particle is moved out along
+    /// the line from that wall particle to `min_distance`, and its velocity towards it
+    /// (relative to the wall particle's) is removed. Uses the wall lists of the last
+    /// evaluation (particles moved less than a spacing since). Returns how many moved.
+    fn guard_walls(&mut self, min_distance: f64) -> usize {
+        let n = self.fluid.len();
+        let r_min = S::Real::from_f64(min_distance);
+        let tiny = r_min * S::Real::from_f64(1e-6);
+        self.shift.resize(n, S::Vector::ZERO);
+        self.guard_dv.resize(n, S::Vector::ZERO);
+        let periodic = &self.params.periodic;
+        let (fl, walls) = (&self.fluid, &self.walls);
+        self.params.par.for_each_mut2(&mut self.shift, &mut self.guard_dv, |i, dx, dv| {
+            let (mut x, mut v) = (fl.pos()[i], fl.vel()[i]);
+            for w in walls {
+                let (wp, wv) = (w.particles.pos(), w.particles.vel());
+                for &j in sph_core::NeighborList::neighbors(&w.from_fluid, i) {
+                    let j = j as usize;
+                    let x_ij = periodic.displacement(x, wp[j]);
+                    let r = x_ij.length();
+                    if r < r_min && r > tiny {
+                        let e = x_ij * (S::Real::ONE / r);
+                        x += e * (r_min - r);
+                        let approach = (v - wv[j]).dot(e);
+                        if approach < S::Real::ZERO {
+                            v -= e * approach;
+                        }
+                    }
+                }
+            }
+            *dx = x - fl.pos()[i];
+            *dv = v - fl.vel()[i];
+        });
+        let mut moved = 0;
+        let cols = self.fluid.split_mut();
+        for (i, (x, v)) in cols.pos.iter_mut().zip(cols.vel.iter_mut()).enumerate() {
+            if self.shift[i] != S::Vector::ZERO {
+                *x = periodic.wrap(*x + self.shift[i]);
+                *v += self.guard_dv[i];
+                moved += 1;
+            }
+        }
+        moved
     }
 
     /// The first blown-up quantity of fluid particle `i`, with its value, if any.
@@ -229,6 +280,7 @@ where
             max_density_error: summary.max_density_error,
             density_fallbacks,
             quarantined: 0,
+            guarded: 0,
         }
     }
 

@@ -284,3 +284,36 @@ fn reinit_near_walls_off_leaves_wall_neighbours_on_the_continuity_density() {
     // With the default (on) the wall neighbours are filtered too.
     assert!(on.fluid().density().iter().zip(plain.fluid().density()).any(|(a, b)| a != b));
 }
+
+#[test]
+fn the_wall_guard_keeps_fluid_out_of_the_walls() {
+    // Particle 0 of the tank put 0.3 d above a floor particle, moving into it at 1 m/s (as
+    // the zero-pressure tip of a spreading lamella does, docs/robustness.md). Without the
+    // guard it ends the step closer than d/2; with it, at d/2 from every wall particle.
+    let d = crate::D;
+    let floor = DVec2::new(0.5 * d, -0.5 * d);
+    let run = |guard: bool| {
+        let b = if guard { tank_builder().wall_guard(0.5) } else { tank_builder() };
+        let mut sim = b.build().unwrap();
+        let cols = sim.fluid_columns_mut();
+        cols.pos[0] = floor + DVec2::new(0.0, 0.3 * d);
+        cols.vel[0] = DVec2::new(0.0, -1.0);
+        let r = sim.step().unwrap();
+        let walls = sim.wall(0).unwrap().pos();
+        let x = sim.fluid().pos()[0];
+        (walls.iter().map(|w| (x - *w).length()).fold(f64::INFINITY, f64::min) / d, r.guarded)
+    };
+    let (unguarded, none) = run(false);
+    assert!(unguarded < 0.5 && none == 0, "unguarded closest {unguarded} d");
+    let (guarded, moved) = run(true);
+    assert!(guarded >= 0.5 * (1.0 - 1e-9), "guarded closest {guarded} d");
+    assert!(moved >= 1, "the guard never acted");
+    for bad in [0.0, 1.5, f64::NAN] {
+        match tank_builder().wall_guard(bad).build() {
+            Err(sph_sim::BuildError::WallGuardOutOfRange { fraction }) => {
+                assert!(fraction.is_nan() || fraction == bad);
+            }
+            other => panic!("{bad}: unexpected {:?}", other.err()),
+        }
+    }
+}

@@ -37,10 +37,7 @@ pub(crate) type Column<S> = (SimulationBuilder<S>, Vec<<S as Space>::Vector>);
 /// The column scene: `n` particles over the depth H = 0.1 m in an open tank of width `width`
 /// (m), hydrostatic initial densities, c = 10 sqrt(2 g H), nu = 1e-3 m^2/s; returns the builder
 /// and the wall particles.
-pub(crate) fn column<S: Space>(
-    n: usize,
-    width: f64,
-) -> Result<Column<S>, Box<dyn std::error::Error>> {
+pub(crate) fn column<S: Space>(n: usize, width: f64) -> Result<Column<S>, Box<dyn std::error::Error>> {
     let d = DEPTH / n as f64;
     let nw = (width / d).round() as usize;
     let sound = 10.0 * (2.0 * G * DEPTH).sqrt();

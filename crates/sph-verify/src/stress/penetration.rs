@@ -90,8 +90,9 @@ fn near_wall(
     (closest, near)
 }
 
-/// A drop of radius [`DROP_R`] (R/d = n) hitting `target` at [`SPEED`].
-fn impact(n: usize, target: Target) -> Result<Impact, Error> {
+/// A drop of radius [`DROP_R`] (R/d = n) hitting `target` at [`SPEED`], with the wall guard
+/// at d/2 when `guard`.
+fn impact(n: usize, target: Target, guard: bool) -> Result<Impact, Error> {
     let d = DROP_R / n as f64;
     let (walls, top) = match target {
         Target::Solid => (sphere::<S>(DVec2::ZERO, SOLID_R, FluidSide::Outside, d, 3)?, SOLID_R),
@@ -118,12 +119,22 @@ fn impact(n: usize, target: Target) -> Result<Impact, Error> {
             density: RHO,
         })
         .collect();
-    let mut sim = SimulationBuilder::<S>::new(d)
+    let mut builder = SimulationBuilder::<S>::new(d);
+    if guard {
+        builder = builder.wall_guard(0.5);
+    }
+    let mut sim = builder
         .reference_density(RHO)
         .sound_speed(SOUND)
         .viscosity(ETA)
         .gravity(DVec2::new(0.0, -9.81))
         .negative_pressure(NegativePressure::ClampToZero)
+        // Artificial viscosity as in the dam break and the ribbed-wall sweep, and delta-SPH
+        // density diffusion: without both the drop driven into the 1 d gap at R/d = 10 jets
+        // into the wedge at 5.7 m/s (Mach 0.28), its pressure swings between 0 and 2.5 MPa,
+        // and it blows up (1.51 rho0) at step 330 (docs/robustness.md).
+        .artificial_viscosity(0.02)
+        .density_diffusion(0.1)
         .fluid_particles(&fluid)
         .wall(WallSet::new(walls.clone())?)
         .build()?;
@@ -133,7 +144,8 @@ fn impact(n: usize, target: Target) -> Result<Impact, Error> {
     let mut closest = f64::INFINITY;
     let mut inside = vec![false; fluid.len()];
     let mut check = |sim: &sph_sim::Simulation<S>| {
-        let (c, near) = near_wall(sim.fluid().pos(), &walls, 0.5 * d, &mut grid, &mut csr);
+        // The guard leaves particles at d/2 to round-off.
+        let (c, near) = near_wall(sim.fluid().pos(), &walls, 0.5 * d * (1.0 - 1e-9), &mut grid, &mut csr);
         closest = closest.min(c);
         for i in near {
             inside[i] = true;
@@ -168,12 +180,16 @@ fn impact(n: usize, target: Target) -> Result<Impact, Error> {
 }
 
 /// The `penetration` stress case (physics.md §C.5): a 2D slag drop (R = 2.5 mm, R/d =
-/// `resolution`, default 10; rho 2600 kg/m^3, eta 0.1 Pa s, c = 20 m/s, Adami walls) hitting at
+/// `resolution`, default 10; rho 2600 kg/m^3, eta 0.1 Pa s, c = 20 m/s, artificial viscosity
+/// alpha = 0.02, density diffusion delta = 0.1, Adami walls) hitting at
 /// 2 m/s a coke-like disc (R = 5 mm, 3 layers), the gap between two discs 1, 2 and 3 d apart,
-/// and flat plates of 3 and 2 layers, for 5 ms. No fluid particle may come closer than d/2 to a
-/// wall particle (the solid's face), and none may end beneath a plate. The 2-layer plate is the
-/// guard: its walls are thinner than the kernel support (2h = 2.3 d), and its figure shows what
-/// that costs.
+/// and flat plates of 3 and 2 layers, for 5 ms, with the wall guard at d/2
+/// ([`sph_sim::SimulationBuilder::wall_guard`]): no fluid particle may come closer than d/2
+/// to a wall particle (past the solid's face), and none may end beneath a plate. Each scene
+/// also runs without the guard, the negative control: its smallest distance (in d) and the
+/// particles that came inside are reported, not bounded (the lamella at the impact's contact
+/// line, at zero pressure, slides into the face). The 2-layer plate is thinner than the
+/// kernel support (2h = 2.3 d).
 pub(crate) fn penetration(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(10).clamp(4, 60);
     let mut out = Vec::new();
@@ -182,24 +198,35 @@ pub(crate) fn penetration(opts: &RunOptions) -> Vec<CaseResult> {
         [Target::Solid, Target::Gap(1), Target::Gap(2), Target::Gap(3), Target::Plate(3), Target::Plate(2)]
     {
         let name = target.name();
-        match impact(n, target) {
-            Ok(i) => {
-                let mut r =
-                    CaseResult::new(CASE, &format!("fluid_inside_solid_{name}_R{n}d"), i.inside as f64, 0.0);
-                r.measured = Some(i.closest);
-                out.push(r);
-                if let Target::Plate(_) = target {
-                    out.push(CaseResult::new(
-                        CASE,
-                        &format!("fluid_through_{name}_R{n}d"),
-                        i.leaked as f64,
-                        0.0,
-                    ));
+        for guard in [true, false] {
+            let tag = if guard { format!("{name}_R{n}d") } else { format!("{name}_R{n}d_unguarded") };
+            match impact(n, target, guard) {
+                Ok(i) => {
+                    let bound = if guard { 0.0 } else { f64::INFINITY };
+                    let mut r =
+                        CaseResult::new(CASE, &format!("fluid_inside_solid_{tag}"), i.inside as f64, bound);
+                    r.measured = Some(i.closest);
+                    out.push(r);
+                    if let Target::Plate(_) = target {
+                        out.push(CaseResult::new(
+                            CASE,
+                            &format!("fluid_through_{tag}"),
+                            i.leaked as f64,
+                            bound,
+                        ));
+                    }
+                    particles = particles.max(i.particles);
+                    steps += i.steps;
                 }
-                particles = particles.max(i.particles);
-                steps += i.steps;
+                Err(e) => {
+                    let mut r = failure(CASE, &tag, &*e);
+                    if !guard {
+                        // The control may blow up; that is its figure, reported.
+                        r[0].tolerance = f64::INFINITY;
+                    }
+                    out.extend(r);
+                }
             }
-            Err(e) => out.extend(failure(CASE, &name, &*e)),
         }
     }
     stamp(out, particles, steps)
