@@ -45,33 +45,66 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     ("cohesion-stability", "resting_ke_over_surface_energy_akinci_R8d_20000_steps", 4.8e-3),
 ];
 
+/// Checks every result: passes, or is a known miss no worse than its recorded bound (an
+/// infinite bound: still failing).
+fn check(results: Vec<sph_verify::CaseResult>, known: &[(&str, &str, f64)]) {
+    for r in results {
+        match known.iter().find(|(c, m, _)| *c == r.case && *m == r.metric) {
+            Some((_, _, bound)) if bound.is_infinite() => {
+                assert!(!r.passed, "{} {} now passes: remove it from the known misses", r.case, r.metric);
+            }
+            Some((_, _, bound)) => assert!(
+                r.value.is_finite() && r.value <= *bound,
+                "{} {}: value {:e} is worse than the recorded {:e}",
+                r.case,
+                r.metric,
+                r.value,
+                bound
+            ),
+            None => assert!(
+                r.passed,
+                "{} {}: value {:e} > tolerance {:e}",
+                r.case, r.metric, r.value, r.tolerance
+            ),
+        }
+    }
+}
+
 #[test]
 fn every_case_passes() {
     for case in registry() {
         let results = run_case(case, &RunOptions { resolution: case.quick, steps: None });
         assert!(!results.is_empty(), "{} produced no result", case.name);
-        for r in results {
-            let known = KNOWN_MISSES.iter().find(|(c, m, _)| *c == r.case && *m == r.metric);
-            match known {
-                Some((_, _, bound)) if bound.is_infinite() => {
-                    assert!(!r.passed, "{} {} now passes: remove it from KNOWN_MISSES", r.case, r.metric);
-                }
-                Some((_, _, bound)) => assert!(
-                    r.value.is_finite() && r.value <= *bound,
-                    "{} {}: value {:e} is worse than the recorded {:e}",
-                    r.case,
-                    r.metric,
-                    r.value,
-                    bound
-                ),
-                None => assert!(
-                    r.passed,
-                    "{} {}: value {:e} > tolerance {:e}",
-                    r.case, r.metric, r.value, r.tolerance
-                ),
-            }
-        }
+        check(results, KNOWN_MISSES);
     }
+}
+
+/// Stress tests that miss their bound at the quick resolution, with the measured value they
+/// must not get worse than (docs/robustness.md explains each).
+const STRESS_KNOWN_MISSES: &[(&str, &str, f64)] = &[
+    // The sessile Kondo drop (R/d = 5, sigma = 1 N/m, gravity) keeps spurious currents of a
+    // few mm/s and creeps: kinetic energy 6.8e-3 rho g R^3 and a centroid drift of 0.18 d
+    // over 2e4 steps (issue 5's pairwise-cohesion noise).
+    ("long-run", "ke_max_over_rho_g_H3_resting_drop_R5d_20000_steps", 7.5e-3),
+    ("long-run", "centroid_drift_over_d_resting_drop_R5d_20000_steps", 0.2),
+    // The Newtonian block's front (the spill over the first rib, 95th percentile of x) moves
+    // 24 % between c = 40 and 80 m/s at 6 particles across (9.5 % at 12).
+    ("sound-speed", "front_advance_rel_change_c40_to_c80_tau0", 0.27),
+];
+
+#[test]
+fn the_stress_suite_passes_at_its_quick_tier() {
+    for case in sph_verify::stress_registry() {
+        // The shared cases ran in `every_case_passes`.
+        if sph_verify::find(case.name).is_some() {
+            continue;
+        }
+        let results = run_case(case, &RunOptions { resolution: case.quick, steps: None });
+        assert!(!results.is_empty(), "{} produced no result", case.name);
+        check(results, STRESS_KNOWN_MISSES);
+    }
+    assert_eq!(sph_verify::stress_registry().len(), 9);
+    assert!(sph_verify::find_stress("penetration").is_some() && sph_verify::find_stress("nope").is_none());
 }
 
 #[test]

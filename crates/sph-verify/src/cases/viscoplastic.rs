@@ -325,7 +325,8 @@ pub(crate) fn yield_sweep(opts: &RunOptions) -> Vec<CaseResult> {
 pub(crate) struct RibbedRun {
     /// Fraction of the fluid still behind the first rib after 0.1 s.
     pub retained: f64,
-    /// The front (largest x of the fluid) after 0.1 s, m.
+    /// The front after 0.1 s: the 95th percentile of the fluid's x (single spray particles
+    /// left out), m.
     pub front: f64,
     /// Particles with eta outside [eta_B, eta0].
     pub outside: usize,
@@ -421,7 +422,11 @@ pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error:
         .count();
     Ok(RibbedRun {
         retained: kept as f64 / f.len() as f64,
-        front: f.pos().iter().map(|x| x.x).fold(f64::MIN, f64::max),
+        front: {
+            let mut x: Vec<f64> = f.pos().iter().map(|x| x.x).collect();
+            x.sort_by(f64::total_cmp);
+            x[(0.95 * (x.len() - 1) as f64).round() as usize]
+        },
         outside,
         particles: f.len(),
         steps: sim.steps(),

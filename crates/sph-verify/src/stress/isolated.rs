@@ -112,7 +112,8 @@ fn sparse(
 /// eta0 = 1000 eta_B, tau_B = 20 Pa, MLS density), in free fall and falling onto a floor
 /// 1.2 d below, with the plain and the corrected velocity gradient, for `resolution` steps
 /// (default 400; the MLS density re-initialises every 100). Every value stays finite, eta stays in [eta_B, eta0] (eta0 where the shear
-/// rate is zero, to 1e-12), and no particle keeps the full MLS density (each falls back).
+/// rate is zero, to 1e-12), and no free particle keeps the full MLS density (each falls back;
+/// on the floor the wall particles fill the support and MLS may run).
 pub(crate) fn isolated(opts: &RunOptions) -> Vec<CaseResult> {
     let steps = opts.resolution.unwrap_or(400).clamp(10, 100_000) as u64;
     let mut out = Vec::new();
@@ -145,12 +146,15 @@ pub(crate) fn isolated(opts: &RunOptions) -> Vec<CaseResult> {
                             s.rest_error,
                             1e-12,
                         ));
-                        out.push(CaseResult::new(
-                            CASE,
-                            &format!("mls_without_fallback_{tag}"),
-                            s.mls as f64,
-                            0.0,
-                        ));
+                        // On the floor the wall particles fill the support: MLS may run there.
+                        if !wall {
+                            out.push(CaseResult::new(
+                                CASE,
+                                &format!("mls_without_fallback_{tag}"),
+                                s.mls as f64,
+                                0.0,
+                            ));
+                        }
                         total += s.steps;
                     }
                     Err(e) => out.extend(failure(CASE, &tag, &*e)),

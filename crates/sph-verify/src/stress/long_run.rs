@@ -76,14 +76,17 @@ fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
 /// The `long-run` stress case (physics.md §C.4): the 2D hydrostatic tank of the `hydrostatic`
 /// case (`resolution` particles over the 0.1 m depth, default 20) and a resting drop (the
 /// `contact-angle` scene at 90 degrees, R = 5 mm, R/d = resolution / 2, Kondo sigma = 1 N/m,
-/// with gravity) each run for `steps` steps (default 1e5; 1e6 with `--steps 1000000`). Over the
+/// with gravity) each run for `steps` steps (default 1e5, 2e4 below 20 particles over the depth;
+/// 1e6 with `--steps 1000000`). Over the
 /// steps after the first 20 % (the settling of the initial state): the kinetic energy stays
 /// below 1e-6 rho g H^3 per unit depth (H the depth or the drop radius), the fluid centroid
 /// moves less than 0.1 d, and the kinetic energy of the last quarter is not above that of the
 /// first (no slow heating).
 pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(20).clamp(6, 100);
-    let steps = opts.steps.unwrap_or(100_000).max(4 * EVERY);
+    // The quick tier (resolution below the default) runs 2e4 steps unless told otherwise.
+    let default_steps = if n < 20 { 20_000 } else { 100_000 };
+    let steps = opts.steps.unwrap_or(default_steps).max(4 * EVERY);
     let mut out = Vec::new();
     let mut particles = 0;
     let tank = (|| -> Result<Window, Error> {
