@@ -72,6 +72,42 @@ impl Csr {
             && self.indices.iter().all(|&j| (j as usize) < num_sources)
     }
 
+    /// Writes the transpose of this list into `out`: for each of `num_sources` sources `j`, the
+    /// targets `i` that list `j`, ascending (a counting sort, O(pairs), reusing `out`'s
+    /// allocations). For a symmetric neighbor criterion (the same radius both ways, no
+    /// periodic axes) this is exactly the list a query with the roles swapped returns, at a
+    /// fraction of its cost. Indices at or above `num_sources` are a caller bug and are
+    /// skipped.
+    pub fn transpose_into(&self, num_sources: usize, out: &mut Csr) {
+        let (offsets, indices) = out.parts_mut();
+        offsets.clear();
+        offsets.resize(num_sources + 1, 0);
+        for &j in &self.indices {
+            if let Some(c) = offsets.get_mut(j as usize + 1) {
+                *c += 1;
+            }
+        }
+        for k in 0..num_sources {
+            offsets[k + 1] += offsets[k];
+        }
+        indices.clear();
+        indices.resize(offsets[num_sources], 0);
+        // Fill cursors: reuse the offsets, shifted back at the end.
+        for i in 0..self.num_targets() {
+            for &j in self.neighbors(i) {
+                let j = j as usize;
+                if j < num_sources {
+                    indices[offsets[j]] = i as u32;
+                    offsets[j] += 1;
+                }
+            }
+        }
+        for k in (1..=num_sources).rev() {
+            offsets[k] = offsets[k - 1];
+        }
+        offsets[0] = 0;
+    }
+
     /// Bytes held by the two arrays' allocations.
     pub fn allocated_bytes(&self) -> usize {
         self.offsets.capacity() * size_of::<usize>() + self.indices.capacity() * size_of::<u32>()

@@ -74,6 +74,33 @@ proptest! {
         check::<D3<f64>>(&pts, Some(&tgt), radius, periodic_box::<D3<f64>>(flags))?;
     }
 
+    /// The transpose of a cross-set list is the list of the swapped query, exactly (the
+    /// simulation builds a wall's wall-to-fluid list this way).
+    #[test]
+    fn transpose_equals_the_swapped_query(
+        src in points(0..400, -1.0, 1.0),
+        tgt in points(0..300, -1.5, 1.5),
+        radius in 0.05f64..0.5,
+    ) {
+        fn swapped<S: Space>(src: &[[f64; 3]], tgt: &[[f64; 3]], radius: f64) -> Result<(), TestCaseError> {
+            let (a, b) = (to_vecs::<S>(src), to_vecs::<S>(tgt));
+            let r = real::<S>(radius);
+            let (mut ga, mut gb) = (CellGrid::<S>::new(r, Periodicity::none()).unwrap(), CellGrid::<S>::new(r, Periodicity::none()).unwrap());
+            ga.rebuild(&a).unwrap();
+            gb.rebuild(&b).unwrap();
+            let (mut b_to_a, mut a_to_b, mut t) = (Csr::new(), Csr::new(), Csr::new());
+            ga.query_into(&b, Par::Seq, &mut b_to_a).unwrap();
+            gb.query_into(&a, Par::Seq, &mut a_to_b).unwrap();
+            b_to_a.transpose_into(a.len(), &mut t);
+            prop_assert!(t.check(b.len()));
+            prop_assert_eq!(&t, &a_to_b);
+            Ok(())
+        }
+        swapped::<D2<f64>>(&src, &tgt, radius)?;
+        swapped::<D3<f64>>(&src, &tgt, radius)?;
+        swapped::<D3<f32>>(&src, &tgt, radius)?;
+    }
+
     /// Sparse sets in a large domain stay correct (the grid widens its cells).
     #[test]
     fn sparse_far_apart(pts in points(1..50, -1e4, 1e4), radius in 0.5f64..2.0) {

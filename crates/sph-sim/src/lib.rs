@@ -71,7 +71,7 @@ pub use config::{
     Quarantined, Shifting, TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean,
 };
 pub use error::{BuildError, StepError};
-pub use sim::{Simulation, StepReport};
+pub use sim::{Simulation, StageTimes, StepReport};
 pub use sph_core::glam;
 
 pub use sph_boundary as boundary;

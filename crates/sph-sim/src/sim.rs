@@ -104,6 +104,8 @@ pub struct Simulation<
     pub(crate) initial_dt: f64,
     /// Particles removed under [`crate::BlowUp::Quarantine`], in order.
     pub(crate) quarantined: Vec<crate::Quarantined>,
+    /// Profiling: time per stage.
+    pub(crate) stage_times: StageTimes,
 }
 
 /// The fluid-wide quantities of one state, from [`Simulation::summarise`].
@@ -190,6 +192,7 @@ where
             limits: Limits::NONE,
             initial_dt: f64::INFINITY,
             quarantined: Vec::new(),
+            stage_times: StageTimes::default(),
         }
     }
 
@@ -597,6 +600,7 @@ where
     /// walls or when `all_walls`, the wall grid and a dynamic wall's own lists).
     pub(crate) fn rebuild_neighbors(&mut self, all_walls: bool) -> Result<(), StepError> {
         let par = self.params.par;
+        let periodic = self.params.periodic.any();
         self.grid.rebuild(self.fluid.pos())?;
         self.grid.query_into(self.fluid.pos(), par, &mut self.neighbors)?;
         for w in &mut self.walls {
@@ -607,7 +611,13 @@ where
                 }
             }
             w.grid.query_into(self.fluid.pos(), par, &mut w.from_fluid)?;
-            self.grid.query_into(w.particles.pos(), par, &mut w.to_fluid)?;
+            if periodic {
+                self.grid.query_into(w.particles.pos(), par, &mut w.to_fluid)?;
+            } else {
+                // The same pairs (symmetric criterion, same radius), without a query of every
+                // wall particle against the fluid grid: exactly the query's list.
+                w.from_fluid.transpose_into(w.particles.len(), &mut w.to_fluid);
+            }
         }
         Ok(())
     }
@@ -616,14 +626,25 @@ where
     /// drifted (for the continuity equation); `None` when evaluating without a step.
     pub(crate) fn refresh(&mut self, dt: Option<f64>) -> Result<(), StepError> {
         let par = self.params.par;
+        let mut clock = std::time::Instant::now();
+        let mut lap = |slot: &mut f64| {
+            let now = std::time::Instant::now();
+            *slot += (now - clock).as_secs_f64();
+            clock = now;
+        };
         self.rebuild_neighbors(false)?;
+        lap(&mut self.stage_times.neighbors);
         self.update_density(dt);
+        lap(&mut self.stage_times.density);
         self.update_pressure();
         self.update_walls();
+        lap(&mut self.stage_times.walls);
         if !R::CONSTANT {
             self.update_viscosity();
+            lap(&mut self.stage_times.viscosity);
         }
         self.update_accelerations();
+        lap(&mut self.stage_times.forces);
         let mut ctx = sph_core::PassContext::new(
             &mut self.fluid,
             &self.neighbors,
@@ -632,7 +653,65 @@ where
             par,
         );
         self.extra.run(&mut ctx)?;
+        lap(&mut self.stage_times.passes);
         self.fresh = true;
         Ok(())
+    }
+
+    /// Wall-clock time spent in each stage of the state evaluation since the build or the last
+    /// [`reset_stage_times`](Self::reset_stage_times), for profiling (not part of the state).
+    pub fn stage_times(&self) -> StageTimes {
+        self.stage_times
+    }
+
+    /// Zeroes [`stage_times`](Self::stage_times).
+    pub fn reset_stage_times(&mut self) {
+        self.stage_times = StageTimes::default();
+    }
+
+    /// The current neighbor-list sizes: fluid-fluid pairs (each particle with itself
+    /// included), fluid-wall pairs (fluid targets) and wall-fluid pairs (wall targets).
+    pub fn neighbour_counts(&self) -> (u64, u64, u64) {
+        let ff = self.neighbors.indices().len() as u64;
+        let fw: u64 = self.walls.iter().map(|w| w.from_fluid.indices().len() as u64).sum();
+        let wf: u64 = self.walls.iter().map(|w| w.to_fluid.indices().len() as u64).sum();
+        (ff, fw, wf)
+    }
+
+    /// Neighbor-pair evaluations one state evaluation makes with the current lists, counting
+    /// every pass over them: the continuity (or summation) density and the accelerations each
+    /// visit every fluid-fluid and fluid-wall pair, the wall extrapolation every wall-fluid
+    /// pair, and the shear-rate sweep (non-constant rheology) the fluid-fluid and fluid-wall
+    /// pairs again. The MLS re-initialisation's extra pass every `reinit_every` steps is not
+    /// counted.
+    pub fn pair_evaluations(&self) -> u64 {
+        let (ff, fw, wf) = self.neighbour_counts();
+        let sweeps = if R::CONSTANT { 2 } else { 3 };
+        sweeps * (ff + fw) + wf
+    }
+}
+
+/// Cumulative wall-clock seconds per stage of the state evaluation
+/// ([`Simulation::stage_times`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// Neighbor search (fluid grid and lists, wall lists), s.
+    pub neighbors: f64,
+    /// Density (continuity or summation, MLS re-initialisation, dynamic walls), s.
+    pub density: f64,
+    /// Pressure from the equation of state and the wall extrapolation, s.
+    pub walls: f64,
+    /// Shear rate and viscosity (non-constant rheology only), s.
+    pub viscosity: f64,
+    /// Accelerations (pressure, viscous, surface tension, gravity, external), s.
+    pub forces: f64,
+    /// The user's extra passes, s.
+    pub passes: f64,
+}
+
+impl StageTimes {
+    /// The sum of the stages, s.
+    pub fn total(&self) -> f64 {
+        self.neighbors + self.density + self.walls + self.viscosity + self.forces + self.passes
     }
 }

@@ -23,6 +23,7 @@ use serde::Serialize;
 
 pub mod cases;
 mod stress;
+pub mod throughput;
 
 /// One line of a verification report: a metric, its measured error, and its tolerance.
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -1,9 +1,12 @@
 //! The verification runner:
-//! `sph-verify [stress] [CASE...] [--resolution N] [--steps N] [--quick] [--json | --markdown] [--list]`.
+//! `sph-verify [stress] [CASE...] [--resolution N] [--steps N] [--quick] [--json | --markdown] [--list]`,
+//! and the throughput bench:
+//! `sph-verify throughput [--precision f32|f64] [--h-ratio R] [--threads 1,2] [--spacing D] [--steps N] [--json]`.
 
 use std::process::ExitCode;
 
 use clap::Parser;
+use sph_verify::throughput::{Precision, ThroughputOptions, throughput};
 use sph_verify::{Case, CaseResult, RunOptions, registry, run_case, stress_registry};
 
 /// Runs the reference cases of physics.md §B (or, after the word `stress`, the stress tests of
@@ -36,7 +39,109 @@ struct Cli {
     list: bool,
 }
 
+/// The throughput bench of the peers' 3D dam break (shared/peers/README.md): fluid
+/// particle-steps and neighbor-pair evaluations per second, memory per particle, time per
+/// stage, for each thread count, and the speed-up over the first.
+#[derive(Parser, Debug)]
+#[command(name = "sph-verify throughput")]
+struct ThroughputCli {
+    /// Precision.
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    precision: PrecisionArg,
+    /// h/d (1.15 the paper's; 1.3 comparable to the DualSPHysics row).
+    #[arg(long, default_value_t = 1.15)]
+    h_ratio: f64,
+    /// Thread counts to run, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [1usize, 2])]
+    threads: Vec<usize>,
+    /// Particle spacing, m (0.025: 64,000 fluid particles; 0.01: 1e6).
+    #[arg(long, default_value_t = 0.025)]
+    spacing: f64,
+    /// Timed steps (after 20 warm-up steps).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    steps: u64,
+    /// One JSON object per run instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum PrecisionArg {
+    F32,
+    F64,
+}
+
+fn throughput_main(args: &[String]) -> ExitCode {
+    let cli = ThroughputCli::parse_from(
+        std::iter::once("sph-verify throughput".to_owned()).chain(args.iter().cloned()),
+    );
+    let precision = match cli.precision {
+        PrecisionArg::F32 => Precision::F32,
+        PrecisionArg::F64 => Precision::F64,
+    };
+    let mut first: Option<f64> = None;
+    for &threads in &cli.threads {
+        let options = ThroughputOptions {
+            precision,
+            h_ratio: cli.h_ratio,
+            spacing: cli.spacing,
+            threads,
+            steps: cli.steps,
+            ..ThroughputOptions::default()
+        };
+        let r = match throughput(&options) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: throughput run ({threads} threads): {e}");
+                return ExitCode::from(1);
+            }
+        };
+        let speedup = first.map(|f| r.particle_steps_per_s / f);
+        first.get_or_insert(r.particle_steps_per_s);
+        if cli.json {
+            let mut v = match serde_json::to_value(&r) {
+                Ok(v) => v,
+                Err(e) => {
+                    eprintln!("error: cannot serialise the result: {e}");
+                    return ExitCode::from(1);
+                }
+            };
+            if let (Some(s), Some(map)) = (speedup, v.as_object_mut()) {
+                map.insert(format!("speedup_vs_{}_threads", cli.threads[0]), s.into());
+            }
+            println!("{v}");
+        } else {
+            println!(
+                "{:?} h/d {} threads {}: {} fluid + {} wall particles, {} steps in {:.2} s: {:.3e} particle-steps/s, {:.3e} pair evaluations/s, {:.1} neighbours, {:.0} B/particle (peak {:.0} MiB){}",
+                r.precision,
+                r.h_ratio,
+                r.threads,
+                r.fluid_particles,
+                r.wall_particles,
+                r.steps,
+                r.wall_s,
+                r.particle_steps_per_s,
+                r.pair_evals_per_s,
+                r.neighbours_per_fluid,
+                r.bytes_per_particle,
+                r.peak_rss_mib,
+                speedup.map_or(String::new(), |s| format!(", speed-up {s:.2}"))
+            );
+            let st = &r.stages;
+            println!(
+                "  stages: neighbors {:.2} s, density {:.2} s, walls {:.2} s, forces {:.2} s, other {:.2} s",
+                st.neighbors_s, st.density_s, st.walls_s, st.forces_s, st.other_s
+            );
+        }
+    }
+    ExitCode::SUCCESS
+}
+
 fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().is_some_and(|a| a == "throughput") {
+        return throughput_main(&args[1..]);
+    }
     let cli = Cli::parse();
     let (suite, names): (&[Case], &[String]) = match cli.cases.split_first() {
         Some((first, rest)) if first == "stress" => (stress_registry(), rest),
