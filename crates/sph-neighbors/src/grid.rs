@@ -47,6 +47,8 @@ pub struct CellGrid<S: Space> {
     origin: S::Vector,
     inv_cell: S::Vector,
     dims: [usize; 3],
+    /// Cells to visit either side of a point's own, per axis: ceil(radius / cell width), 1 or 2.
+    reach: [i64; 3],
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
@@ -56,10 +58,10 @@ pub struct CellGrid<S: Space> {
     num_sources: usize,
 }
 
-/// Cell coordinates to visit along one axis: up to three distinct values.
+/// Cell coordinates to visit along one axis: up to five distinct values.
 #[derive(Clone, Copy)]
 struct AxisCells {
-    c: [usize; 3],
+    c: [usize; 5],
     n: usize,
 }
 
@@ -86,6 +88,7 @@ impl<S: Space> CellGrid<S> {
             origin: S::Vector::ZERO,
             inv_cell: S::Vector::splat(radius.recip()),
             dims: [1; 3],
+            reach: [1; 3],
             cell_start: vec![0, 0],
             sorted: Vec::new(),
             cell_of: Vec::new(),
@@ -222,7 +225,9 @@ impl<S: Space> CellGrid<S> {
         // Keep the cell count near the particle count even for sparse sets: widen cells until
         // the grid has at most about 4 cells per source.
         let cap = 4 * sources.len() + 4096;
-        let mut scale = S::Real::ONE;
+        // Cells half the radius wide (a 5^D stencil scans about 0.58 of the 3^D stencil's
+        // volume at full width), widened for sparse sets.
+        let mut scale = S::Real::HALF;
         loop {
             let width = self.radius * scale;
             let mut total = 1usize;
@@ -243,6 +248,8 @@ impl<S: Space> CellGrid<S> {
                 self.origin[k] = origin;
                 self.inv_cell[k] = cell.recip();
                 self.dims[k] = dims;
+                // Slack so that a radius of exactly two cells (to round-off) reaches two.
+                self.reach[k] = ((self.radius / cell).to_f64() * (1.0 - 1e-9)).ceil().clamp(1.0, 2.0) as i64;
                 total = total.saturating_mul(dims);
             }
             if total <= cap {
@@ -271,7 +278,7 @@ impl<S: Space> CellGrid<S> {
 
     #[inline]
     fn axis_cells(&self, x: S::Vector, k: usize) -> AxisCells {
-        let mut out = AxisCells { c: [0; 3], n: 0 };
+        let mut out = AxisCells { c: [0; 5], n: 0 };
         if k >= S::DIM {
             out.n = 1;
             return out;
@@ -279,7 +286,8 @@ impl<S: Space> CellGrid<S> {
         let d = self.dims[k] as i64;
         let periodic = self.periodic.is_periodic(k);
         let c = if periodic { self.coord(x, k).clamp(0, d - 1) } else { self.coord(x, k) };
-        for off in -1..=1 {
+        let reach = self.reach[k];
+        for off in -reach..=reach {
             let mut v = c + off;
             if periodic {
                 v = v.rem_euclid(d);
@@ -303,13 +311,26 @@ impl<S: Space> CellGrid<S> {
         for &cz in &ax[2].c[..ax[2].n] {
             for &cy in &ax[1].c[..ax[1].n] {
                 let row = (cz * self.dims[1] + cy) * self.dims[0];
-                for &cx in &ax[0].c[..ax[0].n] {
-                    let cell = row + cx;
-                    let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+                let xs = &ax[0].c[..ax[0].n];
+                if xs.is_empty() {
+                    continue;
+                }
+                // Consecutive x cells are contiguous in the cell order: one range for the row.
+                let consecutive = xs.windows(2).all(|w| w[1] == w[0] + 1);
+                let mut scan = |first: usize, last: usize| {
+                    let range =
+                        self.cell_start[row + first] as usize..self.cell_start[row + last + 1] as usize;
                     for (&j, &y) in self.sorted[range.clone()].iter().zip(&self.sorted_pos[range]) {
                         if self.periodic.displacement(x, y).length_squared() < self.radius2 {
                             f(j);
                         }
+                    }
+                };
+                if consecutive {
+                    scan(xs[0], xs[xs.len() - 1]);
+                } else {
+                    for &cx in xs {
+                        scan(cx, cx);
                     }
                 }
             }
