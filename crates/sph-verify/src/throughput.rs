@@ -128,12 +128,14 @@ pub fn throughput(options: &ThroughputOptions) -> Result<ThroughputResult, Error
     pool.install(|| run().map_err(|e| e.to_string())).map_err(Into::into)
 }
 
-fn dam_break<S: Space>(o: &ThroughputOptions) -> Result<ThroughputResult, Error> {
-    let before = rss().map_or(0.0, |r| r.0);
+/// The peers' 3D dam break at `o`'s spacing and h/d (precision from `S`): z up, the tank
+/// x in [-2, 2], y in [-0.75, 0.75], z in [0, 3] m with walls (layers covering the support) on
+/// the floor and the four sides, the 1 m column x in [-2, -1], y in [-0.5, 0.5], z in [0, 1] on
+/// a lattice of spacing d, rho0 = 1000 kg/m^3, c0 = 10 sqrt(2 g H) = 44.3 m/s, eta =
+/// 1e-3 Pa s, negative pressure clamped to zero, adaptive dt, rayon. For benches.
+pub fn dam_break_scene<S: Space>(o: &ThroughputOptions) -> Result<sph_sim::Simulation<S>, Error> {
     let d = o.spacing;
     let n = (1.0 / d).round() as usize;
-    // z is up: the tank x in [-2, 2], y in [-0.75, 0.75], z in [0, 3]; the column x in
-    // [-2, -1], y in [-0.5, 0.5], z in [0, 1].
     let v = |x: f64, y: f64, z: f64| {
         let mut p = S::Vector::ZERO;
         p[0] = S::Real::from_f64(x);
@@ -143,16 +145,9 @@ fn dam_break<S: Space>(o: &ThroughputOptions) -> Result<ThroughputResult, Error>
     };
     let fluid = lattice::cell_centred_lattice::<S>(v(-2.0, -0.5, 0.0), [n, n, n], S::Real::from_f64(d));
     let layers = layers_for_support(2.0 * o.h_ratio * d, d)?;
-    let walls = box_walls::<S>(
-        v(-2.0, -0.75, 0.0),
-        v(2.0, 0.75, 3.0),
-        S::Real::from_f64(d),
-        layers,
-        Faces::open_top::<S>(),
-    )?;
-    let (nf, nw) = (fluid.len(), walls.len());
+    let walls = box_walls::<S>(v(-2.0, -0.75, 0.0), v(2.0, 0.75, 3.0), S::Real::from_f64(d), layers, Faces::open_top::<S>())?;
     let height = 1.0;
-    let mut sim = SimulationBuilder::<S>::new(d)
+    Ok(SimulationBuilder::<S>::new(d)
         .smoothing_ratio(o.h_ratio)
         .reference_density(1000.0)
         .sound_speed(10.0 * (2.0 * 9.81 * height).sqrt())
@@ -162,8 +157,14 @@ fn dam_break<S: Space>(o: &ThroughputOptions) -> Result<ThroughputResult, Error>
         .par(Par::Rayon)
         .fluid_positions(&fluid)
         .wall(WallSet::new(walls)?)
-        .build()?;
-    drop(fluid);
+        .build()?)
+}
+
+fn dam_break<S: Space>(o: &ThroughputOptions) -> Result<ThroughputResult, Error> {
+    let before = rss().map_or(0.0, |r| r.0);
+    let mut sim = dam_break_scene::<S>(o)?;
+    let nf = sim.fluid().len();
+    let nw = sim.wall(0).map_or(0, sph_sim::core::Particles::len);
     for _ in 0..o.warm {
         sim.step()?;
     }
