@@ -151,20 +151,20 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
         let mut m = S::Matrix::ZERO;
         let mut g = S::Matrix::ZERO;
         let mut diffuse = S::Real::ZERO;
-        let v_i = target_vel[i];
         for (k, (set, vel)) in sets.iter().enumerate() {
             for &j in set.neighbors.neighbors(i) {
                 let j = j as usize;
                 let x_ij = periodic.displacement(x_i, set.pos[j]);
                 let r2 = x_ij.length_squared();
-                // V_j grad_i W_ij: the volume goes on the vector (D products, not D^2).
-                let vgrad = x_ij * (kernel.grad_factor(r2.sqrt()) * (set.mass[j] / set.density[j]));
-                m = m + S::Matrix::outer(vgrad, -x_ij);
-                g = g + S::Matrix::outer(vel[j] - v_i, vgrad);
+                let grad = x_ij * kernel.grad_factor(r2.sqrt());
+                let vol = set.mass[j] / set.density[j];
+                m = m + S::Matrix::outer(grad, -x_ij).scale(vol);
+                g = g + S::Matrix::outer(vel[j] - target_vel[i], grad).scale(vol);
                 if let (0, Some((_, eps))) = (k, diffusion) {
                     // 2 (rho_j - rho_i) (x_ji . grad_i W) / (r^2 + eps) V_j.
-                    diffuse -=
-                        S::Real::TWO * (set.density[j] - target_density[i]) * x_ij.dot(vgrad) / (r2 + eps);
+                    diffuse -= S::Real::TWO * (set.density[j] - target_density[i]) * x_ij.dot(grad)
+                        / (r2 + eps)
+                        * vol;
                 }
             }
         }
