@@ -145,7 +145,13 @@ pub fn dam_break_scene<S: Space>(o: &ThroughputOptions) -> Result<sph_sim::Simul
     };
     let fluid = lattice::cell_centred_lattice::<S>(v(-2.0, -0.5, 0.0), [n, n, n], S::Real::from_f64(d));
     let layers = layers_for_support(2.0 * o.h_ratio * d, d)?;
-    let walls = box_walls::<S>(v(-2.0, -0.75, 0.0), v(2.0, 0.75, 3.0), S::Real::from_f64(d), layers, Faces::open_top::<S>())?;
+    let walls = box_walls::<S>(
+        v(-2.0, -0.75, 0.0),
+        v(2.0, 0.75, 3.0),
+        S::Real::from_f64(d),
+        layers,
+        Faces::open_top::<S>(),
+    )?;
     let height = 1.0;
     Ok(SimulationBuilder::<S>::new(d)
         .smoothing_ratio(o.h_ratio)
