@@ -1,6 +1,6 @@
 //! The stages of one state evaluation: density, pressure, wall states, accelerations.
 
-use sph_boundary::{FluidView, Slip, WallMotion, WallTreatment, adami_extrapolate_into};
+use sph_boundary::{FluidView, WallMotion, WallTreatment, adami_extrapolate_into};
 use sph_core::{Pass, Real, Space, Vector};
 use sph_eos::EquationOfState;
 use sph_kernels::{
@@ -15,6 +15,24 @@ use crate::forces::{ForceInputs, SetView, accelerations_into, continuity_into};
 use crate::sim::{Params, Simulation};
 use crate::wall::Wall;
 use crate::{DensityMode, NegativePressure, VelocityGradient};
+
+/// Calls `f` with `first` followed by `rest` as one slice: on the stack for up to seven more
+/// items (the fluid and its wall sets in any usual scene), so that a step does not allocate.
+fn with_slice<T: Clone, R>(first: T, rest: impl ExactSizeIterator<Item = T>, f: impl FnOnce(&[T]) -> R) -> R {
+    const INLINE: usize = 8;
+    if rest.len() < INLINE {
+        let mut buf: [T; INLINE] = core::array::from_fn(|_| first.clone());
+        let mut n = 1;
+        for x in rest {
+            buf[n] = x;
+            n += 1;
+        }
+        f(&buf[..n])
+    } else {
+        let all: Vec<T> = core::iter::once(first).chain(rest).collect();
+        f(&all)
+    }
+}
 
 /// `p = p_EOS(rho) + p_background`, clamped at zero when asked.
 pub(crate) fn pressure_of<S: Space, E: EquationOfState<S::Real>>(
@@ -66,37 +84,36 @@ where
         self.rho_prev.clear();
         self.rho_prev.extend_from_slice(self.fluid.density());
         let cols = self.fluid.split_mut();
-        let mut sources = Vec::with_capacity(1 + self.walls.len());
-        sources.push(SourceSet {
+        let fluid = SourceSet {
             pos: &*cols.pos,
             mass: &*cols.mass,
             density: &self.rho_prev,
             neighbors: &self.neighbors,
-        });
-        sources.extend(self.walls.iter().map(Wall::source));
-        let hood = Neighborhood { targets: &*cols.pos, sources: &sources, periodic: &self.params.periodic };
-        // Lengths agree by construction, so these sweeps cannot fail.
-        if mls {
-            let _ =
-                mls_density_into(&self.kernel, &hood, &self.params.mls, par, cols.density, &mut self.method);
-            // Optionally, particles with a wall in their support keep the continuity density:
-            // re-initialising them drives a slow near-wall instability in resting fluid
-            // (docs/verification.md), while splashing flows along a wall need the filter.
-            if !self.params.reinit_near_walls && !self.walls.is_empty() {
-                for (i, rho) in cols.density.iter_mut().enumerate() {
-                    if self
-                        .walls
-                        .iter()
-                        .any(|w| !sph_core::NeighborList::neighbors(&w.from_fluid, i).is_empty())
-                    {
-                        *rho = self.rho_prev[i];
+        };
+        let (walls, params, kernel) = (&self.walls, &self.params, &self.kernel);
+        let (rho_prev, method) = (&self.rho_prev, &mut self.method);
+        with_slice(fluid, walls.iter().map(Wall::source), |sources| {
+            let hood = Neighborhood { targets: &*cols.pos, sources, periodic: &params.periodic };
+            // Lengths agree by construction, so these sweeps cannot fail.
+            if mls {
+                let _ = mls_density_into(kernel, &hood, &params.mls, par, cols.density, method);
+                // Optionally, particles with a wall in their support keep the continuity
+                // density: re-initialising them drives a slow near-wall instability in resting
+                // fluid (docs/verification.md), while splashing flows along a wall need the filter.
+                if !params.reinit_near_walls && !walls.is_empty() {
+                    for (i, rho) in cols.density.iter_mut().enumerate() {
+                        if walls
+                            .iter()
+                            .any(|w| !sph_core::NeighborList::neighbors(&w.from_fluid, i).is_empty())
+                        {
+                            *rho = rho_prev[i];
+                        }
                     }
                 }
+            } else {
+                let _ = summation_density_into(kernel, &hood, par, cols.density);
             }
-        } else {
-            let _ = summation_density_into(&self.kernel, &hood, par, cols.density);
-        }
-        drop(sources);
+        });
         self.update_dynamic_walls(dt, mls);
     }
 
@@ -104,7 +121,6 @@ where
         let n = self.fluid.len();
         self.drho.resize(n, S::Real::ZERO);
         let fl = &self.fluid;
-        let mut sets = Vec::with_capacity(1 + self.walls.len());
         let fluid_view = SetView {
             pos: fl.pos(),
             vel: fl.vel(),
@@ -114,38 +130,27 @@ where
             neighbors: &self.neighbors,
             viscous: true,
         };
-        sets.push((fluid_view, fl.vel()));
-        for w in &self.walls {
-            let p = &w.particles;
-            let view = SetView {
-                pos: p.pos(),
-                vel: p.vel(),
-                mass: p.mass(),
-                density: p.density(),
-                pressure: p.pressure(),
-                neighbors: &w.from_fluid,
-                viscous: false,
-            };
-            sets.push((view, p.vel()));
-        }
         let correction = Some(crate::CONTINUITY_MAX_CONDITION);
-        continuity_into(
-            &self.kernel,
-            &self.params.periodic,
-            fl.pos(),
-            fl.vel(),
-            fl.density(),
-            &sets,
-            correction,
-            (self.params.diffusion > 0.0).then(|| {
-                let h = self.params.h;
-                let dhc = self.params.diffusion * h * self.eos.reference_sound_speed().to_f64();
-                (S::Real::from_f64(dhc), S::Real::from_f64(0.01 * h * h))
-            }),
-            self.params.par,
-            &mut self.drho,
-        );
-        drop(sets);
+        let diffusion = (self.params.diffusion > 0.0).then(|| {
+            let h = self.params.h;
+            let dhc = self.params.diffusion * h * self.eos.reference_sound_speed().to_f64();
+            (S::Real::from_f64(dhc), S::Real::from_f64(0.01 * h * h))
+        });
+        let (kernel, params, drho) = (&self.kernel, &self.params, &mut self.drho);
+        with_slice((fluid_view, fl.vel()), self.walls.iter().map(Wall::continuity_view), |sets| {
+            continuity_into(
+                kernel,
+                &params.periodic,
+                fl.pos(),
+                fl.vel(),
+                fl.density(),
+                sets,
+                correction,
+                diffusion,
+                params.par,
+                drho,
+            );
+        });
         let dt = S::Real::from_f64(dt);
         let cols = self.fluid.split_mut();
         for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
@@ -259,31 +264,25 @@ where
         self.shear.resize(n, S::Real::ZERO);
         self.eta.resize(n, S::Real::ZERO);
         let fl = &self.fluid;
-        let mut sources = Vec::with_capacity(1 + self.walls.len());
-        let mut velocities: Vec<&[S::Vector]> = Vec::with_capacity(1 + self.walls.len());
-        sources.push(SourceSet {
-            pos: fl.pos(),
-            mass: fl.mass(),
-            density: fl.density(),
-            neighbors: &self.neighbors,
-        });
-        velocities.push(fl.vel());
-        for w in &self.walls {
-            sources.push(w.source());
-            velocities.push(&w.visc_vel);
-        }
-        let hood = Neighborhood { targets: fl.pos(), sources: &sources, periodic: &self.params.periodic };
+        let fluid =
+            SourceSet { pos: fl.pos(), mass: fl.mass(), density: fl.density(), neighbors: &self.neighbors };
         let corrected = self.params.gradient == VelocityGradient::Corrected;
-        let (kernel, rheology) = (&self.kernel, &self.rheology);
-        self.params.par.for_each_mut2(&mut self.shear, &mut self.eta, |i, g, e| {
-            let l = if corrected {
-                gradient_correction_at(kernel, &hood, i, DEFAULT_MAX_GRADIENT_CONDITION)
-            } else {
-                None
-            };
-            let grad = velocity_gradient_at(kernel, &hood, i, fl.vel()[i], &velocities, l);
-            *g = shear_rate(&grad, S::DIM);
-            *e = rheology.viscosity(*g);
+        let (kernel, rheology, params, walls) = (&self.kernel, &self.rheology, &self.params, &self.walls);
+        let (shear, eta) = (&mut self.shear, &mut self.eta);
+        with_slice(fluid, walls.iter().map(Wall::source), |sources| {
+            with_slice(fl.vel(), walls.iter().map(Wall::viscous_velocities), |velocities| {
+                let hood = Neighborhood { targets: fl.pos(), sources, periodic: &params.periodic };
+                params.par.for_each_mut2(shear, eta, |i, g, e| {
+                    let l = if corrected {
+                        gradient_correction_at(kernel, &hood, i, DEFAULT_MAX_GRADIENT_CONDITION)
+                    } else {
+                        None
+                    };
+                    let grad = velocity_gradient_at(kernel, &hood, i, fl.vel()[i], velocities, l);
+                    *g = shear_rate(&grad, S::DIM);
+                    *e = rheology.viscosity(*g);
+                });
+            });
         });
     }
 
@@ -307,8 +306,7 @@ where
 
     pub(crate) fn update_accelerations(&mut self) {
         let cols = self.fluid.split_mut();
-        let mut sets = Vec::with_capacity(1 + self.walls.len());
-        sets.push(SetView {
+        let fluid = SetView {
             pos: &*cols.pos,
             vel: &*cols.vel,
             mass: &*cols.mass,
@@ -316,41 +314,34 @@ where
             pressure: &*cols.pressure,
             neighbors: &self.neighbors,
             viscous: true,
-        });
-        for w in &self.walls {
-            let p = &w.particles;
-            sets.push(SetView {
-                pos: p.pos(),
-                vel: &w.visc_vel,
-                mass: p.mass(),
-                density: p.density(),
-                pressure: p.pressure(),
-                neighbors: &w.from_fluid,
-                viscous: w.slip == Slip::NoSlip,
-            });
-        }
-        let h = self.params.h;
-        let inputs = ForceInputs {
-            kernel: &self.kernel,
-            periodic: &self.params.periodic,
-            targets: &*cols.pos,
-            sets: &sets,
-            eta: if R::CONSTANT {
-                self.rheology.max_viscosity() * S::Real::from_f64(self.params.viscous_factor)
-            } else {
-                S::Real::from_f64(self.params.viscous_factor)
-            },
-            eta_field: &self.eta,
-            mean: self.params.viscosity_mean,
-            eps: S::Real::from_f64(0.01 * h * h),
-            pressure_factor: S::Real::from_f64(self.params.pressure_factor),
-            alpha_ch: S::Real::from_f64(
-                self.params.artificial * self.eos.reference_sound_speed().to_f64() * h,
-            ),
-            gravity: self.params.gravity,
-            external: &self.external,
         };
-        accelerations_into(&inputs, self.params.par, cols.acc);
+        let h = self.params.h;
+        let (acc, targets) = (&mut *cols.acc, &*cols.pos);
+        let eta = if R::CONSTANT {
+            self.rheology.max_viscosity() * S::Real::from_f64(self.params.viscous_factor)
+        } else {
+            S::Real::from_f64(self.params.viscous_factor)
+        };
+        let alpha_ch =
+            S::Real::from_f64(self.params.artificial * self.eos.reference_sound_speed().to_f64() * h);
+        let (kernel, params, eta_field, external) = (&self.kernel, &self.params, &self.eta, &self.external);
+        with_slice(fluid, self.walls.iter().map(Wall::force_view), |sets| {
+            let inputs = ForceInputs {
+                kernel,
+                periodic: &params.periodic,
+                targets,
+                sets,
+                eta,
+                eta_field,
+                mean: params.viscosity_mean,
+                eps: S::Real::from_f64(0.01 * h * h),
+                pressure_factor: S::Real::from_f64(params.pressure_factor),
+                alpha_ch,
+                gravity: params.gravity,
+                external,
+            };
+            accelerations_into(&inputs, params.par, acc);
+        });
         if T::ACTIVE {
             let walls = wall_views(&self.walls);
             let ctx = SurfaceContext::new(

@@ -6,6 +6,7 @@ use sph_kernels::{DensityMethod, SourceSet};
 use sph_neighbors::CellGrid;
 
 use crate::BuildError;
+use crate::forces::SetView;
 use crate::sim::Params;
 
 /// One wall set's state. Columns: `pos`, `vel` (the prescribed wall velocity), `mass`
@@ -35,6 +36,40 @@ pub(crate) struct Wall<S: Space> {
 }
 
 impl<S: Space> Wall<S> {
+    /// This wall as the continuity equation sees it: prescribed velocities, no viscosity.
+    pub fn continuity_view(&self) -> (SetView<'_, S>, &[S::Vector]) {
+        let p = &self.particles;
+        let view = SetView {
+            pos: p.pos(),
+            vel: p.vel(),
+            mass: p.mass(),
+            density: p.density(),
+            pressure: p.pressure(),
+            neighbors: &self.from_fluid,
+            viscous: false,
+        };
+        (view, p.vel())
+    }
+
+    /// This wall as the accelerations see it: viscous velocities, viscous when no-slip.
+    pub fn force_view(&self) -> SetView<'_, S> {
+        let p = &self.particles;
+        SetView {
+            pos: p.pos(),
+            vel: &self.visc_vel,
+            mass: p.mass(),
+            density: p.density(),
+            pressure: p.pressure(),
+            neighbors: &self.from_fluid,
+            viscous: self.slip == Slip::NoSlip,
+        }
+    }
+
+    /// The velocities this wall carries into the velocity gradient and the viscous term, m/s.
+    pub fn viscous_velocities(&self) -> &[S::Vector] {
+        &self.visc_vel
+    }
+
     pub fn new(
         spec: WallSet<S>,
         params: &Params<S>,

@@ -1,0 +1,59 @@
+//! Steady-state steps allocate nothing: `allocation_counter::measure` (a counting global
+//! allocator) over 200 steps of a Newtonian and a Cross scene with walls, once the scratch
+//! buffers have grown to the scene. Buffers grow (amortised doubling) only when a neighbour
+//! count passes its largest so far. The counter is per thread: the sequential runs see every
+//! allocation, the rayon runs those of the calling thread. (The workspace forbids `unsafe`,
+//! which a counting `GlobalAlloc` needs, hence the dev-dependency.)
+
+use sph_sim::SimulationBuilder;
+use sph_sim::boundary::WallSet;
+use sph_sim::boundary::sample::{Faces, box_walls};
+use sph_sim::core::{D2, Par, lattice};
+use sph_sim::glam::DVec2;
+use sph_sim::rheology::{Cross, CrossMapping};
+
+type S = D2<f64>;
+
+fn builder(par: Par) -> SimulationBuilder<S> {
+    let d = 0.01;
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [12, 12, 1], d);
+    let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(0.2, 0.2), d, 3, Faces::open_top::<S>()).unwrap();
+    SimulationBuilder::<S>::new(d)
+        .sound_speed(15.0)
+        .gravity(DVec2::new(0.0, -9.81))
+        .par(par)
+        .fluid_positions(&fluid)
+        .wall(WallSet::new(walls).unwrap())
+}
+
+/// Allocations made by steps 151..=350: after the scratch buffers have grown to the scene
+/// (the first step, the first MLS re-initialisation at step 100, and the neighbour lists while
+/// the column settles: step 135 here); the re-initialisation runs twice among them.
+fn allocations(step: &mut dyn FnMut()) -> u64 {
+    for _ in 0..150 {
+        step();
+    }
+    allocation_counter::measure(|| {
+        for _ in 0..200 {
+            step();
+        }
+    })
+    .count_total
+}
+
+#[test]
+fn steady_state_steps_do_not_allocate() {
+    for par in [Par::Seq, Par::Rayon] {
+        let mut sim = builder(par).viscosity(1e-3).build().unwrap();
+        let n = allocations(&mut || {
+            sim.step().unwrap();
+        });
+        assert_eq!(n, 0, "Newtonian, {par:?}: {n} allocations in 200 steps");
+        let cross = Cross::bingham_with(0.1, 2.0, 100.0, CrossMapping::Matched).unwrap();
+        let mut sim = builder(par).rheology(cross).build().unwrap();
+        let n = allocations(&mut || {
+            sim.step().unwrap();
+        });
+        assert_eq!(n, 0, "Cross, {par:?}: {n} allocations in 200 steps");
+    }
+}
