@@ -92,7 +92,7 @@ fn bad_stl_is_a_typed_error_and_the_old_file_survives() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig::with_cases(10_000))]
     /// Random bytes never panic the reader: a mesh or a typed error.
     #[test]
     fn random_bytes_never_panic_the_stl_reader(bytes in proptest::collection::vec(any::<u8>(), 0..400), ascii in any::<bool>()) {
@@ -104,6 +104,34 @@ proptest! {
             Ok(m) => prop_assert!(m.vertices().iter().all(|v| v.is_finite())),
             Err(e) => {
                 let typed = matches!(e, GeometryError::Stl { .. } | GeometryError::NonFinitePosition { .. });
+                prop_assert!(typed, "{:?}", e);
+            }
+        }
+    }
+
+    /// Random binary bodies behind a well-formed header (80 bytes, a triangle count that
+    /// matches the size, or one that does not): the parser past the size check is reached,
+    /// and random floats (NaN, infinite, huge) give a mesh or a typed error, never a panic.
+    #[test]
+    fn random_binary_bodies_never_panic_the_stl_reader(
+        count in 0u32..8,
+        body in proptest::collection::vec(any::<u8>(), 0..400),
+        exact in any::<bool>(),
+    ) {
+        let mut data = vec![b'x'; 80];
+        data.extend_from_slice(&count.to_le_bytes());
+        let mut body = body;
+        if exact {
+            body.resize(50 * count as usize, 0);
+        }
+        data.extend_from_slice(&body);
+        match TriMesh::from_stl_bytes(&data) {
+            Ok(m) => prop_assert!(m.vertices().iter().all(|v| v.is_finite())),
+            Err(e) => {
+                let typed = matches!(
+                    e,
+                    GeometryError::Stl { .. } | GeometryError::NonFinitePosition { .. } | GeometryError::MeshIndex { .. }
+                );
                 prop_assert!(typed, "{:?}", e);
             }
         }
