@@ -176,28 +176,14 @@ where
     /// With `kinematic_only`, only non-finite positions and velocities count (before a
     /// neighbor search, which they would fail).
     fn blown_up(&self, i: usize, kinematic_only: bool) -> Option<(&'static str, f64)> {
-        let f = &self.fluid;
-        let rho0 = self.eos.reference_density().to_f64();
-        let first_bad = |v: S::Vector| {
-            v.to_components().into_iter().map(Real::to_f64).find(|c| !c.is_finite()).unwrap_or(f64::NAN)
-        };
-        if !f.pos()[i].is_finite() {
-            return Some(("position", first_bad(f.pos()[i])));
-        }
-        if !f.vel()[i].is_finite() {
-            return Some(("velocity", first_bad(f.vel()[i])));
+        if let Some(bad) = self.non_finite(i, kinematic_only) {
+            return Some(bad);
         }
         if kinematic_only {
             return None;
         }
-        if !f.acc()[i].is_finite() {
-            return Some(("acceleration", first_bad(f.acc()[i])));
-        }
-        for (name, value) in [("density", f.density()[i].to_f64()), ("pressure", f.pressure()[i].to_f64())] {
-            if !value.is_finite() {
-                return Some((name, value));
-            }
-        }
+        let f = &self.fluid;
+        let rho0 = self.eos.reference_density().to_f64();
         let ratio = f.density()[i].to_f64() / rho0;
         if (ratio - 1.0).abs() > self.params.max_density_error {
             return Some(("density band", ratio));
@@ -248,24 +234,30 @@ where
     }
 
     fn check_finite(&self, step: u64) -> Result<(), StepError> {
-        let f = &self.fluid;
-        for i in 0..f.len() {
-            let quantity = if !f.pos()[i].is_finite() {
-                "position"
-            } else if !f.vel()[i].is_finite() {
-                "velocity"
-            } else if !f.acc()[i].is_finite() {
-                "acceleration"
-            } else if !f.density()[i].is_finite() {
-                "density"
-            } else if !f.pressure()[i].is_finite() {
-                "pressure"
-            } else {
-                continue;
-            };
-            return Err(StepError::NonFinite { step, particle: i, quantity });
+        match (0..self.fluid.len()).find_map(|i| self.non_finite(i, false).map(|(q, _)| (i, q))) {
+            Some((particle, quantity)) => Err(StepError::NonFinite { step, particle, quantity }),
+            None => Ok(()),
         }
-        Ok(())
+    }
+
+    /// The first non-finite quantity of fluid particle `i` (position, velocity, then, unless
+    /// `kinematic_only`, acceleration, density, pressure) and its first non-finite value.
+    fn non_finite(&self, i: usize, kinematic_only: bool) -> Option<(&'static str, f64)> {
+        let f = &self.fluid;
+        let first_bad = |v: S::Vector| {
+            v.to_components().into_iter().map(Real::to_f64).find(|c| !c.is_finite()).unwrap_or(f64::NAN)
+        };
+        let vectors = [("position", f.pos()[i]), ("velocity", f.vel()[i]), ("acceleration", f.acc()[i])];
+        let checked = if kinematic_only { &vectors[..2] } else { &vectors[..] };
+        if let Some(&(name, v)) = checked.iter().find(|(_, v)| !v.is_finite()) {
+            return Some((name, first_bad(v)));
+        }
+        if kinematic_only {
+            return None;
+        }
+        [("density", f.density()[i].to_f64()), ("pressure", f.pressure()[i].to_f64())]
+            .into_iter()
+            .find(|(_, v)| !v.is_finite())
     }
 
     fn report(&self, step: u64, dt: f64, limit: Limit, summary: &Summary) -> StepReport {
