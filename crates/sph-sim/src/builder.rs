@@ -12,6 +12,7 @@ use crate::sim::{Params, Simulation};
 use crate::wall::Wall;
 use crate::{
     BlowUp, BuildError, DensityMode, NegativePressure, Shifting, TimeStep, VelocityGradient, ViscosityMean,
+    ViscousIntegration,
 };
 use sph_rheology::{Newtonian, Rheology};
 use sph_surface_tension::{Calibration, NoSurfaceTension, SurfaceTension};
@@ -82,6 +83,7 @@ struct Core<S: Space> {
     max_speed: Option<f64>,
     blow_up: BlowUp,
     wall_guard: Option<f64>,
+    viscous_integration: ViscousIntegration,
     reinit_near_walls: bool,
     diffusion: f64,
     negative: NegativePressure,
@@ -118,6 +120,7 @@ impl<S: Space> SimulationBuilder<S> {
                 max_speed: None,
                 blow_up: BlowUp::Stop,
                 wall_guard: None,
+                viscous_integration: ViscousIntegration::Explicit,
                 reinit_near_walls: true,
                 diffusion: 0.0,
                 negative: NegativePressure::default(),
@@ -316,6 +319,15 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         self.core.wall_guard = Some(fraction);
         self
     }
+    /// How the viscous term is advanced (default [`ViscousIntegration::Explicit`]):
+    /// [`ViscousIntegration::implicit()`] solves it by backward Euler each step, so dt is no
+    /// longer bound by the viscous limit of a stiff (regularised Bingham) model but by the
+    /// acoustic one. It pays when the viscous limit is well below the acoustic one: each step
+    /// then costs a matrix-free solve of a few tens of sweeps over the neighbor pairs.
+    pub fn viscous_integration(mut self, integration: ViscousIntegration) -> Self {
+        self.core.viscous_integration = integration;
+        self
+    }
     /// What a step does when a particle blows up (default [`BlowUp::Stop`]; see [`BlowUp`]).
     pub fn on_blow_up(mut self, policy: BlowUp) -> Self {
         self.core.blow_up = policy;
@@ -499,6 +511,12 @@ where
             max_speed: self.core.max_speed.unwrap_or_else(|| eos.reference_sound_speed().to_f64()),
             blow_up: self.core.blow_up,
             wall_guard: self.core.wall_guard,
+            implicit: match self.core.viscous_integration {
+                ViscousIntegration::Implicit { tolerance, max_iterations } => {
+                    Some((tolerance, max_iterations))
+                }
+                ViscousIntegration::Explicit => None,
+            },
             reinit_near_walls: self.core.reinit_near_walls,
             diffusion: self.core.diffusion,
             volume: self.core.spacing.powi(S::DIM as i32),
@@ -544,6 +562,11 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         if let Some(fraction) = self.core.wall_guard {
             if !(fraction > 0.0 && fraction <= 1.0) {
                 return Err(BuildError::WallGuardOutOfRange { fraction });
+            }
+        }
+        if let ViscousIntegration::Implicit { tolerance, max_iterations } = self.core.viscous_integration {
+            if !(tolerance > 0.0 && tolerance <= 0.1) || max_iterations == 0 {
+                return Err(BuildError::ImplicitViscosityInvalid { tolerance, max_iterations });
             }
         }
         if let Some(speed) = self.core.max_speed {

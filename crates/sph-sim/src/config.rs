@@ -315,3 +315,54 @@ pub enum VelocityGradient {
     #[default]
     Corrected,
 }
+
+/// How the viscous term of Eq. 6 is advanced in time (physics.md §A.6).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub enum ViscousIntegration {
+    /// With the other forces in the kick-drift-kick step (default). dt is bound by the viscous
+    /// limit `dt <= C h^2 / nu_max` ([`Limits::viscous`]), and `nu_max = eta0 / rho0` for a
+    /// regularised Bingham model, so eta0 = 1000 eta_B costs 1000 times the steps.
+    #[default]
+    Explicit,
+    /// Backward Euler for the viscous term alone, after the kick-drift-kick step of the
+    /// other forces (Lie splitting, first order in dt for the viscous part):
+    ///
+    /// ```text
+    /// v_i + dt sum_j c_ij (v_i - v_j) + dt sum_w c_iw (v_i - v_w(v)) = v_i**
+    /// c_ij = -kappa_v eta_ij (V_i^2 + V_j^2) F_ij r_ij^2 / ((r_ij^2 + 0.01 h^2) m_i) >= 0
+    /// ```
+    ///
+    /// where `v**` is the velocity after the step's inviscid kicks, `F = (1/r) dW/dr`, eta_ij
+    /// the pair viscosity of [`ViscosityMean`] at the shear rate of the step's mid-point
+    /// velocity (lagged, so a non-Newtonian model is linearised once per step), and `v_w` the
+    /// no-slip wall velocity of Adami et al. (2012), `2 v_wall - sum_f v_f W_wf / sum_f W_wf`,
+    /// taken implicitly as well. The operator is the Morris one of the explicit scheme, so a
+    /// steady state is the same; the solve is matrix-free BiCGSTAB (van der Vorst 1992) with
+    /// a Jacobi preconditioner (the system is not symmetric: the wall extrapolation and
+    /// [`ViscosityMean::Own`]), in the spirit of the implicit SPH viscosity of Weiler et al.
+    /// (2018). The viscous limit is dropped from [`Limits`]: dt is acoustic.
+    ///
+    /// `tolerance`: the solve stops at `|b - A v| <= max(tolerance |b - A v**|, 16 eps |b|)`
+    /// (2-norms over all components, eps the precision of the scene's `Real`): relative to
+    /// the step's initial residual, the viscous impulse, so that a steady state carries no
+    /// bias from the solve (relative to `|b|`, a Couette flow at the acoustic dt was 10x less
+    /// accurate). Dimensionless, in (0, 0.1]; default 1e-6 ([`ViscousIntegration::implicit`]).
+    /// `max_iterations`: BiCGSTAB iterations allowed per step (at least 1; default 500); a
+    /// solve that does not converge within them is a
+    /// [`StepError::ViscousSolveFailed`](crate::StepError::ViscousSolveFailed).
+    Implicit {
+        /// Relative residual at which the solve stops (dimensionless).
+        tolerance: f64,
+        /// Most BiCGSTAB iterations per step.
+        max_iterations: u32,
+    },
+}
+
+impl ViscousIntegration {
+    /// [`ViscousIntegration::Implicit`] with the default tolerance 1e-6 and at most 500
+    /// iterations per step.
+    pub const fn implicit() -> Self {
+        ViscousIntegration::Implicit { tolerance: 1e-6, max_iterations: 500 }
+    }
+}

@@ -145,6 +145,17 @@ pub enum BuildError {
         /// The offending fraction of d.
         fraction: f64,
     },
+    /// Implicit-viscosity settings out of range: a tolerance outside (0, 0.1] or zero
+    /// iterations ([`ViscousIntegration::Implicit`](crate::ViscousIntegration::Implicit)).
+    #[error(
+        "implicit viscosity: tolerance {tolerance} must be in (0, 0.1] and max_iterations {max_iterations} at least 1"
+    )]
+    ImplicitViscosityInvalid {
+        /// The offending relative tolerance.
+        tolerance: f64,
+        /// The offending iteration bound.
+        max_iterations: u32,
+    },
     /// A runaway-speed bound that is not positive (NaN, zero or negative).
     #[error("runaway-speed bound {speed} m/s must be positive")]
     SpeedBoundInvalid {
@@ -283,6 +294,25 @@ pub enum StepError {
         count: usize,
         /// The `max_particles` of the policy.
         allowed: usize,
+    },
+    /// The implicit viscous solve ([`ViscousIntegration::Implicit`](crate::ViscousIntegration::Implicit))
+    /// did not reach its tolerance within its iterations, or broke down on a non-finite
+    /// residual. The positions have moved; the velocities are the last iterate. Too few
+    /// iterations for a very stiff system (eta dt / (rho h^2) of 1e4 and more) is the usual
+    /// cause.
+    #[error(
+        "step {step}: implicit viscous solve stopped at relative residual {residual:e} after {iterations} iterations (tolerance {tolerance:e})"
+    )]
+    ViscousSolveFailed {
+        /// The step.
+        step: u64,
+        /// Iterations made.
+        iterations: u32,
+        /// Residual reached relative to the initial one, `|b - A v| / |b - A v**|` (NaN after
+        /// a breakdown).
+        residual: f64,
+        /// The tolerance asked for.
+        tolerance: f64,
     },
     /// A fluid particle left the domain box.
     #[error("step {step}: fluid particle {particle} left the domain at {position:?} m")]

@@ -111,7 +111,7 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
 
 /// The pair viscosity of [`ViscosityMean`](crate::ViscosityMean), Pa s.
 #[inline]
-fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_j: T) -> T {
+pub(crate) fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_j: T) -> T {
     match mean {
         crate::ViscosityMean::Own => eta_i,
         crate::ViscosityMean::Harmonic => T::TWO * eta_i * eta_j / (eta_i + eta_j),

@@ -60,6 +60,7 @@ pub mod checkpoint;
 mod config;
 mod error;
 mod forces;
+mod implicit;
 mod sim;
 mod state;
 mod step;
@@ -68,7 +69,7 @@ mod wall;
 pub use builder::SimulationBuilder;
 pub use config::{
     BlowUp, CONTINUITY_MAX_CONDITION, CONTINUITY_MIN_SUPPORT, DensityMode, Limit, Limits, NegativePressure,
-    Quarantined, Shifting, TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean,
+    Quarantined, Shifting, TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean, ViscousIntegration,
 };
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StageTimes, StepReport};

@@ -53,6 +53,8 @@ pub(crate) struct Params<S: Space> {
     pub blow_up: crate::BlowUp,
     /// Wall guard: the smallest fluid-to-wall-particle distance kept, in d (`None`: off).
     pub wall_guard: Option<f64>,
+    /// Implicit viscosity: `(tolerance, max_iterations)` (`None`: explicit).
+    pub implicit: Option<(f64, u32)>,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
     pub volume: f64,
 }
@@ -106,6 +108,8 @@ pub struct Simulation<
     pub(crate) quarantined: Vec<crate::Quarantined>,
     /// Profiling: time per stage.
     pub(crate) stage_times: StageTimes,
+    /// The implicit viscous operator and solver vectors (empty for explicit viscosity).
+    pub(crate) implicit: crate::implicit::ImplicitSystem<S>,
 }
 
 /// The fluid-wide quantities of one state, from [`Simulation::summarise`].
@@ -145,6 +149,12 @@ pub struct StepReport {
     /// Fluid particles the wall guard moved out of a wall this step
     /// ([`SimulationBuilder::wall_guard`](crate::SimulationBuilder::wall_guard); 0 when off).
     pub guarded: usize,
+    /// BiCGSTAB iterations of this step's implicit viscous solve
+    /// ([`ViscousIntegration::Implicit`](crate::ViscousIntegration::Implicit); 0 when explicit).
+    pub viscous_iterations: u32,
+    /// Residual the implicit viscous solve reached relative to its initial one (0 when
+    /// explicit).
+    pub viscous_residual: f64,
 }
 
 impl<S, K, E, P, R, T> Simulation<S, K, E, P, R, T>
@@ -193,6 +203,7 @@ where
             initial_dt: f64::INFINITY,
             quarantined: Vec::new(),
             stage_times: StageTimes::default(),
+            implicit: crate::implicit::ImplicitSystem::default(),
         }
     }
 
@@ -571,7 +582,9 @@ where
                 out_of_band = Some((i, ratio));
             }
         }
-        let nu = self.rheology.max_viscosity().to_f64() / rho0;
+        // Implicit viscosity has no viscous limit.
+        let nu =
+            if self.params.implicit.is_some() { 0.0 } else { self.rheology.max_viscosity().to_f64() / rho0 };
         Summary {
             limits: {
                 let l = Limits::evaluate_with_viscous(
@@ -639,7 +652,9 @@ where
         self.update_pressure();
         self.update_walls();
         lap(&mut self.stage_times.walls);
-        if !R::CONSTANT {
+        // With implicit viscosity a step's viscosities come from its solved velocities
+        // (Simulation::step), so that a steady state is the explicit scheme's.
+        if !R::CONSTANT && (self.params.implicit.is_none() || dt.is_none()) {
             self.update_viscosity();
             lap(&mut self.stage_times.viscosity);
         }
@@ -705,6 +720,8 @@ pub struct StageTimes {
     pub viscosity: f64,
     /// Accelerations (pressure, viscous, surface tension, gravity, external), s.
     pub forces: f64,
+    /// The implicit viscous solve (assembly and BiCGSTAB; 0 when explicit), s.
+    pub viscous_solve: f64,
     /// The user's extra passes, s.
     pub passes: f64,
 }
@@ -712,6 +729,12 @@ pub struct StageTimes {
 impl StageTimes {
     /// The sum of the stages, s.
     pub fn total(&self) -> f64 {
-        self.neighbors + self.density + self.walls + self.viscosity + self.forces + self.passes
+        self.neighbors
+            + self.density
+            + self.walls
+            + self.viscosity
+            + self.forces
+            + self.viscous_solve
+            + self.passes
     }
 }

@@ -317,7 +317,10 @@ where
         };
         let h = self.params.h;
         let (acc, targets) = (&mut *cols.acc, &*cols.pos);
-        let eta = if R::CONSTANT {
+        let eta = if self.params.implicit.is_some() {
+            // The viscous term is solved implicitly after the step (crate::implicit).
+            S::Real::ZERO
+        } else if R::CONSTANT {
             self.rheology.max_viscosity() * S::Real::from_f64(self.params.viscous_factor)
         } else {
             S::Real::from_f64(self.params.viscous_factor)

@@ -99,6 +99,7 @@ where
             let acc = &*cols.acc;
             self.params.par.for_each_mut(cols.vel, |i, v| *v += acc[i] * half);
         }
+        let (viscous_iterations, viscous_residual) = self.implicit_viscous_step(step, dt)?;
         let mut summary = self.summarise();
         match self.params.blow_up {
             BlowUp::Stop => {
@@ -123,6 +124,8 @@ where
         let mut report = self.report(step, dt, limit, &summary);
         report.quarantined = removed;
         report.guarded = guarded;
+        report.viscous_iterations = viscous_iterations;
+        report.viscous_residual = viscous_residual;
         Ok(report)
     }
 
@@ -273,6 +276,8 @@ where
             density_fallbacks,
             quarantined: 0,
             guarded: 0,
+            viscous_iterations: 0,
+            viscous_residual: 0.0,
         }
     }
 

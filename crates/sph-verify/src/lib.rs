@@ -91,13 +91,20 @@ impl CaseResult {
 }
 
 /// Options shared by every case.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RunOptions {
     /// Resolution: particles along the case's reference length (cases document their use);
     /// `None` takes each case's default.
     pub resolution: Option<usize>,
     /// Steps of the long-run stress tests (`long-run`; default 1e5); `None` takes the default.
     pub steps: Option<u64>,
+    /// Solves the viscous term implicitly
+    /// ([`ViscousIntegration::implicit`](sph_sim::ViscousIntegration::implicit)) in the cases
+    /// that support it (`poiseuille`, `bingham-poiseuille`, `viscous-stiffness`); others ignore it.
+    pub implicit_viscosity: bool,
+    /// eta0 / eta_B of the Cross regularisation in `bingham-poiseuille` (default 100, the
+    /// value physics.md §B.4 quotes); `None` takes the default.
+    pub eta_ratio: Option<f64>,
 }
 
 /// A named reference case.

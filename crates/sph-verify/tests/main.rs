@@ -73,7 +73,8 @@ fn check(results: Vec<sph_verify::CaseResult>, known: &[(&str, &str, f64)]) {
 #[test]
 fn every_case_passes() {
     for case in registry() {
-        let results = run_case(case, &RunOptions { resolution: case.quick, steps: None });
+        let results =
+            run_case(case, &RunOptions { resolution: case.quick, steps: None, ..RunOptions::default() });
         assert!(!results.is_empty(), "{} produced no result", case.name);
         check(results, KNOWN_MISSES);
     }
@@ -99,7 +100,8 @@ fn the_stress_suite_passes_at_its_quick_tier() {
         if sph_verify::find(case.name).is_some() {
             continue;
         }
-        let results = run_case(case, &RunOptions { resolution: case.quick, steps: None });
+        let results =
+            run_case(case, &RunOptions { resolution: case.quick, steps: None, ..RunOptions::default() });
         assert!(!results.is_empty(), "{} produced no result", case.name);
         check(results, STRESS_KNOWN_MISSES);
     }
@@ -110,7 +112,7 @@ fn the_stress_suite_passes_at_its_quick_tier() {
 #[test]
 fn json_lines_have_the_documented_keys() {
     let case = sph_verify::find("lattice-sums").expect("registered");
-    let r = &run_case(case, &RunOptions { resolution: None, steps: None })[0];
+    let r = &run_case(case, &RunOptions { resolution: None, steps: None, ..RunOptions::default() })[0];
     let v: serde_json::Value = serde_json::from_str(&serde_json::to_string(r).unwrap()).unwrap();
     for key in
         ["case", "metric", "value", "tolerance", "passed", "particles", "steps", "wall_s", "state_hash"]
@@ -122,7 +124,7 @@ fn json_lines_have_the_documented_keys() {
 #[test]
 fn state_hashes_repeat_run_to_run() {
     let case = sph_verify::find("momentum").expect("registered");
-    let opts = RunOptions { resolution: case.quick, steps: None };
+    let opts = RunOptions { resolution: case.quick, steps: None, ..RunOptions::default() };
     let (a, b) = (run_case(case, &opts), run_case(case, &opts));
     let h = &a[0].state_hash;
     assert_eq!(h.len(), 16);
@@ -131,7 +133,7 @@ fn state_hashes_repeat_run_to_run() {
     // A static case hashes its values: a different case, a different hash.
     let lattice = run_case(
         sph_verify::find("lattice-sums").expect("registered"),
-        &RunOptions { resolution: None, steps: None },
+        &RunOptions { resolution: None, steps: None, ..RunOptions::default() },
     );
     assert_ne!(&lattice[0].state_hash, h);
 }

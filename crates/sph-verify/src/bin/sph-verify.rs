@@ -1,5 +1,6 @@
 //! The verification runner:
-//! `sph-verify [stress] [CASE...] [--resolution N] [--steps N] [--quick] [--json | --markdown] [--list]`,
+//! `sph-verify [stress] [CASE...] [--resolution N] [--steps N] [--implicit-viscosity] [--eta-ratio R]
+//! [--quick] [--json | --markdown] [--list]`,
 //! and the throughput bench:
 //! `sph-verify throughput [--precision f32|f64] [--h-ratio R] [--threads 1,2] [--spacing D] [--steps N] [--json]`.
 
@@ -25,6 +26,13 @@ struct Cli {
     /// Steps of the long-run stress tests (default 1e5; `--steps 1000000` for 1e6).
     #[arg(long, value_parser = clap::value_parser!(u64).range(400..=100_000_000))]
     steps: Option<u64>,
+    /// Solves the viscous term implicitly (backward Euler, BiCGSTAB) in `poiseuille`,
+    /// `bingham-poiseuille` and `viscous-stiffness`: dt is then acoustic.
+    #[arg(long)]
+    implicit_viscosity: bool,
+    /// eta0 / eta_B of the Cross regularisation in `bingham-poiseuille` (default 100).
+    #[arg(long, value_parser = parse_ratio)]
+    eta_ratio: Option<f64>,
     /// Runs every case at its quick (test-tier) resolution instead of its default.
     #[arg(long, conflicts_with = "resolution")]
     quick: bool,
@@ -69,6 +77,12 @@ struct ThroughputCli {
 enum PrecisionArg {
     F32,
     F64,
+}
+
+/// An eta0/eta_B ratio: a finite number in [2, 1e7].
+fn parse_ratio(s: &str) -> Result<f64, String> {
+    let r: f64 = s.parse().map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if r.is_finite() && (2.0..=1e7).contains(&r) { Ok(r) } else { Err(format!("{r} is outside [2, 1e7]")) }
 }
 
 fn throughput_main(args: &[String]) -> ExitCode {
@@ -187,7 +201,12 @@ fn main() -> ExitCode {
     }
     for case in selected {
         let resolution = if cli.quick { case.quick } else { cli.resolution.map(|r| r as usize) };
-        let options = RunOptions { resolution, steps: cli.steps };
+        let options = RunOptions {
+            resolution,
+            steps: cli.steps,
+            implicit_viscosity: cli.implicit_viscosity,
+            eta_ratio: cli.eta_ratio,
+        };
         for r in run_case(case, &options) {
             total += 1;
             failed += usize::from(!r.passed);

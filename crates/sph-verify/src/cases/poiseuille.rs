@@ -5,7 +5,7 @@ use sph_sim::boundary::WallSet;
 use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
 use sph_sim::core::{D2, Periodicity, lattice};
 use sph_sim::glam::DVec2;
-use sph_sim::{BuildError, Simulation, SimulationBuilder};
+use sph_sim::{BuildError, Simulation, SimulationBuilder, ViscousIntegration};
 
 use super::flow::{failure, stamp};
 use crate::{CaseResult, RunOptions};
@@ -63,7 +63,7 @@ enum Flow {
     Couette,
 }
 
-fn build(flow: Flow, n: usize) -> Result<Simulation<S>, BuildError> {
+fn build(flow: Flow, n: usize, integration: ViscousIntegration) -> Result<Simulation<S>, BuildError> {
     let d = GAP / n as f64;
     let nx = 10;
     let lx = nx as f64 * d;
@@ -93,6 +93,7 @@ fn build(flow: Flow, n: usize) -> Result<Simulation<S>, BuildError> {
         .reference_density(RHO0)
         .sound_speed(SOUND)
         .viscosity(NU * RHO0)
+        .viscous_integration(integration)
         .gravity(gravity)
         .periodic(periodic)
         .fluid_positions(&fluid)
@@ -103,8 +104,12 @@ fn build(flow: Flow, n: usize) -> Result<Simulation<S>, BuildError> {
 
 /// Runs one flow at `n` particles across; returns (e_inf relative to the centreline value at
 /// each time, particles, steps).
-fn profile_errors(flow: Flow, n: usize) -> Result<(Vec<f64>, usize, u64), Box<dyn std::error::Error>> {
-    let mut sim = build(flow, n)?;
+fn profile_errors(
+    flow: Flow,
+    n: usize,
+    integration: ViscousIntegration,
+) -> Result<(Vec<f64>, usize, u64), Box<dyn std::error::Error>> {
+    let mut sim = build(flow, n, integration)?;
     let exact = match flow {
         Flow::Poiseuille => poiseuille_exact,
         Flow::Couette => couette_exact,
@@ -129,22 +134,27 @@ fn profile_errors(flow: Flow, n: usize) -> Result<(Vec<f64>, usize, u64), Box<dy
 
 fn run(case: &str, flow: Flow, opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(DEFAULT_N).clamp(10, 160);
-    let fine = match profile_errors(flow, n) {
+    let (integration, tag) = if opts.implicit_viscosity {
+        (ViscousIntegration::implicit(), "_implicit")
+    } else {
+        (ViscousIntegration::Explicit, "")
+    };
+    let fine = match profile_errors(flow, n, integration) {
         Ok(r) => r,
         Err(e) => return failure(case, "simulation", &*e),
     };
     let mut out: Vec<CaseResult> = TIMES
         .iter()
         .zip(&fine.0)
-        .map(|(t, e)| CaseResult::new(case, &format!("e_inf_over_centre_t{t}_n{n}"), *e, TOL))
+        .map(|(t, e)| CaseResult::new(case, &format!("e_inf_over_centre_t{t}_n{n}{tag}"), *e, TOL))
         .collect();
-    let coarse = match profile_errors(flow, n / 2) {
+    let coarse = match profile_errors(flow, n / 2, integration) {
         Ok(r) => r,
         Err(e) => return failure(case, "coarse simulation", &*e),
     };
     // Convergence: the error at the last time falls from n/2 to n particles across.
     let ratio = fine.0[2] / coarse.0[2];
-    let mut r = CaseResult::new(case, &format!("error_ratio_n{n}_over_n{}", n / 2), ratio, 1.0);
+    let mut r = CaseResult::new(case, &format!("error_ratio_n{n}_over_n{}{tag}", n / 2), ratio, 1.0);
     r.measured = Some(fine.0[2]);
     r.reference = Some(coarse.0[2]);
     out.push(r);

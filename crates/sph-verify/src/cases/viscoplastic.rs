@@ -8,7 +8,7 @@ use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
 use sph_sim::kernels::WendlandC4;
 use sph_sim::rheology::{Cross, CrossMapping, PowerLaw, Rheology};
-use sph_sim::{Simulation, SimulationBuilder, TimeStep};
+use sph_sim::{Simulation, SimulationBuilder, TimeStep, ViscousIntegration};
 
 use super::flow::{failure, stamp};
 use crate::{CaseResult, RunOptions};
@@ -59,8 +59,9 @@ fn run_slot<R: Rheology<f64>>(
     model: R,
     n: usize,
     t_end: f64,
+    integration: ViscousIntegration,
 ) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
-    let mut sim = slot_with(n, 8, model, TimeStep::default())?;
+    let mut sim = slot_with(n, 8, model, TimeStep::default(), integration)?;
     sim.run_until(t_end, |_, _| core::ops::ControlFlow::Continue(()))?;
     crate::note_state(sim.state_hash());
     let f = sim.fluid();
@@ -70,11 +71,24 @@ fn run_slot<R: Rheology<f64>>(
     Ok((rows, particles, sim.steps()))
 }
 
-/// The `bingham-poiseuille` case (physics.md §B.4): Cross m = 1, eta0 = 100 eta_B, matched K.
+/// The integration `opts` asks for.
+fn integration(opts: &RunOptions) -> ViscousIntegration {
+    if opts.implicit_viscosity { ViscousIntegration::implicit() } else { ViscousIntegration::Explicit }
+}
+
+/// The `bingham-poiseuille` case (physics.md §B.4): Cross m = 1, eta0 = 100 eta_B (or
+/// `--eta-ratio`), matched K; metric names carry `_r{ratio}` off the default and `_implicit`
+/// with implicit viscosity.
 pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "bingham-poiseuille";
     let n = opts.resolution.unwrap_or(12).clamp(6, 80);
-    let model = match Cross::bingham_with(ETA_B, TAU_B, RATIO, CrossMapping::Matched) {
+    let ratio = opts.eta_ratio.unwrap_or(RATIO);
+    let tag = format!(
+        "n{n}{}{}",
+        if ratio == RATIO { String::new() } else { format!("_r{ratio}") },
+        if opts.implicit_viscosity { "_implicit" } else { "" }
+    );
+    let model = match Cross::bingham_with(ETA_B, TAU_B, ratio, CrossMapping::Matched) {
         Ok(m) => m,
         Err(e) => return failure(CASE, "model", &e),
     };
@@ -82,7 +96,7 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let plug_exact = slot_profile(0.0, gdot);
     // Steady by t = 0.05 s: at H/10 the profile at 0.08 s and 0.16 s agree to 2e-4 of u_p.
-    let (rows, particles, steps) = match run_slot(model, n, 0.05) {
+    let (rows, particles, steps) = match run_slot(model, n, 0.05, integration(opts)) {
         Ok(r) => r,
         Err(e) => return failure(CASE, "simulation", &*e),
     };
@@ -96,11 +110,11 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     // Plug edge: the largest |y| where the shear rate is below 0.01 tau_B / eta_B.
     let threshold = 0.01 * TAU_B / ETA_B;
     let edge = rows.iter().filter(|(_, _, g)| *g < threshold).map(|r| r.0.abs()).fold(0.0, f64::max);
-    let mut profile = CaseResult::new(CASE, &format!("profile_e_inf_over_plug_n{n}"), e_inf, 0.02);
+    let mut profile = CaseResult::new(CASE, &format!("profile_e_inf_over_plug_{tag}"), e_inf, 0.02);
     profile.reference = Some(plug_exact);
-    let plug_r = CaseResult::compare(CASE, &format!("plug_velocity_rel_n{n}"), plug / plug_exact, 1.0, 0.01);
+    let plug_r = CaseResult::compare(CASE, &format!("plug_velocity_rel_{tag}"), plug / plug_exact, 1.0, 0.01);
     let mut width =
-        CaseResult::new(CASE, &format!("plug_half_width_error_over_d_n{n}"), (edge - y0).abs() / d, 1.0);
+        CaseResult::new(CASE, &format!("plug_half_width_error_over_d_{tag}"), (edge - y0).abs() / d, 1.0);
     width.measured = Some(edge);
     width.reference = Some(y0);
     stamp(vec![profile, plug_r, width], particles, steps)
@@ -129,7 +143,7 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
             let p = (index + 1.0) / index;
             index / (index + 1.0) * (G / k).powf(1.0 / index) * (H.powf(p) - y.abs().powf(p))
         };
-        let (rows, p, s) = match run_slot(model, res, t_end) {
+        let (rows, p, s) = match run_slot(model, res, t_end, ViscousIntegration::Explicit) {
             Ok(r) => r,
             Err(e) => return failure(CASE, "simulation", &*e),
         };
@@ -149,9 +163,14 @@ type Slot<R> = Simulation<S, WendlandC4<S>, Tait<f64>, (), R>;
 
 /// Builds the Bingham slot at `n` particles over the half-width with eta0 = `ratio` eta_B and
 /// time-step control `ts`.
-fn stiff_slot(n: usize, ratio: f64, ts: TimeStep) -> Result<Slot<Cross<f64>>, Box<dyn std::error::Error>> {
+fn stiff_slot(
+    n: usize,
+    ratio: f64,
+    ts: TimeStep,
+    integration: ViscousIntegration,
+) -> Result<Slot<Cross<f64>>, Box<dyn std::error::Error>> {
     let model = Cross::bingham_with(ETA_B, TAU_B, ratio, CrossMapping::Matched)?;
-    slot_with(n, 6, model, ts)
+    slot_with(n, 6, model, ts, integration)
 }
 
 /// The periodic slot, `n` particles over the half-width and `nx` along x, with any rheology,
@@ -161,6 +180,7 @@ fn slot_with<R: Rheology<f64>>(
     nx: usize,
     model: R,
     ts: TimeStep,
+    integration: ViscousIntegration,
 ) -> Result<Slot<R>, Box<dyn std::error::Error>> {
     let d = H / n as f64;
     let lx = nx as f64 * d;
@@ -176,6 +196,7 @@ fn slot_with<R: Rheology<f64>>(
         .gravity(DVec2::new(GX, 0.0))
         .periodic(periodic)
         .time_step(ts)
+        .viscous_integration(integration)
         .fluid_positions(&fluid)
         .wall(WallSet::new(walls)?)
         .build()?)
@@ -195,7 +216,7 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     // The fastest any of these slots can flow: the Newtonian eta_B profile's centre value.
     let newtonian_peak = G * H * H / (2.0 * ETA_B);
     for ratio in [1e3, 1e4, 1e5] {
-        let mut sim = match stiff_slot(n, ratio, TimeStep::default()) {
+        let mut sim = match stiff_slot(n, ratio, TimeStep::default(), ViscousIntegration::Explicit) {
             Ok(s) => s,
             Err(e) => return failure(CASE, "build", &*e),
         };
@@ -225,12 +246,12 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
         ));
     }
     // Negative control at eta0 = 1e3 eta_B.
-    let limit = match stiff_slot(n, 1e3, TimeStep::default()) {
+    let limit = match stiff_slot(n, 1e3, TimeStep::default(), ViscousIntegration::Explicit) {
         Ok(s) => s.limits().viscous,
         Err(e) => return failure(CASE, "build", &*e),
     };
     let refused = matches!(
-        stiff_slot(n, 1e3, TimeStep::Fixed(2.0 * limit)).map_err(|e| e.to_string()),
+        stiff_slot(n, 1e3, TimeStep::Fixed(2.0 * limit), ViscousIntegration::Explicit).map_err(|e| e.to_string()),
         Err(msg) if msg.contains("viscous")
     );
     out.push(CaseResult::new(CASE, "fixed_dt_2x_viscous_limit_accepted", f64::from(u8::from(!refused)), 0.0));
@@ -248,7 +269,13 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     };
     let mut blew_at = None;
     for factor in [2.0, 3.0, 4.0, 6.0, 8.0] {
-        let mut unchecked = match slot_with(n, 6, newtonian, TimeStep::FixedUnchecked(factor * limit)) {
+        let mut unchecked = match slot_with(
+            n,
+            6,
+            newtonian,
+            TimeStep::FixedUnchecked(factor * limit),
+            ViscousIntegration::Explicit,
+        ) {
             Ok(s) => s,
             Err(e) => return failure(CASE, "build", &*e),
         };

@@ -1,0 +1,195 @@
+//! Implicit (backward-Euler) viscosity: accuracy against the analytic decay of a shear wave
+//! far above the explicit limit, momentum conservation, refusals and reported failures.
+
+use sph_sim::core::{D2, ParticleInit, Periodicity, lattice};
+use sph_sim::glam::{DVec2, Vec2};
+use sph_sim::rheology::{Cross, CrossMapping};
+use sph_sim::{BuildError, Limit, SimulationBuilder, StepError, ViscousIntegration};
+
+use crate::S;
+
+/// Spacing, m, and the periodic box: 6 particles along x, `NY` along y.
+const DS: f64 = 1e-3;
+const NY: usize = 128;
+const RHO0: f64 = 1000.0;
+/// eta = 290 Pa s: the explicit viscous limit is 1/40 of the acoustic one at c = 10 m/s.
+const ETA: f64 = 290.0;
+/// Shear-wave amplitude, m/s.
+const U: f64 = 1e-3;
+
+/// A lattice particle at `x` moving at `v`.
+fn init_at(x: DVec2, v: DVec2) -> ParticleInit<S> {
+    ParticleInit { pos: x, vel: v, mass: RHO0 * DS * DS, density: RHO0 }
+}
+
+fn wave_number() -> f64 {
+    2.0 * std::f64::consts::PI / (NY as f64 * DS)
+}
+
+/// A periodic box with the shear wave `u_x = U sin(k y)`.
+fn shear_wave(integration: ViscousIntegration) -> SimulationBuilder<S> {
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [6, NY, 1], DS);
+    let periodic =
+        Periodicity::new(DVec2::ZERO, DVec2::new(6.0 * DS, NY as f64 * DS), [true, true, false]).unwrap();
+    let k = wave_number();
+    let init: Vec<_> = fluid.iter().map(|&x| init_at(x, DVec2::new(U * (k * x.y).sin(), 0.0))).collect();
+    SimulationBuilder::<S>::new(DS)
+        .reference_density(RHO0)
+        .sound_speed(10.0)
+        .viscosity(ETA)
+        .periodic(periodic)
+        .viscous_integration(integration)
+        .fluid_particles(&init)
+}
+
+/// The wave's amplitude: `2/N sum_i u_x,i sin(k y_i)`, m/s.
+fn amplitude(pos: &[DVec2], vel: &[DVec2]) -> f64 {
+    let k = wave_number();
+    2.0 / pos.len() as f64 * pos.iter().zip(vel).map(|(x, v)| v.x * (k * x.y).sin()).sum::<f64>()
+}
+
+#[test]
+fn a_shear_wave_decays_at_the_analytic_rate_at_forty_times_the_explicit_limit() {
+    let mut sim = shear_wave(ViscousIntegration::implicit()).build().unwrap();
+    let explicit_limit = sim.viscous_coefficient() * sim.smoothing_length().powi(2) / (ETA / RHO0);
+    assert_eq!(sim.limits().viscous, f64::INFINITY, "implicit viscosity has no viscous limit");
+    let a0 = amplitude(sim.fluid().pos(), sim.fluid().vel());
+    let t_end = 1.4e-3;
+    let mut max_iterations = 0;
+    while sim.time() < t_end {
+        let r = sim.step().unwrap();
+        assert_eq!(r.limit, Limit::Acoustic);
+        max_iterations = max_iterations.max(r.viscous_iterations);
+        assert!(r.viscous_residual <= 1e-6, "residual {}", r.viscous_residual);
+    }
+    let dt = sim.time() / sim.steps() as f64;
+    assert!(dt > 35.0 * explicit_limit, "dt {dt} s vs the explicit limit {explicit_limit} s");
+    let nu = ETA / RHO0;
+    let exact = (-nu * wave_number().powi(2) * sim.time()).exp();
+    let measured = amplitude(sim.fluid().pos(), sim.fluid().vel()) / a0;
+    // Backward Euler's own error here is (lambda dt)/2 lambda t, about 1 %.
+    assert!((measured / exact - 1.0).abs() < 0.02, "decay {measured} vs exp(-nu k^2 t) = {exact}");
+    assert!(max_iterations > 0 && max_iterations < 10, "iterations {max_iterations}");
+}
+
+#[test]
+fn an_f32_scene_converges_with_the_default_tolerance() {
+    type S32 = D2<f32>;
+    let fluid = lattice::cell_centred_lattice::<S32>(Vec2::ZERO, [6, 64, 1], DS as f32);
+    let periodic =
+        Periodicity::new(Vec2::ZERO, Vec2::new(6.0 * DS as f32, 64.0 * DS as f32), [true, true, false])
+            .unwrap();
+    let k = 2.0 * std::f32::consts::PI / (64.0 * DS as f32);
+    let init: Vec<_> = fluid
+        .iter()
+        .map(|&x| ParticleInit::<S32> {
+            pos: x,
+            vel: Vec2::new(1e-3 * (k * x.y).sin(), 0.0),
+            mass: (RHO0 * DS * DS) as f32,
+            density: RHO0 as f32,
+        })
+        .collect();
+    let mut sim = SimulationBuilder::<S32>::new(DS)
+        .reference_density(RHO0)
+        .sound_speed(10.0)
+        .viscosity(ETA)
+        .periodic(periodic)
+        .viscous_integration(ViscousIntegration::implicit())
+        .fluid_particles(&init)
+        .build()
+        .unwrap();
+    for _ in 0..20 {
+        let r = sim.step().unwrap();
+        assert!(r.viscous_iterations < 100);
+    }
+}
+
+/// A periodic 16 x 16 box of Cross fluid (eta from 0.1 to 100 Pa s) with a random velocity
+/// field of +-1 cm/s.
+fn random_box(
+    integration: ViscousIntegration,
+) -> sph_sim::Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), Cross<f64>> {
+    let cross = Cross::bingham_with(0.1, 20.0, 1000.0, CrossMapping::Matched).unwrap();
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = || {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
+    };
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [16, 16, 1], DS);
+    let init: Vec<_> = fluid.iter().map(|&x| init_at(x, DVec2::new(noise(), noise()))).collect();
+    let periodic = Periodicity::new(DVec2::ZERO, DVec2::splat(16.0 * DS), [true, true, false]).unwrap();
+    SimulationBuilder::<S>::new(DS)
+        .reference_density(RHO0)
+        .sound_speed(10.0)
+        .rheology(cross)
+        .periodic(periodic)
+        .viscous_integration(integration)
+        .fluid_particles(&init)
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn the_solve_conserves_momentum_with_a_varying_viscosity() {
+    // The harmonic pair viscosity is symmetric, so m_i c_ij = m_j c_ji and the solve
+    // exchanges momentum in pairs.
+    let mut sim = random_box(ViscousIntegration::Implicit { tolerance: 1e-12, max_iterations: 500 });
+    let momentum = |f: &sph_sim::core::Particles<S>| {
+        f.vel().iter().zip(f.mass()).fold(DVec2::ZERO, |p, (v, m)| p + *v * *m)
+    };
+    let total = |f: &sph_sim::core::Particles<S>| -> f64 {
+        f.vel().iter().zip(f.mass()).map(|(v, m)| v.length() * m).sum()
+    };
+    let (p0, scale) = (momentum(sim.fluid()), total(sim.fluid()));
+    for _ in 0..5 {
+        let r = sim.step().unwrap();
+        assert!(r.viscous_iterations > 0);
+    }
+    let drift = (momentum(sim.fluid()) - p0).length() / scale;
+    assert!(drift < 1e-9, "momentum drift {drift:e} of sum m|v|");
+    // The solve damped the random field (eta0 = 100 Pa s, dt nu0 / h^2 of order 10).
+    let after = total(sim.fluid());
+    assert!(after < 0.5 * scale, "sum m|v| {after} vs {scale} before");
+}
+
+#[test]
+fn bad_implicit_settings_are_refused_with_the_value() {
+    for (tolerance, max_iterations) in [(0.0, 10), (f64::NAN, 10), (0.5, 10), (1e-6, 0)] {
+        let err = shear_wave(ViscousIntegration::Implicit { tolerance, max_iterations }).build().unwrap_err();
+        match err {
+            BuildError::ImplicitViscosityInvalid { tolerance: t, max_iterations: m } => {
+                assert!(t.to_bits() == tolerance.to_bits() && m == max_iterations);
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_solve_that_runs_out_of_iterations_is_reported() {
+    // A random field needs many iterations (a shear wave on a lattice is an eigenvector of
+    // the operator and converges in one).
+    let mut sim = random_box(ViscousIntegration::Implicit { tolerance: 1e-10, max_iterations: 1 });
+    match sim.step() {
+        Err(StepError::ViscousSolveFailed { step: 1, iterations: 1, residual, tolerance }) => {
+            assert!(residual > tolerance && residual.is_finite(), "residual {residual}");
+        }
+        other => panic!("expected a failed solve, got {other:?}"),
+    }
+}
+
+#[test]
+fn explicit_and_implicit_agree_on_a_shear_wave_below_the_explicit_limit() {
+    // The same operator: with dt at the explicit limit both integrate the same decay.
+    let mut explicit = shear_wave(ViscousIntegration::Explicit).build().unwrap();
+    let dt = explicit.limits().min().0;
+    let mut implicit =
+        shear_wave(ViscousIntegration::implicit()).time_step(sph_sim::TimeStep::Fixed(dt)).build().unwrap();
+    for _ in 0..200 {
+        explicit.step().unwrap();
+        implicit.step().unwrap();
+    }
+    let a = amplitude(explicit.fluid().pos(), explicit.fluid().vel());
+    let b = amplitude(implicit.fluid().pos(), implicit.fluid().vel());
+    assert!((a / b - 1.0).abs() < 1e-3, "explicit {a} vs implicit {b}");
+}
