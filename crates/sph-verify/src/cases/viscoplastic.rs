@@ -206,7 +206,8 @@ fn slot_with<R: Rheology<f64>>(
 /// adaptive dt stay stable (no blow-up, eta within [eta_B, eta0], speed bounded by the
 /// Newtonian eta_B profile) for `steps` steps; a fixed dt twice the viscous limit is refused by
 /// the builder; with the check switched off a Newtonian eta0 fluid blows up (at 2x the limit,
-/// the smallest factor tried) and the blow-up is reported.
+/// the smallest factor tried) and the blow-up is reported. The same three ratios with implicit
+/// viscosity ([`ViscousIntegration::implicit`]) stay stable with every step at the acoustic dt.
 pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "viscous-stiffness";
     let n = opts.resolution.unwrap_or(6).clamp(4, 40);
@@ -241,6 +242,52 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
         out.push(CaseResult::new(
             CASE,
             &format!("max_speed_over_newtonian_peak_ratio_{ratio:e}"),
+            vmax / newtonian_peak,
+            1.0,
+        ));
+    }
+    // Implicit viscosity at the acoustic dt (no viscous limit): the same bounds, and every
+    // step's dt set by the acoustic limit.
+    for ratio in [1e3, 1e4, 1e5] {
+        let mut sim = match stiff_slot(n, ratio, TimeStep::default(), ViscousIntegration::implicit()) {
+            Ok(s) => s,
+            Err(e) => return failure(CASE, "build", &*e),
+        };
+        let (mut failed, mut not_acoustic) = (0.0, 0usize);
+        for _ in 0..steps {
+            match sim.step() {
+                Ok(r) => not_acoustic += usize::from(r.limit != sph_sim::Limit::Acoustic),
+                Err(_) => {
+                    failed = 1.0;
+                    break;
+                }
+            }
+        }
+        total_steps += sim.steps();
+        crate::note_state(sim.state_hash());
+        let eta0 = ETA_B * ratio;
+        let outside = sim
+            .viscosities()
+            .iter()
+            .filter(|&&e| !(e >= ETA_B * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
+            .count();
+        let vmax = sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
+        out.push(CaseResult::new(CASE, &format!("implicit_blow_up_ratio_{ratio:e}"), failed, 0.0));
+        out.push(CaseResult::new(
+            CASE,
+            &format!("implicit_steps_not_at_acoustic_dt_ratio_{ratio:e}"),
+            not_acoustic as f64,
+            0.0,
+        ));
+        out.push(CaseResult::new(
+            CASE,
+            &format!("implicit_eta_outside_bounds_ratio_{ratio:e}"),
+            outside as f64,
+            0.0,
+        ));
+        out.push(CaseResult::new(
+            CASE,
+            &format!("implicit_max_speed_over_newtonian_peak_ratio_{ratio:e}"),
             vmax / newtonian_peak,
             1.0,
         ));
