@@ -22,6 +22,8 @@ use std::time::Instant;
 use serde::Serialize;
 
 pub mod cases;
+pub mod pareto;
+pub mod scheme;
 mod stress;
 pub mod throughput;
 

@@ -145,3 +145,31 @@ fn a_failing_metric_is_reported_as_failed() {
     let nan = sph_verify::CaseResult::new("x", "y", f64::NAN, 1.0);
     assert!(!nan.passed);
 }
+
+#[test]
+fn the_pareto_runner_writes_its_csv_and_plot_and_implicit_viscosity_wins_the_bingham_slot() {
+    use sph_verify::pareto::{ParetoCase, run_schemes, write_outputs};
+    use sph_verify::scheme::Scheme;
+    let schemes = [Scheme::default(), Scheme { implicit_viscosity: true, ..Scheme::default() }];
+    let points = run_schemes(ParetoCase::BinghamPoiseuille, true, &schemes, |_| {});
+    assert_eq!(points.len(), 2 * 3);
+    assert!(points.iter().all(|p| p.failure.is_none() && p.error.is_finite()));
+    // Same operator, same steady state: implicit and explicit viscosity agree to 1e-3 of the
+    // plug velocity at every resolution, with at least 5x fewer steps.
+    let of = |label: &str| -> Vec<&sph_verify::pareto::ParetoPoint> {
+        points.iter().filter(|p| p.scheme == label).collect()
+    };
+    for (e, i) in of("f64-c4-h1.15-periodic-explicit").iter().zip(of("f64-c4-h1.15-periodic-implicit")) {
+        assert!((e.error - i.error).abs() < 1e-3, "explicit {} vs implicit {}", e.error, i.error);
+        assert!(i.steps * 5 <= e.steps, "steps: explicit {} vs implicit {}", e.steps, i.steps);
+    }
+    assert!(points.iter().any(|p| p.pareto));
+    let dir = std::env::temp_dir().join(format!("sph-verify-pareto-{}", std::process::id()));
+    let written = write_outputs(&dir, &points).expect("outputs written");
+    assert_eq!(written.len(), 2, "{written:?}");
+    let csv = std::fs::read_to_string(&written[0]).unwrap();
+    assert_eq!(csv.lines().count(), 1 + points.len());
+    let png = std::fs::read(&written[1]).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,6 +1,8 @@
 //! The verification runner:
 //! `sph-verify [stress] [CASE...] [--resolution N] [--steps N] [--implicit-viscosity] [--eta-ratio R]
 //! [--quick] [--json | --markdown] [--list]`,
+//! the run-time-against-error runner:
+//! `sph-verify pareto [CASE...] [--quick] [--out DIR] [--json]`,
 //! and the throughput bench:
 //! `sph-verify throughput [--precision f32|f64] [--h-ratio R] [--threads 1,2] [--spacing D] [--steps N] [--json]`.
 
@@ -79,6 +81,102 @@ enum PrecisionArg {
     F64,
 }
 
+/// Run time against error (physics.md §B cases `poiseuille`, `taylor-green`,
+/// `bingham-poiseuille`, `dam-break`): three resolutions each under the baseline scheme (f64,
+/// Wendland C4, h/d = 1.15, periodic density correction, explicit viscosity) and each single
+/// change of it; writes `pareto.csv` and `pareto-<case>.png` with the Pareto front marked.
+#[derive(Parser, Debug)]
+#[command(name = "sph-verify pareto")]
+struct ParetoCli {
+    /// Cases to run (all four when none is given).
+    cases: Vec<String>,
+    /// Smaller resolutions (seconds instead of minutes), for a smoke run.
+    #[arg(long)]
+    quick: bool,
+    /// Folder the CSV and PNGs are written to (created if missing).
+    #[arg(long, default_value = "target/pareto")]
+    out: std::path::PathBuf,
+    /// One JSON object per run on standard output instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn pareto_main(args: &[String]) -> ExitCode {
+    use sph_verify::pareto::{ParetoCase, run_case, write_outputs};
+    let cli =
+        ParetoCli::parse_from(std::iter::once("sph-verify pareto".to_owned()).chain(args.iter().cloned()));
+    let mut cases = Vec::new();
+    for name in &cli.cases {
+        let Some(c) = ParetoCase::from_name(name) else {
+            let known: Vec<_> = ParetoCase::ALL.iter().map(|c| c.name()).collect();
+            eprintln!("error: unknown case '{name}'; known cases: {}", known.join(", "));
+            return ExitCode::from(2);
+        };
+        cases.push(c);
+    }
+    if cases.is_empty() {
+        cases.extend(ParetoCase::ALL);
+    }
+    if !cli.json {
+        println!(
+            "{:<20} {:<36} {:>5} {:>9} {:>9} {:>9} {:>10}",
+            "case", "scheme", "res", "particles", "steps", "wall_s", "error"
+        );
+    }
+    let mut points = Vec::new();
+    for case in cases {
+        let mut done = run_case(case, cli.quick, |p| {
+            if !cli.json {
+                println!(
+                    "{:<20} {:<36} {:>5} {:>9} {:>9} {:>9.3} {:>10.3e}{}",
+                    p.case.name(),
+                    p.scheme,
+                    p.resolution,
+                    p.particles,
+                    p.steps,
+                    p.wall_s,
+                    p.error,
+                    p.failure.as_ref().map(|f| format!("  ({f})")).unwrap_or_default()
+                );
+            }
+        });
+        if cli.json {
+            for p in &done {
+                match serde_json::to_string(p) {
+                    Ok(line) => println!("{line}"),
+                    Err(e) => eprintln!("error: {e}"),
+                }
+            }
+        }
+        points.append(&mut done);
+    }
+    match write_outputs(&cli.out, &points) {
+        Ok(paths) => {
+            if !cli.json {
+                println!("Pareto front (per case):");
+                for p in points.iter().filter(|p| p.pareto) {
+                    println!(
+                        "  {:<20} {:<36} res {:>3}: {:.3} s, error {:.3e}",
+                        p.case.name(),
+                        p.scheme,
+                        p.resolution,
+                        p.wall_s,
+                        p.error
+                    );
+                }
+                for path in paths {
+                    println!("wrote {}", path.display());
+                }
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: writing the outputs into {}: {e}", cli.out.display());
+            ExitCode::FAILURE
+        }
+    }
+}
+
 /// An eta0/eta_B ratio: a finite number in [2, 1e7].
 fn parse_ratio(s: &str) -> Result<f64, String> {
     let r: f64 = s.parse().map_err(|e| format!("{s:?} is not a number: {e}"))?;
@@ -155,6 +253,9 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.first().is_some_and(|a| a == "throughput") {
         return throughput_main(&args[1..]);
+    }
+    if args.first().is_some_and(|a| a == "pareto") {
+        return pareto_main(&args[1..]);
     }
     let cli = Cli::parse();
     let (suite, names): (&[Case], &[String]) = match cli.cases.split_first() {

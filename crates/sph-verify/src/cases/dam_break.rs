@@ -1,16 +1,15 @@
 //! 2D dam break against Martin & Moyce (1952) (physics.md §B.7).
 
-use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
+use sph_sim::boundary::sample::{Faces, box_walls};
 use sph_sim::boundary::{Slip, WallSet};
-use sph_sim::core::{D2, ParticleInit, lattice};
+use sph_sim::core::{ParticleInit, Real, Space, lattice};
 use sph_sim::eos::{EquationOfState, Tait};
-use sph_sim::glam::DVec2;
-use sph_sim::{DensityMode, NegativePressure, SimulationBuilder};
+use sph_sim::kernels::FromSmoothingLength;
+use sph_sim::{NegativePressure, SimulationBuilder};
 
 use super::flow::{failure, stamp};
+use crate::scheme::{Scheme, comp, dispatch_2d, vec2};
 use crate::{CaseResult, RunOptions};
-
-type S = D2<f64>;
 
 const CASE: &str = "dam-break";
 /// Column width a, m (2.25 in); height 2a.
@@ -56,26 +55,35 @@ pub(crate) const MARTIN_MOYCE: [(f64, f64); 15] = [
 /// (T, Z_exp, Z_sim) per comparison time.
 type Fronts = Vec<(f64, f64, f64)>;
 
-fn fronts(n: usize) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> {
+fn fronts<S: Space, K: FromSmoothingLength<S>>(
+    n: usize,
+    scheme: &Scheme,
+) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> {
     let d = A / n as f64;
+    let dr = S::Real::from_f64(d);
+    let zero = vec2::<S>(0.0, 0.0);
     let sound = 10.0 * (2.0 * G * 2.0 * A).sqrt();
     let eos = Tait::new(RHO0, sound)?;
-    let pos = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [n, 2 * n, 1], d);
+    let pos = lattice::cell_centred_lattice::<S>(zero, [n, 2 * n, 1], dr);
     let mut fluid = Vec::with_capacity(pos.len());
     for &x in &pos {
-        let rho = eos.density(RHO0 * G * (2.0 * A - x.y))?;
-        fluid.push(ParticleInit { pos: x, vel: DVec2::ZERO, mass: rho * d * d, density: rho });
+        let rho = eos.density(RHO0 * G * (2.0 * A - comp::<S>(x, 1)))?;
+        let (mass, density) = (S::Real::from_f64(rho * d * d), S::Real::from_f64(rho));
+        fluid.push(ParticleInit::<S> { pos: x, vel: zero, mass, density });
     }
-    let tank = DVec2::new(TANK * A, 3.0 * A);
-    let layers = layers_for_support(2.0 * 1.15 * d, d)?;
-    let walls = box_walls::<S>(DVec2::ZERO, tank, d, layers, Faces::open_top::<S>())?;
+    let tank = vec2::<S>(TANK * A, 3.0 * A);
+    let layers = scheme.wall_layers(d)?;
+    let walls = box_walls::<S>(zero, tank, dr, layers, Faces::open_top::<S>())?;
     let mut sim = SimulationBuilder::<S>::new(d)
+        .kernel::<K>()
+        .smoothing_ratio(scheme.h_ratio)
+        .viscous_integration(scheme.viscous_integration())
         .reference_density(RHO0)
         .sound_speed(sound)
         .viscosity(NU * RHO0)
-        .gravity(DVec2::new(0.0, -G))
+        .gravity(vec2::<S>(0.0, -G))
         .artificial_viscosity(ALPHA)
-        .density_mode(DensityMode::Continuity { reinit_every: REINIT })
+        .density_mode(scheme.density_mode(REINIT))
         .negative_pressure(NegativePressure::ClampToZero)
         .fluid_particles(&fluid)
         .wall(WallSet::new(walls)?.with_slip(Slip::FreeSlip))
@@ -85,7 +93,7 @@ fn fronts(n: usize) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> 
     for &(t_exp, z_exp) in MARTIN_MOYCE.iter().filter(|(t, _)| (1.0..=3.0).contains(t)) {
         sim.run_until(t_exp / scale, |_, _| core::ops::ControlFlow::Continue(()))?;
         // Leading particle centre plus half a spacing, so that Z(0) = 1.
-        let front = sim.fluid().pos().iter().map(|x| x.x).fold(f64::MIN, f64::max) + 0.5 * d;
+        let front = sim.fluid().pos().iter().map(|x| comp::<S>(*x, 0)).fold(f64::MIN, f64::max) + 0.5 * d;
         out.push((t_exp, z_exp, front / A));
     }
     crate::note_state(sim.state_hash());
@@ -97,11 +105,12 @@ fn fronts(n: usize) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> 
 /// Z between `n/2` and `n` particles across the column.
 pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(40).clamp(8, 160);
-    let (fine, particles, steps) = match fronts(n) {
+    let scheme = Scheme::default();
+    let (fine, particles, steps) = match dispatch_2d!(scheme, fronts(n, &scheme)) {
         Ok(r) => r,
         Err(e) => return failure(CASE, "simulation", &*e),
     };
-    let (coarse, _, coarse_steps) = match fronts(n / 2) {
+    let (coarse, _, coarse_steps) = match dispatch_2d!(scheme, fronts(n / 2, &scheme)) {
         Ok(r) => r,
         Err(e) => return failure(CASE, "coarse simulation", &*e),
     };
@@ -116,4 +125,16 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     let change = fine.iter().zip(&coarse).map(|(f, c)| (f.2 - c.2).abs() / f.2).fold(0.0, f64::max);
     out.push(CaseResult::new(CASE, &format!("front_change_n{}_to_n{n}", n / 2), change, 0.05));
     stamp(out, particles, steps + coarse_steps)
+}
+
+/// The `dam-break` error of `scheme` at `n` particles across the column for the run-time
+/// against error runner: the largest |Z - Z_exp| / Z_exp for 1 <= T <= 3; also (particles,
+/// steps).
+pub(crate) fn pareto_error(
+    n: usize,
+    scheme: &Scheme,
+) -> Result<(f64, usize, u64), Box<dyn std::error::Error>> {
+    let (fronts, particles, steps) = dispatch_2d!(scheme, fronts(n, scheme))?;
+    let e = fronts.iter().map(|(_, z_exp, z)| (z - z_exp).abs() / z_exp).fold(0.0, f64::max);
+    Ok((e, particles, steps))
 }

@@ -1,15 +1,15 @@
 //! The registered cases.
 
-mod dam_break;
+pub(crate) mod dam_break;
 pub(crate) mod flow;
 pub(crate) mod hydrostatic;
 mod kernels;
 mod mls;
 mod momentum;
 mod neighbors;
-mod poiseuille;
+pub(crate) mod poiseuille;
 pub(crate) mod surface;
-mod taylor_green;
+pub(crate) mod taylor_green;
 pub(crate) mod viscoplastic;
 
 use crate::Case;

@@ -2,15 +2,14 @@
 //! 1997, J. Comput. Phys. 136:214).
 
 use sph_sim::boundary::WallSet;
-use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
-use sph_sim::core::{D2, Periodicity, lattice};
-use sph_sim::glam::DVec2;
-use sph_sim::{BuildError, Simulation, SimulationBuilder, ViscousIntegration};
+use sph_sim::boundary::sample::{Faces, box_walls};
+use sph_sim::core::{Periodicity, Real, Space, lattice};
+use sph_sim::kernels::FromSmoothingLength;
+use sph_sim::{Simulation, SimulationBuilder};
 
 use super::flow::{failure, stamp};
+use crate::scheme::{Scheme, comp, dispatch_2d, vec2};
 use crate::{CaseResult, RunOptions};
-
-type S = D2<f64>;
 
 /// Plate gap L, m.
 const GAP: f64 = 1e-3;
@@ -63,53 +62,64 @@ enum Flow {
     Couette,
 }
 
-fn build(flow: Flow, n: usize, integration: ViscousIntegration) -> Result<Simulation<S>, BuildError> {
+type Error = Box<dyn std::error::Error>;
+
+fn build<S: Space, K: FromSmoothingLength<S>>(
+    flow: Flow,
+    n: usize,
+    scheme: &Scheme,
+) -> Result<Simulation<S, K>, Error> {
     let d = GAP / n as f64;
+    let dr = S::Real::from_f64(d);
     let nx = 10;
     let lx = nx as f64 * d;
-    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, n, 1], d);
-    let layers = layers_for_support(2.0 * 1.15 * d, d)?;
-    let hi = DVec2::new(lx, GAP);
+    let zero = vec2::<S>(0.0, 0.0);
+    let fluid = lattice::cell_centred_lattice::<S>(zero, [nx, n, 1], dr);
+    let layers = scheme.wall_layers(d)?;
+    let hi = vec2::<S>(lx, GAP);
     let bottom = box_walls::<S>(
-        DVec2::ZERO,
+        zero,
         hi,
-        d,
+        dr,
         layers,
         Faces { closed: [[false, false], [true, false], [false, false]] },
     )?;
     let top = box_walls::<S>(
-        DVec2::ZERO,
+        zero,
         hi,
-        d,
+        dr,
         layers,
         Faces { closed: [[false, false], [false, true], [false, false]] },
     )?;
-    let periodic = Periodicity::new(DVec2::ZERO, DVec2::new(lx, 1.0), [true, false, false])?;
+    let periodic = Periodicity::new(zero, vec2::<S>(lx, 1.0), [true, false, false])?;
     let (gravity, plate) = match flow {
-        Flow::Poiseuille => (DVec2::new(FORCE, 0.0), DVec2::ZERO),
-        Flow::Couette => (DVec2::ZERO, DVec2::new(PLATE, 0.0)),
+        Flow::Poiseuille => (vec2::<S>(FORCE, 0.0), zero),
+        Flow::Couette => (zero, vec2::<S>(PLATE, 0.0)),
     };
-    SimulationBuilder::<S>::new(d)
+    Ok(SimulationBuilder::<S>::new(d)
+        .kernel::<K>()
+        .smoothing_ratio(scheme.h_ratio)
+        .density_mode(scheme.density_mode(100))
         .reference_density(RHO0)
         .sound_speed(SOUND)
         .viscosity(NU * RHO0)
-        .viscous_integration(integration)
+        .viscous_integration(scheme.viscous_integration())
         .gravity(gravity)
         .periodic(periodic)
         .fluid_positions(&fluid)
         .wall(WallSet::new(bottom)?)
         .wall(WallSet::new(top)?.with_velocity(plate)?)
-        .build()
+        .build()?)
 }
 
 /// Runs one flow at `n` particles across; returns (e_inf relative to the centreline value at
 /// each time, particles, steps).
-fn profile_errors(
+fn profile_errors<S: Space, K: FromSmoothingLength<S>>(
     flow: Flow,
     n: usize,
-    integration: ViscousIntegration,
-) -> Result<(Vec<f64>, usize, u64), Box<dyn std::error::Error>> {
-    let mut sim = build(flow, n, integration)?;
+    scheme: &Scheme,
+) -> Result<(Vec<f64>, usize, u64), Error> {
+    let mut sim = build::<S, K>(flow, n, scheme)?;
     let exact = match flow {
         Flow::Poiseuille => poiseuille_exact,
         Flow::Couette => couette_exact,
@@ -124,7 +134,12 @@ fn profile_errors(
             Flow::Couette => PLATE,
         };
         let f = sim.fluid();
-        let e = f.pos().iter().zip(f.vel()).map(|(x, v)| (v.x - exact(x.y, time)).abs()).fold(0.0, f64::max);
+        let e = f
+            .pos()
+            .iter()
+            .zip(f.vel())
+            .map(|(x, v)| (comp::<S>(*v, 0) - exact(comp::<S>(*x, 1), time)).abs())
+            .fold(0.0, f64::max);
         errors.push(e / centre.abs());
     }
     let particles = sim.fluid().len()
@@ -134,12 +149,9 @@ fn profile_errors(
 
 fn run(case: &str, flow: Flow, opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(DEFAULT_N).clamp(10, 160);
-    let (integration, tag) = if opts.implicit_viscosity {
-        (ViscousIntegration::implicit(), "_implicit")
-    } else {
-        (ViscousIntegration::Explicit, "")
-    };
-    let fine = match profile_errors(flow, n, integration) {
+    let scheme = Scheme { implicit_viscosity: opts.implicit_viscosity, ..Scheme::default() };
+    let tag = if opts.implicit_viscosity { "_implicit" } else { "" };
+    let fine = match dispatch_2d!(scheme, profile_errors(flow, n, &scheme)) {
         Ok(r) => r,
         Err(e) => return failure(case, "simulation", &*e),
     };
@@ -148,7 +160,7 @@ fn run(case: &str, flow: Flow, opts: &RunOptions) -> Vec<CaseResult> {
         .zip(&fine.0)
         .map(|(t, e)| CaseResult::new(case, &format!("e_inf_over_centre_t{t}_n{n}{tag}"), *e, TOL))
         .collect();
-    let coarse = match profile_errors(flow, n / 2, integration) {
+    let coarse = match dispatch_2d!(scheme, profile_errors(flow, n / 2, &scheme)) {
         Ok(r) => r,
         Err(e) => return failure(case, "coarse simulation", &*e),
     };
@@ -169,4 +181,12 @@ pub(crate) fn poiseuille(opts: &RunOptions) -> Vec<CaseResult> {
 /// The Couette case.
 pub(crate) fn couette(opts: &RunOptions) -> Vec<CaseResult> {
     run("couette", Flow::Couette, opts)
+}
+
+/// The `poiseuille` error of `scheme` at `n` particles across the gap for the run-time
+/// against error runner: the largest e_inf over the centreline value at the three comparison
+/// times; also (particles, steps).
+pub(crate) fn pareto_error(n: usize, scheme: &Scheme) -> Result<(f64, usize, u64), Error> {
+    let (errors, particles, steps) = dispatch_2d!(scheme, profile_errors(Flow::Poiseuille, n, scheme))?;
+    Ok((errors.into_iter().fold(0.0, f64::max), particles, steps))
 }

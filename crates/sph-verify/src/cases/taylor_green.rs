@@ -3,15 +3,14 @@
 
 use std::f64::consts::PI;
 
-use sph_sim::core::{D2, ParticleInit, Periodicity, lattice};
+use sph_sim::core::{ParticleInit, Periodicity, Real, Space, Vector, lattice};
 use sph_sim::eos::{EquationOfState, Tait};
-use sph_sim::glam::DVec2;
+use sph_sim::kernels::FromSmoothingLength;
 use sph_sim::{Shifting, SimulationBuilder};
 
 use super::flow::{failure, slope, stamp};
+use crate::scheme::{Scheme, comp, dispatch_2d, vec2};
 use crate::{CaseResult, RunOptions};
-
-type S = D2<f64>;
 
 const CASE: &str = "taylor-green";
 /// Box side L, m.
@@ -37,28 +36,42 @@ pub(crate) fn decay_rate() -> f64 {
     -8.0 * PI * PI * NU / (SIDE * SIDE)
 }
 
-/// Runs at `n^2` particles; returns (relative error of the fitted rate, L1 velocity error at
-/// the end relative to the amplitude, particles, steps).
-fn run_at(n: usize) -> Result<(f64, f64, usize, u64), Box<dyn std::error::Error>> {
+/// Runs `scheme` at `n^2` particles; returns (relative error of the fitted rate, L1 velocity
+/// error at the end relative to the amplitude, particles, steps).
+fn run_at<S: Space, K: FromSmoothingLength<S>>(
+    n: usize,
+    scheme: &Scheme,
+) -> Result<(f64, f64, usize, u64), Box<dyn std::error::Error>> {
     let d = SIDE / n as f64;
-    let pos = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [n, n, 1], d);
-    let velocity = |x: DVec2, t: f64| {
+    let pos = lattice::cell_centred_lattice::<S>(vec2::<S>(0.0, 0.0), [n, n, 1], S::Real::from_f64(d));
+    let velocity = |x: f64, y: f64, t: f64| {
         let a = U * (decay_rate() * t).exp();
-        let (k, y) = (2.0 * PI / SIDE * x.x, 2.0 * PI / SIDE * x.y);
-        DVec2::new(-a * k.cos() * y.sin(), a * k.sin() * y.cos())
+        let (k, y) = (2.0 * PI / SIDE * x, 2.0 * PI / SIDE * y);
+        (-a * k.cos() * y.sin(), a * k.sin() * y.cos())
     };
     // Density from the analytic pressure p = -(rho U^2/4)(cos 4 pi x + cos 4 pi y) through the
     // inverse Tait equation (the background pressure is added on top).
     let eos = Tait::new(RHO0, SOUND)?;
     let mut fluid = Vec::with_capacity(pos.len());
     for &p in &pos {
+        let (x, y) = (comp::<S>(p, 0), comp::<S>(p, 1));
         let k = 4.0 * PI / SIDE;
-        let pressure = -0.25 * RHO0 * U * U * ((k * p.x).cos() + (k * p.y).cos());
+        let pressure = -0.25 * RHO0 * U * U * ((k * x).cos() + (k * y).cos());
         let density = eos.density(pressure)?;
-        fluid.push(ParticleInit { pos: p, vel: velocity(p, 0.0), mass: density * d * d, density });
+        let (u, v) = velocity(x, y, 0.0);
+        fluid.push(ParticleInit::<S> {
+            pos: p,
+            vel: vec2::<S>(u, v),
+            mass: S::Real::from_f64(density * d * d),
+            density: S::Real::from_f64(density),
+        });
     }
-    let periodic = Periodicity::new(DVec2::ZERO, DVec2::splat(SIDE), [true, true, false])?;
+    let periodic = Periodicity::new(vec2::<S>(0.0, 0.0), vec2::<S>(SIDE, SIDE), [true, true, false])?;
     let mut sim = SimulationBuilder::<S>::new(d)
+        .kernel::<K>()
+        .smoothing_ratio(scheme.h_ratio)
+        .density_mode(scheme.density_mode(100))
+        .viscous_integration(scheme.viscous_integration())
         .reference_density(RHO0)
         .sound_speed(SOUND)
         .viscosity(NU * RHO0)
@@ -66,9 +79,9 @@ fn run_at(n: usize) -> Result<(f64, f64, usize, u64), Box<dyn std::error::Error>
         .shifting(Shifting::Fickian { coefficient: SHIFTING })
         .fluid_particles(&fluid)
         .build()?;
-    let energy = |s: &sph_sim::Simulation<S>| {
+    let energy = |s: &sph_sim::Simulation<S, K>| {
         let f = s.fluid();
-        f.vel().iter().zip(f.mass()).map(|(v, m)| 0.5 * m * v.length_squared()).sum::<f64>()
+        f.vel().iter().zip(f.mass()).map(|(v, m)| 0.5 * m.to_f64() * v.length_squared().to_f64()).sum::<f64>()
     };
     let (mut times, mut log_e) = (vec![0.0], vec![energy(&sim).ln()]);
     let mut next = 0.05;
@@ -84,19 +97,38 @@ fn run_at(n: usize) -> Result<(f64, f64, usize, u64), Box<dyn std::error::Error>
     let rate_error = (b_fit / decay_rate() - 1.0).abs();
     let f = sim.fluid();
     let amplitude = U * (decay_rate() * sim.time()).exp();
-    let l1 = f.pos().iter().zip(f.vel()).map(|(x, v)| (*v - velocity(*x, sim.time())).length()).sum::<f64>()
+    let l1 = f
+        .pos()
+        .iter()
+        .zip(f.vel())
+        .map(|(x, v)| {
+            let (u, w) = velocity(comp::<S>(*x, 0), comp::<S>(*x, 1), sim.time());
+            (comp::<S>(*v, 0) - u).hypot(comp::<S>(*v, 1) - w)
+        })
+        .sum::<f64>()
         / (f.len() as f64 * amplitude);
     Ok((rate_error, l1, f.len(), sim.steps()))
+}
+
+/// The `taylor-green` error of `scheme` at `n^2` particles for the run-time against error
+/// runner: the relative error of the fitted decay rate; also (particles, steps).
+pub(crate) fn pareto_error(
+    n: usize,
+    scheme: &Scheme,
+) -> Result<(f64, usize, u64), Box<dyn std::error::Error>> {
+    let (rate, _, particles, steps) = dispatch_2d!(scheme, run_at(n, scheme))?;
+    Ok((rate, particles, steps))
 }
 
 /// The case: fitted decay rate within 5 %, L1 velocity error at t = 1 s, and convergence.
 pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(DEFAULT_N).clamp(10, 400);
-    let fine = match run_at(n) {
+    let scheme = Scheme::default();
+    let fine = match dispatch_2d!(scheme, run_at(n, &scheme)) {
         Ok(r) => r,
         Err(e) => return failure(CASE, "simulation", &*e),
     };
-    let coarse = match run_at(n / 2) {
+    let coarse = match dispatch_2d!(scheme, run_at(n / 2, &scheme)) {
         Ok(r) => r,
         Err(e) => return failure(CASE, "coarse simulation", &*e),
     };

@@ -2,15 +2,16 @@
 //! Poiseuille (physics.md §B.4, §B.5).
 
 use sph_sim::boundary::WallSet;
-use sph_sim::boundary::sample::{Faces, box_walls, layers_for_support};
-use sph_sim::core::{D2, Periodicity, lattice};
+use sph_sim::boundary::sample::{Faces, box_walls};
+use sph_sim::core::{D2, Periodicity, Real, Space, lattice};
 use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
-use sph_sim::kernels::WendlandC4;
+use sph_sim::kernels::{FromSmoothingLength, WendlandC4};
 use sph_sim::rheology::{Cross, CrossMapping, PowerLaw, Rheology};
 use sph_sim::{Simulation, SimulationBuilder, TimeStep, ViscousIntegration};
 
 use super::flow::{failure, stamp};
+use crate::scheme::{Scheme, comp, dispatch_2d, vec2};
 use crate::{CaseResult, RunOptions};
 
 type S = D2<f64>;
@@ -52,28 +53,40 @@ fn slot_profile(y: f64, gdot: impl Fn(f64) -> f64) -> f64 {
 type Rows = Vec<(f64, f64, f64)>;
 
 /// Runs the slot (8 particles long) with `model` at `n` particles across the half-width to
-/// `t_end` (s); returns
-/// the centred y (m), x velocity (m/s), shear rate (1/s) of every fluid particle, particles,
-/// steps.
-fn run_slot<R: Rheology<f64>>(
+/// `t_end` (s) with `scheme`; returns the centred y (m), x velocity (m/s), shear rate (1/s) of
+/// every fluid particle, particles, steps.
+fn run_slot<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
     model: R,
     n: usize,
     t_end: f64,
-    integration: ViscousIntegration,
+    scheme: &Scheme,
 ) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
-    let mut sim = slot_with(n, 8, model, TimeStep::default(), integration)?;
+    let mut sim = slot_scheme::<S, K, R>(n, 8, model, TimeStep::default(), scheme)?;
     sim.run_until(t_end, |_, _| core::ops::ControlFlow::Continue(()))?;
     crate::note_state(sim.state_hash());
     let f = sim.fluid();
-    let rows =
-        f.pos().iter().zip(f.vel()).zip(sim.shear_rates()).map(|((x, v), g)| (x.y - H, v.x, *g)).collect();
+    let rows = f
+        .pos()
+        .iter()
+        .zip(f.vel())
+        .zip(sim.shear_rates())
+        .map(|((x, v), g)| (comp::<S>(*x, 1) - H, comp::<S>(*v, 0), g.to_f64()))
+        .collect();
     let particles = f.len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len);
     Ok((rows, particles, sim.steps()))
 }
 
-/// The integration `opts` asks for.
-fn integration(opts: &RunOptions) -> ViscousIntegration {
-    if opts.implicit_viscosity { ViscousIntegration::implicit() } else { ViscousIntegration::Explicit }
+/// [`run_slot`] of the Bingham slot (Cross m = 1, eta0 = `ratio` eta_B, matched K) in the
+/// scheme's precision.
+fn run_bingham<S: Space, K: FromSmoothingLength<S>>(
+    n: usize,
+    ratio: f64,
+    t_end: f64,
+    scheme: &Scheme,
+) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
+    let real = S::Real::from_f64;
+    let model = Cross::bingham_with(real(ETA_B), real(TAU_B), real(ratio), CrossMapping::Matched)?;
+    run_slot::<S, K, _>(model, n, t_end, scheme)
 }
 
 /// The `bingham-poiseuille` case (physics.md §B.4): Cross m = 1, eta0 = 100 eta_B (or
@@ -96,7 +109,8 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let plug_exact = slot_profile(0.0, gdot);
     // Steady by t = 0.05 s: at H/10 the profile at 0.08 s and 0.16 s agree to 2e-4 of u_p.
-    let (rows, particles, steps) = match run_slot(model, n, 0.05, integration(opts)) {
+    let scheme = Scheme { implicit_viscosity: opts.implicit_viscosity, ..Scheme::default() };
+    let (rows, particles, steps) = match dispatch_2d!(scheme, run_bingham(n, ratio, 0.05, &scheme)) {
         Ok(r) => r,
         Err(e) => return failure(CASE, "simulation", &*e),
     };
@@ -143,7 +157,7 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
             let p = (index + 1.0) / index;
             index / (index + 1.0) * (G / k).powf(1.0 / index) * (H.powf(p) - y.abs().powf(p))
         };
-        let (rows, p, s) = match run_slot(model, res, t_end, ViscousIntegration::Explicit) {
+        let (rows, p, s) = match run_slot::<S, WendlandC4<S>, _>(model, res, t_end, &Scheme::default()) {
             Ok(r) => r,
             Err(e) => return failure(CASE, "simulation", &*e),
         };
@@ -158,8 +172,11 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
     stamp(out, particles, steps)
 }
 
-/// A slot scene with rheology `R`.
-type Slot<R> = Simulation<S, WendlandC4<S>, Tait<f64>, (), R>;
+/// A slot scene in space `S2` with kernel `K` and rheology `R`.
+type SlotOf<S2, K, R> = Simulation<S2, K, Tait<<S2 as Space>::Real>, (), R>;
+
+/// A slot scene with rheology `R` (f64, Wendland C4).
+type Slot<R> = SlotOf<S, WendlandC4<S>, R>;
 
 /// Builds the Bingham slot at `n` particles over the half-width with eta0 = `ratio` eta_B and
 /// time-step control `ts`.
@@ -174,7 +191,7 @@ fn stiff_slot(
 }
 
 /// The periodic slot, `n` particles over the half-width and `nx` along x, with any rheology,
-/// c = 10 m/s, driven by G.
+/// c = 10 m/s, driven by G (f64, Wendland C4, h/d = 1.15).
 fn slot_with<R: Rheology<f64>>(
     n: usize,
     nx: usize,
@@ -182,24 +199,59 @@ fn slot_with<R: Rheology<f64>>(
     ts: TimeStep,
     integration: ViscousIntegration,
 ) -> Result<Slot<R>, Box<dyn std::error::Error>> {
+    let scheme =
+        Scheme { implicit_viscosity: integration != ViscousIntegration::Explicit, ..Scheme::default() };
+    slot_scheme::<S, WendlandC4<S>, R>(n, nx, model, ts, &scheme)
+}
+
+/// [`slot_with`] in any precision, kernel and scheme.
+fn slot_scheme<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
+    n: usize,
+    nx: usize,
+    model: R,
+    ts: TimeStep,
+    scheme: &Scheme,
+) -> Result<SlotOf<S, K, R>, Box<dyn std::error::Error>> {
     let d = H / n as f64;
     let lx = nx as f64 * d;
-    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, 2 * n, 1], d);
-    let layers = layers_for_support(2.0 * 1.15 * d, d)?;
+    let zero = vec2::<S>(0.0, 0.0);
+    let dr = S::Real::from_f64(d);
+    let fluid = lattice::cell_centred_lattice::<S>(zero, [nx, 2 * n, 1], dr);
+    let layers = scheme.wall_layers(d)?;
     let faces = Faces { closed: [[false, false], [true, true], [false, false]] };
-    let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(lx, 2.0 * H), d, layers, faces)?;
-    let periodic = Periodicity::new(DVec2::ZERO, DVec2::new(lx, 1.0), [true, false, false])?;
+    let walls = box_walls::<S>(zero, vec2::<S>(lx, 2.0 * H), dr, layers, faces)?;
+    let periodic = Periodicity::new(zero, vec2::<S>(lx, 1.0), [true, false, false])?;
     Ok(SimulationBuilder::<S>::new(d)
+        .kernel::<K>()
+        .smoothing_ratio(scheme.h_ratio)
+        .density_mode(scheme.density_mode(100))
         .reference_density(RHO0)
         .sound_speed(10.0)
         .rheology(model)
-        .gravity(DVec2::new(GX, 0.0))
+        .gravity(vec2::<S>(GX, 0.0))
         .periodic(periodic)
         .time_step(ts)
-        .viscous_integration(integration)
+        .viscous_integration(scheme.viscous_integration())
         .fluid_positions(&fluid)
         .wall(WallSet::new(walls)?)
         .build()?)
+}
+
+/// The `bingham-poiseuille` error of `scheme` at `n` particles across the half-width, with
+/// eta0 = `ratio` eta_B, for the run-time against error runner: e_inf of the profile over the
+/// exact plug velocity at t = 0.05 s; also (particles, steps).
+pub(crate) fn pareto_error(
+    n: usize,
+    ratio: f64,
+    scheme: &Scheme,
+) -> Result<(f64, usize, u64), Box<dyn std::error::Error>> {
+    let exact = Cross::bingham_with(ETA_B, TAU_B, ratio, CrossMapping::Matched)?;
+    let (eta0, eta_inf, k) = (exact.eta0(), exact.eta_inf(), exact.k());
+    let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
+    let plug = slot_profile(0.0, gdot);
+    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, 0.05, scheme))?;
+    let e = rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / plug;
+    Ok((e, particles, steps))
 }
 
 /// The `viscous-stiffness` stress case (physics.md §C.2): eta0 / eta_B = 1e3, 1e4, 1e5 with
@@ -246,51 +298,9 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
             1.0,
         ));
     }
-    // Implicit viscosity at the acoustic dt (no viscous limit): the same bounds, and every
-    // step's dt set by the acoustic limit.
-    for ratio in [1e3, 1e4, 1e5] {
-        let mut sim = match stiff_slot(n, ratio, TimeStep::default(), ViscousIntegration::implicit()) {
-            Ok(s) => s,
-            Err(e) => return failure(CASE, "build", &*e),
-        };
-        let (mut failed, mut not_acoustic) = (0.0, 0usize);
-        for _ in 0..steps {
-            match sim.step() {
-                Ok(r) => not_acoustic += usize::from(r.limit != sph_sim::Limit::Acoustic),
-                Err(_) => {
-                    failed = 1.0;
-                    break;
-                }
-            }
-        }
-        total_steps += sim.steps();
-        crate::note_state(sim.state_hash());
-        let eta0 = ETA_B * ratio;
-        let outside = sim
-            .viscosities()
-            .iter()
-            .filter(|&&e| !(e >= ETA_B * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
-            .count();
-        let vmax = sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
-        out.push(CaseResult::new(CASE, &format!("implicit_blow_up_ratio_{ratio:e}"), failed, 0.0));
-        out.push(CaseResult::new(
-            CASE,
-            &format!("implicit_steps_not_at_acoustic_dt_ratio_{ratio:e}"),
-            not_acoustic as f64,
-            0.0,
-        ));
-        out.push(CaseResult::new(
-            CASE,
-            &format!("implicit_eta_outside_bounds_ratio_{ratio:e}"),
-            outside as f64,
-            0.0,
-        ));
-        out.push(CaseResult::new(
-            CASE,
-            &format!("implicit_max_speed_over_newtonian_peak_ratio_{ratio:e}"),
-            vmax / newtonian_peak,
-            1.0,
-        ));
+    match implicit_stiffness(n, steps, &mut out) {
+        Ok(taken) => total_steps += taken,
+        Err(e) => return failure(CASE, "build", &*e),
     }
     // Negative control at eta0 = 1e3 eta_B.
     let limit = match stiff_slot(n, 1e3, TimeStep::default(), ViscousIntegration::Explicit) {
@@ -354,6 +364,60 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     r.measured = blew_at.map(|(f, _)| f);
     out.push(r);
     stamp(out, 0, total_steps)
+}
+
+/// The implicit half of `viscous-stiffness`: eta0 / eta_B = 1e3, 1e4, 1e5 with implicit
+/// viscosity at the acoustic dt (no viscous limit) for `steps` steps: no blow-up, eta within
+/// [eta_B, eta0], speed bounded, every step's dt the acoustic limit. Returns the steps taken.
+fn implicit_stiffness(
+    n: usize,
+    steps: usize,
+    out: &mut Vec<CaseResult>,
+) -> Result<u64, Box<dyn std::error::Error>> {
+    const CASE: &str = "viscous-stiffness";
+    let newtonian_peak = G * H * H / (2.0 * ETA_B);
+    let mut total_steps = 0;
+    for ratio in [1e3, 1e4, 1e5] {
+        let mut sim = stiff_slot(n, ratio, TimeStep::default(), ViscousIntegration::implicit())?;
+        let (mut failed, mut not_acoustic) = (0.0, 0usize);
+        for _ in 0..steps {
+            if let Ok(r) = sim.step() {
+                not_acoustic += usize::from(r.limit != sph_sim::Limit::Acoustic);
+            } else {
+                failed = 1.0;
+                break;
+            }
+        }
+        total_steps += sim.steps();
+        crate::note_state(sim.state_hash());
+        let eta0 = ETA_B * ratio;
+        let outside = sim
+            .viscosities()
+            .iter()
+            .filter(|&&e| !(e >= ETA_B * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
+            .count();
+        let vmax = sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
+        out.push(CaseResult::new(CASE, &format!("implicit_blow_up_ratio_{ratio:e}"), failed, 0.0));
+        out.push(CaseResult::new(
+            CASE,
+            &format!("implicit_steps_not_at_acoustic_dt_ratio_{ratio:e}"),
+            not_acoustic as f64,
+            0.0,
+        ));
+        out.push(CaseResult::new(
+            CASE,
+            &format!("implicit_eta_outside_bounds_ratio_{ratio:e}"),
+            outside as f64,
+            0.0,
+        ));
+        out.push(CaseResult::new(
+            CASE,
+            &format!("implicit_max_speed_over_newtonian_peak_ratio_{ratio:e}"),
+            vmax / newtonian_peak,
+            1.0,
+        ));
+    }
+    Ok(total_steps)
 }
 
 /// The `yield-stress-sweep` stress case (physics.md §C.1): a 2D slag block (rho 2600, eta_B
