@@ -698,7 +698,8 @@ where
     /// visit every fluid-fluid and fluid-wall pair, the wall extrapolation every wall-fluid
     /// pair, and the shear-rate sweep (non-constant rheology) the fluid-fluid and fluid-wall
     /// pairs again. The MLS re-initialisation's extra pass every `reinit_every` steps is not
-    /// counted.
+    /// counted, nor are the sweeps of an implicit viscous solve (two per BiCGSTAB iteration
+    /// over the stored fluid and wall pairs; [`StepReport::viscous_iterations`]).
     pub fn pair_evaluations(&self) -> u64 {
         let (ff, fw, wf) = self.neighbour_counts();
         let sweeps = if R::CONSTANT { 2 } else { 3 };

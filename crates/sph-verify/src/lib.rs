@@ -16,6 +16,10 @@
 //! and `hydrostatic-3d` (§B.2), `dam-break` against Martin & Moyce 1952 (§B.7) and
 //! `momentum` (§B.10). Each case is a plain function, so the tests run the quick tier with the
 //! same code as the binary.
+//!
+//! Also: the stress tests of §C (`sph-verify stress`), the throughput bench of the peers'
+//! scene ([`throughput`], `sph-verify throughput`), and run time against error
+//! ([`pareto`], `sph-verify pareto`) over the numerical choices of [`scheme::Scheme`].
 
 use std::time::Instant;
 

@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sph_sim::post::output::{OutputError, write_text};
 use sph_sim::post::plot::Chart;
 
@@ -17,7 +17,7 @@ use crate::cases::{dam_break, poiseuille, taylor_green, viscoplastic};
 use crate::scheme::{DensityCorrection, KernelChoice, Precision, Scheme};
 
 /// A case of the runner.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ParetoCase {
     /// Plane Poiseuille start-up (physics.md §B.3): largest e_inf over the centreline value
@@ -108,7 +108,7 @@ pub fn schemes(case: ParetoCase) -> Vec<Scheme> {
 }
 
 /// One run of the runner; one CSV row.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ParetoPoint {
     /// The case.
     pub case: ParetoCase,
@@ -181,18 +181,44 @@ pub fn run_schemes(
     points
 }
 
-/// Marks the Pareto front: a finite point that no other point beats in both wall time and
-/// error (no worse in both and better in one).
+/// Errors within this fraction of each other count as equal on the Pareto front (runs that
+/// differ only at round-off, such as f32 and f64 on a discretisation-limited case).
+pub const EQUAL_ERROR: f64 = 1e-3;
+
+/// Marks the Pareto front: a finite point that no other point beats, i.e. none is no slower
+/// and no less accurate (errors within [`EQUAL_ERROR`] counting as equal) and strictly better
+/// in one of the two.
 pub fn mark_front(points: &mut [ParetoPoint]) {
     let coords: Vec<(f64, f64)> = points.iter().map(|p| (p.wall_s, p.error)).collect();
     for (i, p) in points.iter_mut().enumerate() {
         let (t, e) = coords[i];
         p.pareto = e.is_finite()
-            && !coords
-                .iter()
-                .enumerate()
-                .any(|(j, &(t2, e2))| j != i && e2.is_finite() && t2 <= t && e2 <= e && (t2 < t || e2 < e));
+            && !coords.iter().enumerate().any(|(j, &(t2, e2))| {
+                let no_worse = t2 <= t && e2 <= e * (1.0 + EQUAL_ERROR);
+                let better = t2 < t || e2 < e * (1.0 - EQUAL_ERROR);
+                j != i && e2.is_finite() && no_worse && better
+            });
     }
+}
+
+/// Marks the front of each case separately.
+pub fn mark_fronts(points: &mut [ParetoPoint]) {
+    for case in ParetoCase::ALL {
+        let mut of_case: Vec<ParetoPoint> = points.iter().filter(|p| p.case == case).cloned().collect();
+        mark_front(&mut of_case);
+        let mut marked = of_case.into_iter();
+        for p in points.iter_mut().filter(|p| p.case == case) {
+            if let Some(m) = marked.next() {
+                p.pareto = m.pareto;
+            }
+        }
+    }
+}
+
+/// Reads the rows of a `pareto.csv` written by [`write_outputs`] (its `pareto` column is
+/// recomputed by the caller with [`mark_fronts`] if wanted).
+pub fn from_csv(text: &str) -> Result<Vec<ParetoPoint>, csv::Error> {
+    csv::Reader::from_reader(text.as_bytes()).deserialize().collect()
 }
 
 /// The CSV text of `points` (header: the fields of [`ParetoPoint`]).
@@ -291,10 +317,11 @@ mod tests {
             point(4.0, 0.01),          // front: most accurate
             point(4.0, 0.02),          // dominated by (4, 0.01): equal time, worse error
             point(0.5, f64::INFINITY), // failed: never on the front
+            point(5.0, 0.009_999_9),   // slower, same error to round-off: dominated by (4, 0.01)
         ];
         mark_front(&mut pts);
         let front: Vec<bool> = pts.iter().map(|p| p.pareto).collect();
-        assert_eq!(front, [true, true, false, true, false, false]);
+        assert_eq!(front, [true, true, false, true, false, false, false]);
     }
 
     #[test]
@@ -309,6 +336,15 @@ mod tests {
             assert_eq!(s.len(), if case.viscous_limited() { 6 } else { 5 });
             assert_eq!(ParetoCase::from_name(case.name()), Some(case));
         }
+    }
+
+    #[test]
+    fn a_written_csv_reads_back_to_the_same_points() {
+        let mut pts = vec![point(1.0, 0.1), point(2.0, 0.05), point(3.0, f64::INFINITY)];
+        pts[2].failure = Some("blew up, at step 3".into());
+        mark_fronts(&mut pts);
+        let back = from_csv(&to_csv(&pts).unwrap()).unwrap();
+        assert_eq!(back, pts);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! `sph-verify [stress] [CASE...] [--resolution N] [--steps N] [--implicit-viscosity] [--eta-ratio R]
 //! [--quick] [--json | --markdown] [--list]`,
 //! the run-time-against-error runner:
-//! `sph-verify pareto [CASE...] [--quick] [--out DIR] [--json]`,
+//! `sph-verify pareto [CASE...] [--quick] [--out DIR] [--json] [--from-csv FILE]`,
 //! and the throughput bench:
 //! `sph-verify throughput [--precision f32|f64] [--h-ratio R] [--threads 1,2] [--spacing D] [--steps N] [--json]`.
 
@@ -99,12 +99,40 @@ struct ParetoCli {
     /// One JSON object per run on standard output instead of a table.
     #[arg(long)]
     json: bool,
+    /// Re-plots an earlier run's CSV (fronts recomputed) instead of running anything.
+    #[arg(long, conflicts_with_all = ["cases", "quick"])]
+    from_csv: Option<std::path::PathBuf>,
 }
 
 fn pareto_main(args: &[String]) -> ExitCode {
-    use sph_verify::pareto::{ParetoCase, run_case, write_outputs};
+    use sph_verify::pareto::{ParetoCase, from_csv, mark_fronts, run_case, write_outputs};
     let cli =
         ParetoCli::parse_from(std::iter::once("sph-verify pareto".to_owned()).chain(args.iter().cloned()));
+    if let Some(path) = &cli.from_csv {
+        let points = std::fs::read_to_string(path)
+            .map_err(|e| e.to_string())
+            .and_then(|text| from_csv(&text).map_err(|e| e.to_string()));
+        let mut points = match points {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("error: reading {}: {e}", path.display());
+                return ExitCode::from(2);
+            }
+        };
+        mark_fronts(&mut points);
+        return match write_outputs(&cli.out, &points) {
+            Ok(paths) => {
+                for p in paths {
+                    println!("wrote {}", p.display());
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: writing the outputs into {}: {e}", cli.out.display());
+                ExitCode::FAILURE
+            }
+        };
+    }
     let mut cases = Vec::new();
     for name in &cli.cases {
         let Some(c) = ParetoCase::from_name(name) else {
