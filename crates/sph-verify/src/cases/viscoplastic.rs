@@ -89,31 +89,61 @@ fn run_bingham<S: Space, K: FromSmoothingLength<S>>(
     run_slot::<S, K, _>(model, n, t_end, scheme)
 }
 
+/// Resolution (particles across the half-width) of the converged implicit run that the full
+/// tier of `bingham-poiseuille` adds: first-order convergence from the yield surface puts the
+/// 1 % plug-velocity target near H/30 (1.9 %, 1.1 %, 0.87 % at H/12, H/24, H/36).
+const CONVERGED_N: usize = 36;
+
 /// The `bingham-poiseuille` case (physics.md §B.4): Cross m = 1, eta0 = 100 eta_B (or
 /// `--eta-ratio`), matched K; metric names carry `_r{ratio}` off the default and `_implicit`
-/// with implicit viscosity.
+/// with implicit viscosity. The full tier (no `--resolution`, explicit) also runs H/36 with
+/// implicit viscosity (about 75 s; explicit it would take about 30 minutes) for the profile
+/// and plug-velocity metrics.
 pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "bingham-poiseuille";
     let n = opts.resolution.unwrap_or(12).clamp(6, 80);
     let ratio = opts.eta_ratio.unwrap_or(RATIO);
+    let scheme = Scheme { implicit_viscosity: opts.implicit_viscosity, ..Scheme::default() };
+    let (mut out, mut particles, mut steps) = match bingham_metrics(n, ratio, &scheme) {
+        Ok(r) => r,
+        Err(e) => return failure(CASE, "simulation", &*e),
+    };
+    if opts.resolution.is_none() && !opts.implicit_viscosity {
+        let implicit = Scheme { implicit_viscosity: true, ..Scheme::default() };
+        match bingham_metrics(CONVERGED_N, ratio, &implicit) {
+            Ok((results, p, s)) => {
+                // The plug-width metric is the regularised model's, not resolution's (see
+                // docs/verification.md): reported once, at the default resolution.
+                out.extend(results.into_iter().take(2));
+                particles = particles.max(p);
+                steps += s;
+            }
+            Err(e) => return failure(CASE, "converged simulation", &*e),
+        }
+    }
+    stamp(out, particles, steps)
+}
+
+/// The three `bingham-poiseuille` metrics at `n` particles across the half-width with
+/// eta0 = `ratio` eta_B under `scheme` (profile e_inf over u_p, plug velocity, plug
+/// half-width error over d); also (particles, steps).
+fn bingham_metrics(
+    n: usize,
+    ratio: f64,
+    scheme: &Scheme,
+) -> Result<(Vec<CaseResult>, usize, u64), Box<dyn std::error::Error>> {
+    const CASE: &str = "bingham-poiseuille";
     let tag = format!(
         "n{n}{}{}",
         if ratio == RATIO { String::new() } else { format!("_r{ratio}") },
-        if opts.implicit_viscosity { "_implicit" } else { "" }
+        if scheme.implicit_viscosity { "_implicit" } else { "" }
     );
-    let model = match Cross::bingham_with(ETA_B, TAU_B, ratio, CrossMapping::Matched) {
-        Ok(m) => m,
-        Err(e) => return failure(CASE, "model", &e),
-    };
+    let model = Cross::bingham_with(ETA_B, TAU_B, ratio, CrossMapping::Matched)?;
     let (eta0, eta_inf, k) = (model.eta0(), model.eta_inf(), model.k());
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let plug_exact = slot_profile(0.0, gdot);
     // Steady by t = 0.05 s: at H/10 the profile at 0.08 s and 0.16 s agree to 2e-4 of u_p.
-    let scheme = Scheme { implicit_viscosity: opts.implicit_viscosity, ..Scheme::default() };
-    let (rows, particles, steps) = match dispatch_2d!(scheme, run_bingham(n, ratio, 0.05, &scheme)) {
-        Ok(r) => r,
-        Err(e) => return failure(CASE, "simulation", &*e),
-    };
+    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, 0.05, scheme))?;
     let d = H / n as f64;
     let e_inf =
         rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / plug_exact;
@@ -131,7 +161,7 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
         CaseResult::new(CASE, &format!("plug_half_width_error_over_d_{tag}"), (edge - y0).abs() / d, 1.0);
     width.measured = Some(edge);
     width.reference = Some(y0);
-    stamp(vec![profile, plug_r, width], particles, steps)
+    Ok((vec![profile, plug_r, width], particles, steps))
 }
 
 /// The `power-law-poiseuille` case (physics.md §B.5), n = 0.5 and 1.5, k for u_max = 0.05 m/s.
