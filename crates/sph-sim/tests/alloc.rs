@@ -1,5 +1,6 @@
 //! Steady-state steps allocate nothing: `allocation_counter::measure` (a counting global
-//! allocator) over 200 steps of a Newtonian and a Cross scene with walls, once the scratch
+//! allocator) over 200 steps of a Newtonian and a Cross scene with walls (the Cross one also
+//! with implicit viscosity, sequentially), once the scratch
 //! buffers have grown to the scene. Buffers grow (amortised doubling) only when a neighbour
 //! count passes its largest so far. The counter is per thread: the sequential runs see every
 //! allocation, the rayon runs those of the calling thread. (The workspace forbids `unsafe`,
@@ -56,4 +57,23 @@ fn steady_state_steps_do_not_allocate() {
         });
         assert_eq!(n, 0, "Cross, {par:?}: {n} allocations in 200 steps");
     }
+}
+
+#[test]
+fn steady_state_implicit_viscosity_steps_do_not_allocate() {
+    // Sequential only: the implicit solve's sweeps over the pair arrays (thousands of items)
+    // are long enough for rayon to split them into pool jobs, and the pool's job queue
+    // allocates a block on the calling thread now and then (1-3 per 200 steps measured here);
+    // the particle sweeps of this small scene run inline either way.
+    let cross = Cross::bingham_with(0.1, 2.0, 100.0, CrossMapping::Matched).unwrap();
+    let mut sim = builder(Par::Seq)
+        .rheology(cross)
+        .viscous_integration(sph_sim::ViscousIntegration::implicit())
+        .build()
+        .unwrap();
+    let n = allocations(&mut || {
+        let r = sim.step().unwrap();
+        assert!(r.viscous_iterations > 0);
+    });
+    assert_eq!(n, 0, "Cross with implicit viscosity: {n} allocations in 200 steps");
 }
