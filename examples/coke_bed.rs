@@ -75,6 +75,9 @@ struct Args {
     /// Dynamic boundary particles for the coke (default: Adami walls).
     #[arg(long)]
     dynamic_coke: bool,
+    /// Implicit (backward-Euler) viscosity: dt from the acoustic limit, not eta0's viscous one.
+    #[arg(long)]
+    implicit_viscosity: bool,
 }
 
 /// The configuration the flags ask for; `None` for an unknown preset.
@@ -114,6 +117,7 @@ fn config(args: &Args) -> Option<Config> {
     }
     base.vtu = !args.no_vtu;
     base.dynamic_coke = args.dynamic_coke;
+    base.implicit_viscosity = args.implicit_viscosity;
     if let Some(v) = args.artificial_viscosity {
         base.artificial_viscosity = v;
     }

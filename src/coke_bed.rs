@@ -79,6 +79,9 @@ pub struct Config {
     pub artificial_viscosity: f64,
     /// Coke wall treatment (default Adami 2012).
     pub dynamic_coke: bool,
+    /// Backward-Euler viscosity ([`sph_sim::ViscousIntegration::implicit`]; default off):
+    /// dt is then the acoustic limit instead of the eta0 viscous limit.
+    pub implicit_viscosity: bool,
     /// Fraction of the smallest stability limit used as dt (0, 1]; default 1.
     pub dt_safety: f64,
     /// Steps between MLS re-initialisations of the continuity density (default 100).
@@ -113,6 +116,7 @@ impl Default for Config {
             vtu: true,
             artificial_viscosity: 0.02,
             dynamic_coke: false,
+            implicit_viscosity: false,
             dt_safety: 1.0,
             reinit_every: 100,
             reinit_near_walls: false,
@@ -383,6 +387,11 @@ fn build_scene(cfg: &Config) -> Result<Scene, Error> {
         .reinit_near_walls(cfg.reinit_near_walls)
         .time_step(sph_sim::TimeStep::Adaptive { safety: cfg.dt_safety, max: f64::INFINITY })
         .rheology(slag_model)
+        .viscous_integration(if cfg.implicit_viscosity {
+            sph_sim::ViscousIntegration::implicit()
+        } else {
+            sph_sim::ViscousIntegration::Explicit
+        })
         .domain(DVec3::new(-l, -l, z_lo - l), DVec3::new(2.0 * l, 2.0 * l, z_hi + l))
         .fluid_positions(&slag)
         .wall(WallSet::new(sides)?.with_wetting(wetting)?)
