@@ -31,6 +31,7 @@ type Error = Box<dyn std::error::Error>;
 /// The run's settings. [`Config::default`] is the reduced case the example runs with no
 /// arguments; [`Config::paper`] is the paper's case.
 #[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::struct_excessive_bools)] // independent run switches
 pub struct Config {
     /// Box side, m (square cross-section; paper 0.2).
     pub box_size: f64,
