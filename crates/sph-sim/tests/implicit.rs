@@ -193,3 +193,71 @@ fn explicit_and_implicit_agree_on_a_shear_wave_below_the_explicit_limit() {
     let b = amplitude(implicit.fluid().pos(), implicit.fluid().vel());
     assert!((a / b - 1.0).abs() < 1e-3, "explicit {a} vs implicit {b}");
 }
+
+/// A periodic slot 8 d long and 16 d high between a fixed bottom and a top wall moving at
+/// 1 cm/s, driven by a body force along x, with the given wall treatment and slip.
+fn slot(
+    integration: ViscousIntegration,
+    treatment: sph_sim::boundary::WallTreatment,
+    slip: sph_sim::boundary::Slip,
+    ts: sph_sim::TimeStep,
+) -> sph_sim::Simulation<S> {
+    use sph_sim::boundary::WallSet;
+    use sph_sim::boundary::sample::{Faces, box_walls};
+    let (nx, ny) = (8, 16);
+    let (lx, ly) = (nx as f64 * DS, ny as f64 * DS);
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, ny, 1], DS);
+    let face = |bottom: bool| Faces { closed: [[false, false], [bottom, !bottom], [false, false]] };
+    let bottom = box_walls::<S>(DVec2::ZERO, DVec2::new(lx, ly), DS, 3, face(true)).unwrap();
+    let top = box_walls::<S>(DVec2::ZERO, DVec2::new(lx, ly), DS, 3, face(false)).unwrap();
+    let periodic = Periodicity::new(DVec2::ZERO, DVec2::new(lx, 1.0), [true, false, false]).unwrap();
+    let wall = |w: Vec<DVec2>| WallSet::new(w).unwrap().with_treatment(treatment).with_slip(slip);
+    SimulationBuilder::<S>::new(DS)
+        .reference_density(RHO0)
+        .sound_speed(10.0)
+        .viscosity(20.0)
+        .gravity(DVec2::new(20.0, 0.0))
+        .periodic(periodic)
+        .time_step(ts)
+        .viscous_integration(integration)
+        .fluid_positions(&fluid)
+        .wall(wall(bottom))
+        .wall(wall(top).with_velocity(DVec2::new(0.01, 0.0)).unwrap())
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn implicit_and_explicit_agree_with_every_wall_treatment() {
+    use sph_sim::boundary::{Slip, WallTreatment};
+    // At the explicit limit both integrate the same operator with the same walls (Adami
+    // extrapolated or dynamic no-slip velocities, free-slip walls outside the viscous sum, a
+    // moving wall): the velocity fields after 300 steps agree to 1 % of their peak (measured:
+    // 0.2 % with no-slip walls, the splitting's first-order difference; 2e-6 free-slip).
+    for (treatment, slip) in [
+        (WallTreatment::Adami2012, Slip::NoSlip),
+        (WallTreatment::Dynamic, Slip::NoSlip),
+        (WallTreatment::Adami2012, Slip::FreeSlip),
+    ] {
+        let probe = slot(ViscousIntegration::Explicit, treatment, slip, sph_sim::TimeStep::default());
+        assert_eq!(probe.limits().min().1, Limit::Viscous);
+        let dt = 0.9 * probe.limits().min().0;
+        let fixed = sph_sim::TimeStep::Fixed(dt);
+        let mut explicit = slot(ViscousIntegration::Explicit, treatment, slip, fixed);
+        let mut implicit = slot(ViscousIntegration::implicit(), treatment, slip, fixed);
+        for _ in 0..300 {
+            explicit.step().unwrap();
+            implicit.step().unwrap();
+        }
+        let peak = explicit.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
+        let diff = explicit
+            .fluid()
+            .vel()
+            .iter()
+            .zip(implicit.fluid().vel())
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0, f64::max);
+        assert!(peak > 1e-3, "{treatment:?} {slip:?}: the slot flows ({peak} m/s)");
+        assert!(diff < 1e-2 * peak, "{treatment:?} {slip:?}: |v_exp - v_imp| {diff:e} of peak {peak:e}");
+    }
+}
