@@ -76,6 +76,18 @@ pub(crate) struct ImplicitSystem<S: Space> {
     diag: Vec<S::Real>,
     walls: Vec<WallSystem<S>>,
     krylov: Krylov<S::Vector>,
+    /// The last solve's velocity change `v - v**` per fluid particle (the next solve's warm
+    /// start); empty after particles were added or removed.
+    previous: Vec<S::Vector>,
+    /// `v**` of the current solve.
+    start: Vec<S::Vector>,
+}
+
+impl<S: Space> ImplicitSystem<S> {
+    /// Drops the warm start (the particle set changed).
+    pub(crate) fn forget(&mut self) {
+        self.previous.clear();
+    }
 }
 
 impl<S: Space> Default for ImplicitSystem<S> {
@@ -86,6 +98,8 @@ impl<S: Space> Default for ImplicitSystem<S> {
             diag: Vec::new(),
             walls: Vec::new(),
             krylov: Krylov::default(),
+            previous: Vec::new(),
+            start: Vec::new(),
         }
     }
 }
@@ -227,7 +241,7 @@ where
         self.assemble_viscous(dt);
         let par = self.params.par;
         let mut sys = core::mem::take(&mut self.implicit);
-        let ImplicitSystem { coef, diag, walls: wall_systems, krylov, .. } = &mut sys;
+        let ImplicitSystem { coef, diag, walls: wall_systems, krylov, previous, start, .. } = &mut sys;
         krylov.resize(n);
         let walls = &self.walls;
         let neighbors = &self.neighbors;
@@ -249,7 +263,7 @@ where
                 *b = sum;
             });
         }
-        let apply = |x: &[S::Vector], ws: &mut [WallSystem<S>], y: &mut [S::Vector]| {
+        let mut apply = |x: &[S::Vector], ws: &mut [WallSystem<S>], y: &mut [S::Vector]| {
             for (w, sys) in walls.iter().zip(ws.iter_mut()) {
                 if !sys.extrapolated || sys.coef.is_empty() {
                     continue;
@@ -284,7 +298,33 @@ where
             });
         };
         let cols = self.fluid.split_mut();
-        let outcome = bicgstab(par, apply, wall_systems, diag, krylov, cols.vel, tolerance, max_iterations);
+        // The reference residual |b - A v**| (the step's viscous impulse), then the warm
+        // start v** + (v - v**) of the last solve: near a steady state that is nearly the
+        // answer.
+        apply(cols.vel, wall_systems, &mut krylov.t);
+        let reference = krylov
+            .b
+            .iter()
+            .zip(&krylov.t)
+            .map(|(b, t)| (*b - *t).length_squared().to_f64())
+            .sum::<f64>()
+            .sqrt();
+        start.clear();
+        start.extend_from_slice(cols.vel);
+        if previous.len() == n {
+            par.for_each_mut(cols.vel, |i, v| *v += previous[i]);
+        }
+        let outcome = bicgstab(
+            par,
+            &mut apply,
+            wall_systems,
+            diag,
+            krylov,
+            cols.vel,
+            Stop { tolerance, reference, max_iterations },
+        );
+        previous.clear();
+        previous.extend(cols.vel.iter().zip(start.iter()).map(|(v, s)| *v - *s));
         self.implicit = sys;
         match outcome {
             Solve::Converged { iterations, residual } => Ok((iterations, residual)),
@@ -402,9 +442,18 @@ enum Solve {
     Failed { iterations: u32, residual: f64 },
 }
 
+/// When a solve stops: at `|b - A x| <= max(tolerance reference, 16 eps |b|)`, or after
+/// `max_iterations`.
+struct Stop {
+    tolerance: f64,
+    /// The residual the tolerance is relative to.
+    reference: f64,
+    max_iterations: u32,
+}
+
 /// Jacobi-preconditioned BiCGSTAB (van der Vorst 1992) for `A x = b`, `A` applied by
 /// `apply(x, walls, y)`, starting from `x`. Restarts on a breakdown (`rho` or `omega` zero).
-#[allow(clippy::too_many_arguments)]
+/// Residuals are reported relative to `stop.reference`.
 fn bicgstab<S: Space>(
     par: Par,
     mut apply: impl FnMut(&[S::Vector], &mut [WallSystem<S>], &mut [S::Vector]),
@@ -412,9 +461,9 @@ fn bicgstab<S: Space>(
     diag: &[S::Real],
     k: &mut Krylov<S::Vector>,
     x: &mut [S::Vector],
-    tolerance: f64,
-    max_iterations: u32,
+    stop: Stop,
 ) -> Solve {
+    let Stop { tolerance, reference, max_iterations } = stop;
     let b_norm = norm2(&k.b).sqrt();
     if b_norm == 0.0 {
         x.fill(S::Vector::ZERO);
@@ -427,12 +476,11 @@ fn bicgstab<S: Space>(
         par.for_each_mut(&mut k.r, |i, r| *r = b[i] - t[i]);
     }
     let mut residual = norm2(&k.r).sqrt();
-    // Relative to the initial residual (the viscous impulse of the step), so that a steady
+    // Relative to the residual of v** (the viscous impulse of the step), so that a steady
     // state is not biased by the solve; floored at the precision of |b|.
-    let r0 = residual;
     let floor = 16.0 * S::Real::EPSILON.to_f64() * b_norm;
-    let goal = (tolerance * r0).max(floor);
-    let relative = |res: f64| if r0 > 0.0 { res / r0 } else { 0.0 };
+    let goal = (tolerance * reference).max(floor);
+    let relative = |res: f64| if reference > 0.0 { res / reference } else { 0.0 };
     if residual <= goal {
         return Solve::Converged { iterations: 0, residual: relative(residual) };
     }

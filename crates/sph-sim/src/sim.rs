@@ -249,6 +249,7 @@ where
         let positions: Vec<S::Vector> = particles.iter().map(|p| p.pos).collect();
         self.check_not_in_walls(&positions, base, 0..self.walls.len())?;
         push_fluid(&mut self.fluid, particles)?;
+        self.implicit.forget();
         let n = self.fluid.len();
         self.method.resize(n, DensityMethod::Mls);
         if !self.external.is_empty() {
@@ -269,6 +270,7 @@ where
         if gone == 0 {
             return 0;
         }
+        self.implicit.forget();
         // Passes follow a permutation (kept first, in order) and then a resize.
         let perm: Vec<u32> = (0..keep.len() as u32)
             .filter(|&i| keep[i as usize])

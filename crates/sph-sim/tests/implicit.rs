@@ -261,3 +261,26 @@ fn implicit_and_explicit_agree_with_every_wall_treatment() {
         assert!(diff < 1e-2 * peak, "{treatment:?} {slip:?}: |v_exp - v_imp| {diff:e} of peak {peak:e}");
     }
 }
+
+#[test]
+fn the_warm_start_survives_removed_and_added_particles() {
+    // The solve starts from the last step's velocity change; after the particle set changes
+    // that guess is dropped, and stepping goes on.
+    let mut sim = random_box(ViscousIntegration::implicit());
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+    let removed = sim.remove_fluid(|i, _| i % 7 == 0);
+    assert!(removed > 0);
+    for _ in 0..3 {
+        assert!(sim.step().unwrap().viscous_iterations > 0);
+    }
+    let extra = [init_at(DVec2::new(8.5 * DS, 8.5 * DS), DVec2::ZERO)];
+    let _ = sim.remove_fluid(|_, x| (x - extra[0].pos).length() < 0.6 * DS);
+    sim.add_fluid(&extra).unwrap();
+    for _ in 0..3 {
+        let r = sim.step().unwrap();
+        assert!(r.viscous_residual <= 1e-6);
+    }
+    assert!(sim.fluid().vel().iter().all(|v| v.is_finite()));
+}
