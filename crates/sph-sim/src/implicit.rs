@@ -444,6 +444,7 @@ enum Solve {
 
 /// When a solve stops: at `|b - A x| <= max(tolerance reference, 16 eps |b|)`, or after
 /// `max_iterations`.
+#[derive(Clone, Copy)]
 struct Stop {
     tolerance: f64,
     /// The residual the tolerance is relative to.

@@ -312,13 +312,7 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
         }
         total_steps += sim.steps();
         crate::note_state(sim.state_hash());
-        let eta0 = ETA_B * ratio;
-        let outside = sim
-            .viscosities()
-            .iter()
-            .filter(|&&e| !(e >= ETA_B * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
-            .count();
-        let vmax = sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
+        let (outside, vmax) = slot_bounds(&sim, ratio);
         out.push(CaseResult::new(CASE, &format!("blow_up_ratio_{ratio:e}"), failed, 0.0));
         out.push(CaseResult::new(CASE, &format!("eta_outside_bounds_ratio_{ratio:e}"), outside as f64, 0.0));
         out.push(CaseResult::new(
@@ -396,6 +390,18 @@ pub(crate) fn stiffness(opts: &RunOptions) -> Vec<CaseResult> {
     stamp(out, 0, total_steps)
 }
 
+/// The particles of a Bingham slot with eta0 = `ratio` eta_B whose viscosity lies outside
+/// [eta_B, eta0] (to 1e-12), and the largest fluid speed, m/s.
+fn slot_bounds(sim: &Slot<Cross<f64>>, ratio: f64) -> (usize, f64) {
+    let eta0 = ETA_B * ratio;
+    let outside = sim
+        .viscosities()
+        .iter()
+        .filter(|&&e| !(e >= ETA_B * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
+        .count();
+    (outside, sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max))
+}
+
 /// The implicit half of `viscous-stiffness`: eta0 / eta_B = 1e3, 1e4, 1e5 with implicit
 /// viscosity at the acoustic dt (no viscous limit) for `steps` steps: no blow-up, eta within
 /// [eta_B, eta0], speed bounded, every step's dt the acoustic limit. Returns the steps taken.
@@ -420,13 +426,7 @@ fn implicit_stiffness(
         }
         total_steps += sim.steps();
         crate::note_state(sim.state_hash());
-        let eta0 = ETA_B * ratio;
-        let outside = sim
-            .viscosities()
-            .iter()
-            .filter(|&&e| !(e >= ETA_B * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
-            .count();
-        let vmax = sim.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
+        let (outside, vmax) = slot_bounds(&sim, ratio);
         out.push(CaseResult::new(CASE, &format!("implicit_blow_up_ratio_{ratio:e}"), failed, 0.0));
         out.push(CaseResult::new(
             CASE,
