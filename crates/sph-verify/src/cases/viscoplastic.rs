@@ -97,7 +97,7 @@ const CONVERGED_N: usize = 36;
 /// The `bingham-poiseuille` case (physics.md §B.4): Cross m = 1, eta0 = 100 eta_B (or
 /// `--eta-ratio`), matched K; metric names carry `_r{ratio}` off the default and `_implicit`
 /// with implicit viscosity. The full tier (no `--resolution`, explicit) also runs H/36 with
-/// implicit viscosity (about 75 s; explicit it would take about 30 minutes) for the profile
+/// implicit viscosity (about 40 s; explicit, by the step and particle counts, about 15 minutes) for the profile
 /// and plug-velocity metrics.
 pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "bingham-poiseuille";
