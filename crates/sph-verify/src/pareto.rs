@@ -1,7 +1,8 @@
 //! Run time against error (`sph-verify pareto`): `poiseuille`, `taylor-green`,
 //! `bingham-poiseuille` and `dam-break` at three resolutions each, under the baseline
 //! [`Scheme`] and each single change of it (f32, Wendland C2, h/d = 1.3, density correction
-//! every step, implicit viscosity for the two viscous-limited cases). Each run's error is the
+//! every step, implicit viscosity for the two viscous-limited cases, and there implicit
+//! viscosity with h/d = 1.3 as well). Each run's error is the
 //! case's main metric against its analytic or experimental reference; the runs that no other
 //! run of the case beats in both wall time and error form its Pareto front. Writes
 //! `pareto.csv` and one `pareto-<case>.png` (error against wall time, log-log) per case.
@@ -91,7 +92,8 @@ impl ParetoCase {
     }
 }
 
-/// The schemes run for `case`: the baseline and each single change of it.
+/// The schemes run for `case`: the baseline, each single change of it, and for a
+/// viscous-limited case implicit viscosity with h/d = 1.3.
 pub fn schemes(case: ParetoCase) -> Vec<Scheme> {
     let base = Scheme::default();
     let mut out = vec![
@@ -103,6 +105,9 @@ pub fn schemes(case: ParetoCase) -> Vec<Scheme> {
     ];
     if case.viscous_limited() {
         out.push(Scheme { implicit_viscosity: true, ..base });
+        // The one combination: the two choices that help the Bingham slot act on different
+        // costs (steps and error at a given resolution).
+        out.push(Scheme { implicit_viscosity: true, h_ratio: 1.3, ..base });
     }
     out
 }
@@ -333,7 +338,7 @@ mod tests {
             }
             let s = schemes(case);
             assert_eq!(s[0], Scheme::default());
-            assert_eq!(s.len(), if case.viscous_limited() { 6 } else { 5 });
+            assert_eq!(s.len(), if case.viscous_limited() { 7 } else { 5 });
             assert_eq!(ParetoCase::from_name(case.name()), Some(case));
         }
     }
