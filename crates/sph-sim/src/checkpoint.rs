@@ -8,6 +8,11 @@
 //! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
 //! (test: a split run and an unsplit one end with the same
 //! [`Simulation::state_hash`]). Extra passes' own state, if they keep any, is not saved.
+//! With implicit viscosity ([`ViscousIntegration::Implicit`](crate::ViscousIntegration::Implicit))
+//! the solver's warm start (the last step's velocity change) is not saved either: the first
+//! solve after a restart starts from the inviscid velocities instead, so the restarted run
+//! matches the uninterrupted one to the solver tolerance, not bit for bit (test: positions
+//! within 1e-9 of the spacing after 50 more steps).
 //!
 //! Layout (little-endian): the magic `b"SPHCKPT\0"`, the format version (u32), the dimension
 //! (u32) and the byte width of a real (u32), then u64 counts and f64 scalars, the raw column
@@ -277,6 +282,14 @@ where
         self.method.resize(n, sph_kernels::DensityMethod::Mls);
         self.shift.clear();
         self.rebuild_neighbors(true)?;
+        self.implicit.forget();
+        if self.params.implicit.is_some() && !R::CONSTANT {
+            // The next implicit solve uses the viscosities of the saved (solved) velocities,
+            // which a step computes at its end: recompute them (and the wall velocities they
+            // see) from the restored state.
+            self.update_walls();
+            self.update_viscosity();
+        }
         Ok(())
     }
 }

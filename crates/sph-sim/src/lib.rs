@@ -11,7 +11,9 @@
 //! forces, walls of Adami, Hu & Adams (2012) or dynamic boundary particles
 //! ([`boundary::WallTreatment`]), non-Newtonian viscosity from any [`rheology::Rheology`]
 //! model (Cross/Bingham and others, [`SimulationBuilder::rheology`]), and a time step set by the
-//! acoustic, viscous (from the model's largest viscosity) and body-force limits ([`Limits`]). Components a scene does not use cost nothing: zero viscosity skips the
+//! acoustic, viscous (from the model's largest viscosity) and body-force limits ([`Limits`]);
+//! with [`ViscousIntegration::Implicit`] the viscous term is solved by backward Euler and the
+//! viscous limit drops out (stiff regularised Bingham fluids at the acoustic dt). Components a scene does not use cost nothing: zero viscosity skips the
 //! viscous sum, no walls means no wall lists, and extra passes default to `()`.
 //!
 //! | module | crate | what it holds |
@@ -99,7 +101,7 @@ pub mod prelude {
 
     pub use crate::{
         BlowUp, BuildError, DensityMode, Limit, NegativePressure, Simulation, SimulationBuilder, StepError,
-        StepReport, TimeStep,
+        StepReport, TimeStep, ViscousIntegration,
     };
 }
 
