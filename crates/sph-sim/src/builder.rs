@@ -84,6 +84,7 @@ struct Core<S: Space> {
     blow_up: BlowUp,
     wall_guard: Option<f64>,
     viscous_integration: ViscousIntegration,
+    sort_every: u32,
     reinit_near_walls: bool,
     diffusion: f64,
     negative: NegativePressure,
@@ -121,6 +122,7 @@ impl<S: Space> SimulationBuilder<S> {
                 blow_up: BlowUp::Stop,
                 wall_guard: None,
                 viscous_integration: ViscousIntegration::Explicit,
+                sort_every: 0,
                 reinit_near_walls: true,
                 diffusion: 0.0,
                 negative: NegativePressure::default(),
@@ -328,6 +330,20 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         self.core.viscous_integration = integration;
         self
     }
+    /// Reorders the fluid particles into the neighbor grid's cell order every `steps` steps
+    /// (0, the default: never), so that neighbours lie close together in memory and each
+    /// particle's neighbor list comes out of the grid nearly sorted. Particle indices change
+    /// at each reordering: every per-particle quantity the scene holds (columns, external
+    /// forces, density methods, shear rates, viscosities, extra passes' fields through
+    /// [`Pass::permute`](sph_core::Pass::permute)) follows its particle, and
+    /// [`Simulation::sort_permutation`](crate::Simulation::sort_permutation) gives the last
+    /// reordering (`new[k] = old[perm[k]]`) for host code that tracks particles by index.
+    /// The sums then run in a different order, so results differ from an unsorted run at
+    /// round-off (deterministically).
+    pub fn sort_every(mut self, steps: u32) -> Self {
+        self.core.sort_every = steps;
+        self
+    }
     /// What a step does when a particle blows up (default [`BlowUp::Stop`]; see [`BlowUp`]).
     pub fn on_blow_up(mut self, policy: BlowUp) -> Self {
         self.core.blow_up = policy;
@@ -511,6 +527,7 @@ where
             max_speed: self.core.max_speed.unwrap_or_else(|| eos.reference_sound_speed().to_f64()),
             blow_up: self.core.blow_up,
             wall_guard: self.core.wall_guard,
+            sort_every: self.core.sort_every,
             implicit: match self.core.viscous_integration {
                 ViscousIntegration::Implicit { tolerance, max_iterations } => {
                     Some((tolerance, max_iterations))

@@ -53,6 +53,8 @@ pub(crate) struct Params<S: Space> {
     pub blow_up: crate::BlowUp,
     /// Wall guard: the smallest fluid-to-wall-particle distance kept, in d (`None`: off).
     pub wall_guard: Option<f64>,
+    /// Steps between reorderings of the fluid into cell order (0: never).
+    pub sort_every: u32,
     /// Implicit viscosity: `(tolerance, max_iterations)` (`None`: explicit).
     pub implicit: Option<(f64, u32)>,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
@@ -110,6 +112,30 @@ pub struct Simulation<
     pub(crate) stage_times: StageTimes,
     /// The implicit viscous operator and solver vectors (empty for explicit viscosity).
     pub(crate) implicit: crate::implicit::ImplicitSystem<S>,
+    /// The permutation of the last reordering into cell order (empty before the first).
+    pub(crate) sort_perm: Vec<u32>,
+    /// Scratch of the reordering (kept, so that a reordering step does not allocate).
+    pub(crate) sort_scratch: SortScratch<S>,
+}
+
+/// Reusable buffers of [`Simulation::sort_fluid_by_cell`].
+#[derive(Debug)]
+pub(crate) struct SortScratch<S: Space> {
+    particles: sph_core::PermuteScratch<S>,
+    reals: Vec<S::Real>,
+    vectors: Vec<S::Vector>,
+    methods: Vec<DensityMethod>,
+}
+
+impl<S: Space> Default for SortScratch<S> {
+    fn default() -> Self {
+        Self {
+            particles: sph_core::PermuteScratch::default(),
+            reals: Vec::new(),
+            vectors: Vec::new(),
+            methods: Vec::new(),
+        }
+    }
 }
 
 /// The fluid-wide quantities of one state, from [`Simulation::summarise`].
@@ -204,6 +230,8 @@ where
             quarantined: Vec::new(),
             stage_times: StageTimes::default(),
             implicit: crate::implicit::ImplicitSystem::default(),
+            sort_perm: Vec::new(),
+            sort_scratch: SortScratch::default(),
         }
     }
 
@@ -673,6 +701,55 @@ where
         lap(&mut self.stage_times.passes);
         self.fresh = true;
         Ok(())
+    }
+
+    /// Reorders the fluid particles into the cell order of the neighbor grid (cells of half
+    /// the search radius, x fastest, then y, then z; within a cell by index), carrying every
+    /// per-particle quantity along (see
+    /// [`SimulationBuilder::sort_every`](crate::SimulationBuilder::sort_every)), and returns
+    /// the permutation (`new[k] = old[perm[k]]`). The state stays evaluated: the next step
+    /// rebuilds the neighbor lists as every step does.
+    ///
+    /// Errors: a non-finite position ([`StepError::Neighbors`]).
+    pub fn sort_fluid_by_cell(&mut self) -> Result<&[u32], StepError> {
+        self.reorder_fluid()?;
+        // The lists index the old order: rebuilt now, so that accessors and the shifting and
+        // wall-guard sweeps of the next step see the new one.
+        self.rebuild_neighbors(false)?;
+        Ok(&self.sort_perm)
+    }
+
+    /// [`Simulation::sort_fluid_by_cell`] without the neighbor lists (a step rebuilds them
+    /// right after).
+    pub(crate) fn reorder_fluid(&mut self) -> Result<(), StepError> {
+        self.grid.rebuild(self.fluid.pos())?;
+        let mut perm = core::mem::take(&mut self.sort_perm);
+        perm.clear();
+        perm.extend_from_slice(self.grid.cell_order());
+        let scratch = &mut self.sort_scratch;
+        // The grid's order is a permutation of 0..len by construction.
+        let _ = self.fluid.permute(&perm, &mut scratch.particles);
+        self.extra.permute(&perm);
+        for column in [&mut self.shear, &mut self.eta] {
+            if column.len() == perm.len() {
+                sph_core::permute_column(column, &perm, &mut scratch.reals);
+            }
+        }
+        if self.external.len() == perm.len() {
+            sph_core::permute_column(&mut self.external, &perm, &mut scratch.vectors);
+        }
+        if self.method.len() == perm.len() {
+            sph_core::permute_column(&mut self.method, &perm, &mut scratch.methods);
+        }
+        self.implicit.forget();
+        self.sort_perm = perm;
+        Ok(())
+    }
+
+    /// The permutation of the last reordering into cell order (`new[k] = old[perm[k]]`;
+    /// empty before the first); see [`Simulation::sort_fluid_by_cell`].
+    pub fn sort_permutation(&self) -> &[u32] {
+        &self.sort_perm
     }
 
     /// Wall-clock time spent in each stage of the state evaluation since the build or the last

@@ -85,13 +85,9 @@ where
         if let Some(max) = quarantine {
             removed += self.quarantine(step, max, true)?;
         }
-        if let Some((lo, hi)) = self.params.domain {
-            for (particle, x) in self.fluid.pos().iter().enumerate() {
-                if (0..S::DIM).any(|k| !(x[k] >= lo[k] && x[k] <= hi[k])) {
-                    let position = x.to_components().map(Real::to_f64);
-                    return Err(StepError::ParticleLeftDomain { step, particle, position });
-                }
-            }
+        self.check_domain(step)?;
+        if self.params.sort_every > 0 && step % u64::from(self.params.sort_every) == 0 {
+            self.reorder_fluid()?;
         }
         self.refresh(Some(dt))?;
         {
@@ -127,6 +123,19 @@ where
         report.viscous_iterations = viscous_iterations;
         report.viscous_residual = viscous_residual;
         Ok(report)
+    }
+
+    /// [`StepError::ParticleLeftDomain`] for the first fluid particle outside the domain box.
+    fn check_domain(&self, step: u64) -> Result<(), StepError> {
+        if let Some((lo, hi)) = self.params.domain {
+            for (particle, x) in self.fluid.pos().iter().enumerate() {
+                if (0..S::DIM).any(|k| !(x[k] >= lo[k] && x[k] <= hi[k])) {
+                    let position = x.to_components().map(Real::to_f64);
+                    return Err(StepError::ParticleLeftDomain { step, particle, position });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The wall guard ([`SimulationBuilder::wall_guard`](crate::SimulationBuilder::wall_guard)):

@@ -317,3 +317,57 @@ fn the_wall_guard_keeps_fluid_out_of_the_walls() {
         }
     }
 }
+
+#[test]
+fn reordering_into_cell_order_carries_every_particle_quantity() {
+    let mut sim = crate::tank();
+    let n = sim.fluid().len();
+    let forces: Vec<DVec2> = (0..n).map(|i| DVec2::new(i as f64 * 1e-6, 0.0)).collect();
+    sim.set_external_forces(&forces).unwrap();
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    let before = (sim.fluid().pos().to_vec(), sim.fluid().vel().to_vec(), sim.fluid().density().to_vec());
+    let perm = sim.sort_fluid_by_cell().unwrap().to_vec();
+    let mut seen = vec![false; n];
+    for &p in &perm {
+        assert!(!seen[p as usize], "a permutation");
+        seen[p as usize] = true;
+    }
+    assert!(
+        perm.iter().enumerate().any(|(k, &p)| k != p as usize),
+        "the lattice order is not the cell order"
+    );
+    for (k, &p) in perm.iter().enumerate() {
+        let p = p as usize;
+        assert_eq!(sim.fluid().pos()[k], before.0[p]);
+        assert_eq!(sim.fluid().vel()[k], before.1[p]);
+        assert_eq!(sim.fluid().density()[k], before.2[p]);
+        assert_eq!(sim.external_forces()[k], forces[p], "external forces follow their particles");
+    }
+    assert_eq!(sim.sort_permutation(), &perm[..]);
+    // The lists were rebuilt for the new order: each particle lists itself.
+    for k in 0..n {
+        assert!(sph_sim::core::NeighborList::neighbors(sim.neighbors(), k).contains(&(k as u32)));
+    }
+}
+
+#[test]
+fn a_run_reordered_every_five_steps_follows_the_unsorted_one() {
+    let mut plain = crate::tank();
+    let mut sorted = crate::tank_builder().sort_every(5).build().unwrap();
+    // id[k]: the original index of the particle at slot k of the sorted run.
+    let mut id: Vec<usize> = (0..sorted.fluid().len()).collect();
+    for step in 1..=60u64 {
+        plain.step().unwrap();
+        sorted.step().unwrap();
+        if step % 5 == 0 {
+            id = sorted.sort_permutation().iter().map(|&p| id[p as usize]).collect();
+        }
+    }
+    let worst = (0..id.len())
+        .map(|k| (sorted.fluid().pos()[k] - plain.fluid().pos()[id[k]]).length())
+        .fold(0.0, f64::max);
+    // Only the order of the sums differs: round-off, far below the spacing.
+    assert!(worst < 1e-9 * crate::D, "positions differ by {worst:e} m");
+}

@@ -37,11 +37,22 @@ pub struct ThroughputOptions {
     pub warm: u64,
     /// Timed steps.
     pub steps: u64,
+    /// Steps between reorderings of the fluid into cell order
+    /// ([`SimulationBuilder::sort_every`]; 0, the default: never).
+    pub sort_every: u32,
 }
 
 impl Default for ThroughputOptions {
     fn default() -> Self {
-        Self { precision: Precision::F32, h_ratio: 1.15, spacing: 0.025, threads: 2, warm: 20, steps: 100 }
+        Self {
+            precision: Precision::F32,
+            h_ratio: 1.15,
+            spacing: 0.025,
+            threads: 2,
+            warm: 20,
+            steps: 100,
+            sort_every: 0,
+        }
     }
 }
 
@@ -155,6 +166,7 @@ pub fn dam_break_scene<S: Space>(o: &ThroughputOptions) -> Result<sph_sim::Simul
     let height = 1.0;
     Ok(SimulationBuilder::<S>::new(d)
         .smoothing_ratio(o.h_ratio)
+        .sort_every(o.sort_every)
         .reference_density(1000.0)
         .sound_speed(10.0 * (2.0 * 9.81 * height).sqrt())
         .viscosity(1e-3)

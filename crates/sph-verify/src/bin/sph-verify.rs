@@ -73,6 +73,9 @@ struct ThroughputCli {
     /// One JSON object per run instead of a table.
     #[arg(long)]
     json: bool,
+    /// Reorder the fluid into cell order every N steps (0: never).
+    #[arg(long, default_value_t = 0)]
+    sort_every: u32,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -227,6 +230,7 @@ fn throughput_main(args: &[String]) -> ExitCode {
             spacing: cli.spacing,
             threads,
             steps: cli.steps,
+            sort_every: cli.sort_every,
             ..ThroughputOptions::default()
         };
         let r = match throughput(&options) {
