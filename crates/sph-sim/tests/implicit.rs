@@ -104,10 +104,18 @@ fn an_f32_scene_converges_with_the_default_tolerance() {
     }
 }
 
-/// A periodic 16 x 16 box of Cross fluid (eta from 0.1 to 100 Pa s) with a random velocity
+/// A periodic 24 x 24 (576 particles, enough for the pool to split the per-particle sweeps) box of Cross fluid (eta from 0.1 to 100 Pa s) with a random velocity
 /// field of +-1 cm/s.
 fn random_box(
     integration: ViscousIntegration,
+) -> sph_sim::Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), Cross<f64>> {
+    random_box_with(integration, sph_sim::core::Par::Rayon)
+}
+
+/// [`random_box`] with the given parallelism.
+fn random_box_with(
+    integration: ViscousIntegration,
+    par: sph_sim::core::Par,
 ) -> sph_sim::Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), Cross<f64>> {
     let cross = Cross::bingham_with(0.1, 20.0, 1000.0, CrossMapping::Matched).unwrap();
     let mut seed = 0x2545_f491_4f6c_dd1du64;
@@ -115,18 +123,32 @@ fn random_box(
         seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
         ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
     };
-    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [16, 16, 1], DS);
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [24, 24, 1], DS);
     let init: Vec<_> = fluid.iter().map(|&x| init_at(x, DVec2::new(noise(), noise()))).collect();
-    let periodic = Periodicity::new(DVec2::ZERO, DVec2::splat(16.0 * DS), [true, true, false]).unwrap();
+    let periodic = Periodicity::new(DVec2::ZERO, DVec2::splat(24.0 * DS), [true, true, false]).unwrap();
     SimulationBuilder::<S>::new(DS)
         .reference_density(RHO0)
         .sound_speed(10.0)
         .rheology(cross)
         .periodic(periodic)
         .viscous_integration(integration)
+        .par(par)
         .fluid_particles(&init)
         .build()
         .unwrap()
+}
+
+#[test]
+fn the_implicit_solve_is_bitwise_the_same_on_one_thread_and_on_the_pool() {
+    // Matrix-vector products are per-particle gathers and inner products run in a fixed
+    // order, so the thread count changes nothing.
+    let mut seq = random_box_with(ViscousIntegration::implicit(), sph_sim::core::Par::Seq);
+    let mut pool = random_box_with(ViscousIntegration::implicit(), sph_sim::core::Par::Rayon);
+    for _ in 0..10 {
+        let (a, b) = (seq.step().unwrap(), pool.step().unwrap());
+        assert_eq!(a.viscous_iterations, b.viscous_iterations);
+    }
+    assert_eq!(seq.state_hash(), pool.state_hash());
 }
 
 #[test]
@@ -275,7 +297,7 @@ fn the_warm_start_survives_removed_and_added_particles() {
     for _ in 0..3 {
         assert!(sim.step().unwrap().viscous_iterations > 0);
     }
-    let extra = [init_at(DVec2::new(8.5 * DS, 8.5 * DS), DVec2::ZERO)];
+    let extra = [init_at(DVec2::new(12.5 * DS, 12.5 * DS), DVec2::ZERO)];
     let _ = sim.remove_fluid(|_, x| (x - extra[0].pos).length() < 0.6 * DS);
     sim.add_fluid(&extra).unwrap();
     for _ in 0..3 {
