@@ -1,5 +1,6 @@
 //! One step of the peers' 3D dam break (shared/peers/README.md): 64,000 fluid particles, our
-//! WCSPH with Newtonian viscosity, f32 and f64 at h/d = 1.15 and 1.3, on the rayon pool. The
+//! WCSPH with Newtonian viscosity, f32 and f64 at h/d = 1.15 and 1.3 (and f32 at 1.3 with the
+//! fluid reordered into cell order every 20 steps), on the rayon pool. The
 //! same scene as `sph-verify throughput`, which also reports pair evaluations, memory and the
 //! time per stage (docs/performance.md).
 
@@ -18,6 +19,12 @@ fn step(c: &mut Criterion) {
         let mut double = dam_break_scene::<D3<f64>>(&o).expect("scene builds");
         g.bench_function(BenchmarkId::new("f64", h_ratio), |b| b.iter(|| double.step().expect("steps")));
     }
+    // The fluid reordered into cell order every 20 steps (SimulationBuilder::sort_every).
+    let o = ThroughputOptions { h_ratio: 1.3, sort_every: 20, ..ThroughputOptions::default() };
+    let mut sorted = dam_break_scene::<D3<f32>>(&o).expect("scene builds");
+    g.bench_function(BenchmarkId::new("f32_sorted_every_20", 1.3), |b| {
+        b.iter(|| sorted.step().expect("steps"))
+    });
     g.finish();
 }
 
