@@ -23,7 +23,7 @@ fn step(c: &mut Criterion) {
     let o = ThroughputOptions { h_ratio: 1.3, sort_every: 20, ..ThroughputOptions::default() };
     let mut sorted = dam_break_scene::<D3<f32>>(&o).expect("scene builds");
     g.bench_function(BenchmarkId::new("f32_sorted_every_20", 1.3), |b| {
-        b.iter(|| sorted.step().expect("steps"))
+        b.iter(|| sorted.step().expect("steps"));
     });
     g.finish();
 }
