@@ -144,7 +144,8 @@ impl<V: Vector> Krylov<V> {
             &mut self.shat,
             &mut self.t,
         ] {
-            x.clear();
+            // Every entry is written before it is read (b, r, t by the sweeps; rhat, p, v at
+            // the start of the solve; phat, shat before use): only the length matters.
             x.resize(n, V::ZERO);
         }
     }

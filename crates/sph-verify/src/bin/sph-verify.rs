@@ -108,7 +108,7 @@ struct ParetoCli {
 }
 
 fn pareto_main(args: &[String]) -> ExitCode {
-    use sph_verify::pareto::{ParetoCase, from_csv, mark_fronts, run_case, write_outputs};
+    use sph_verify::pareto::{ParetoCase, from_csv, mark_fronts, run_case};
     let cli =
         ParetoCli::parse_from(std::iter::once("sph-verify pareto".to_owned()).chain(args.iter().cloned()));
     if let Some(path) = &cli.from_csv {
@@ -123,18 +123,7 @@ fn pareto_main(args: &[String]) -> ExitCode {
             }
         };
         mark_fronts(&mut points);
-        return match write_outputs(&cli.out, &points) {
-            Ok(paths) => {
-                for p in paths {
-                    println!("wrote {}", p.display());
-                }
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: writing the outputs into {}: {e}", cli.out.display());
-                ExitCode::FAILURE
-            }
-        };
+        return write_pareto(&cli.out, &points, false);
     }
     let mut cases = Vec::new();
     for name in &cli.cases {
@@ -181,9 +170,15 @@ fn pareto_main(args: &[String]) -> ExitCode {
         }
         points.append(&mut done);
     }
-    match write_outputs(&cli.out, &points) {
+    write_pareto(&cli.out, &points, !cli.json)
+}
+
+/// Writes the runner's CSV and plots into `out` and lists them (with `front`, the Pareto front
+/// first); reports a failure on standard error.
+fn write_pareto(out: &std::path::Path, points: &[sph_verify::pareto::ParetoPoint], front: bool) -> ExitCode {
+    match sph_verify::pareto::write_outputs(out, points) {
         Ok(paths) => {
-            if !cli.json {
+            if front {
                 println!("Pareto front (per case):");
                 for p in points.iter().filter(|p| p.pareto) {
                     println!(
@@ -195,14 +190,14 @@ fn pareto_main(args: &[String]) -> ExitCode {
                         p.error
                     );
                 }
-                for path in paths {
-                    println!("wrote {}", path.display());
-                }
+            }
+            for path in paths {
+                println!("wrote {}", path.display());
             }
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: writing the outputs into {}: {e}", cli.out.display());
+            eprintln!("error: writing the outputs into {}: {e}", out.display());
             ExitCode::FAILURE
         }
     }
