@@ -299,10 +299,18 @@ pub enum ViscosityMean {
     /// `(eta_i + eta_j) / 2` (Morris et al. 1997); favours the stiff side: in the Bingham slot
     /// the plug is 7.1 % slow at H/8, 4.6 % at H/10.
     Arithmetic,
-    /// `2 eta_i eta_j / (eta_i + eta_j)` (Hu & Adams 2006; default); favours the less viscous
-    /// side: the Bingham slot's plug is 2.4 % slow at H/8, 1.9 % at H/12.
-    #[default]
+    /// `2 eta_i eta_j / (eta_i + eta_j)` (Hu & Adams 2006); favours the less viscous side: the
+    /// Bingham slot's plug is 1.9 % fast at H/12 (eta0 = 100 eta_B) and 4.3 % at
+    /// eta0 = 1e4 eta_B, and the yield surface is smeared over 2.5 d.
     Harmonic,
+    /// `sqrt(eta_i eta_j)` (default): between the two above (harmonic <= geometric <=
+    /// arithmetic). In the Bingham slot (physics.md §B.4) the plug velocity is 0.48 % off at
+    /// H/12 and 0.52 % at H/36 with eta0 = 100 eta_B, 0.78 % / 0.34 % / 0.56 % at
+    /// H/12 / H/24 / H/36 with eta0 = 1e4 eta_B (harmonic: 1.9 %, 0.87 %; 4.3 %, 2.5 %,
+    /// 1.9 %), and the plug edge sits 1.5 d inside tau_B / G instead of 2.5 d
+    /// (docs/verification.md). Equal viscosities give that viscosity to round-off.
+    #[default]
+    Geometric,
 }
 
 /// The velocity gradient behind the shear rate (physics.md §A.5).

@@ -115,6 +115,7 @@ pub(crate) fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_
     match mean {
         crate::ViscosityMean::Own => eta_i,
         crate::ViscosityMean::Harmonic => T::TWO * eta_i * eta_j / (eta_i + eta_j),
+        crate::ViscosityMean::Geometric => (eta_i * eta_j).sqrt(),
         _ => (eta_i + eta_j) * T::HALF,
     }
 }

@@ -153,7 +153,7 @@ fn the_implicit_solve_is_bitwise_the_same_on_one_thread_and_on_the_pool() {
 
 #[test]
 fn the_solve_conserves_momentum_with_a_varying_viscosity() {
-    // The harmonic pair viscosity is symmetric, so m_i c_ij = m_j c_ji and the solve
+    // The (geometric) pair viscosity is symmetric, so m_i c_ij = m_j c_ji and the solve
     // exchanges momentum in pairs.
     let mut sim = random_box(ViscousIntegration::Implicit { tolerance: 1e-12, max_iterations: 500 });
     let momentum = |f: &sph_sim::core::Particles<S>| {

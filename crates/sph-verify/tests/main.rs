@@ -15,13 +15,13 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     ("dam-break", "front_rel_error_T1.219_n20", 0.165),
     // Between a/10 and a/20 the front still moves by 9 % (2 % between a/20 and a/40).
     ("dam-break", "front_change_n10_to_n20", 0.10),
-    // Bingham slot at H/8 (harmonic viscosity mean): profile and plug velocity 2.5 % and
-    // 2.4 % off the exact regularised solution (1.9 % at H/12; first-order convergence).
-    ("bingham-poiseuille", "profile_e_inf_over_plug_n8", 0.027),
-    ("bingham-poiseuille", "plug_velocity_rel_n8", 0.026),
-    // With eta0 = 100 eta_B the exact regularised solution itself crosses the plug threshold
-    // (gdot = 0.01 tau_B / eta_B) at |y| = 1.25 mm, 2 d at H/8 from tau_B / G = 2.5 mm.
-    ("bingham-poiseuille", "plug_half_width_error_over_d_n8", 2.75),
+    // Bingham slot at H/8 (geometric viscosity mean): profile and plug velocity 3.3 % and
+    // 1.9 % off the exact regularised solution (1.2 % and 0.48 % at H/12, both passing).
+    ("bingham-poiseuille", "profile_e_inf_over_plug_n8", 0.037),
+    ("bingham-poiseuille", "plug_velocity_rel_n8", 0.021),
+    // The plug edge (gdot = 0.01 tau_B / eta_B, eta0 = 1e4 eta_B) sits 1.5 d inside
+    // tau_B / G at every resolution: the shear-rate stencil spreads the yield surface.
+    ("bingham-poiseuille", "plug_half_width_error_over_d_n8_r10000_implicit", 1.65),
     // The Akinci-type model's calibration (cohesion energy only) leaves its mechanical surface
     // tension 2.8x too strong at R/d = 10 (measured 1.78).
     ("laplace", "pressure_jump_rel_error_akinci_R10d", 1.96),

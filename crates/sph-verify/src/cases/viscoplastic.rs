@@ -94,11 +94,19 @@ fn run_bingham<S: Space, K: FromSmoothingLength<S>>(
 /// 1 % plug-velocity target near H/30 (1.9 %, 1.1 %, 0.87 % at H/12, H/24, H/36).
 const CONVERGED_N: usize = 36;
 
+/// eta0 / eta_B of the run behind the default plug-width metric. The criterion (gdot below
+/// 0.01 tau_B / eta_B) marks the plug of the exact regularised solution at |y| = 1.27 mm for
+/// eta0 = 100 eta_B and 2.30 mm for 1e3, but at 2.5003 mm (tau_B / G to 6e-4 d at H/12) for
+/// 1e4: only there does the metric measure the SPH rather than the regularisation.
+const WIDTH_RATIO: f64 = 1e4;
+
 /// The `bingham-poiseuille` case (physics.md §B.4): Cross m = 1, eta0 = 100 eta_B (or
 /// `--eta-ratio`), matched K; metric names carry `_r{ratio}` off the default and `_implicit`
-/// with implicit viscosity. The full tier (no `--resolution`, explicit) also runs H/36 with
-/// implicit viscosity (about 40 s; explicit, by the step and particle counts, about 15 minutes) for the profile
-/// and plug-velocity metrics.
+/// with implicit viscosity. Without `--eta-ratio` the plug-width metric comes from a run at
+/// eta0 = [`WIDTH_RATIO`] eta_B with implicit viscosity (a few seconds) at the same resolution.
+/// The full tier (no `--resolution`, explicit) also runs H/36 with implicit viscosity (about
+/// 40 s; explicit, by the step and particle counts, about 15 minutes) for the profile and
+/// plug-velocity metrics.
 pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "bingham-poiseuille";
     let n = opts.resolution.unwrap_or(12).clamp(6, 80);
@@ -108,12 +116,25 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
         Ok(r) => r,
         Err(e) => return failure(CASE, "simulation", &*e),
     };
+    if opts.eta_ratio.is_none() {
+        let implicit = Scheme { implicit_viscosity: true, ..Scheme::default() };
+        match bingham_metrics(n, WIDTH_RATIO, &implicit) {
+            Ok((results, p, s)) => {
+                // The width metric of this run replaces the default ratio's.
+                out.truncate(2);
+                out.extend(results.into_iter().skip(2));
+                particles = particles.max(p);
+                steps += s;
+            }
+            Err(e) => return failure(CASE, "plug-width simulation", &*e),
+        }
+    }
     if opts.resolution.is_none() && !opts.implicit_viscosity {
         let implicit = Scheme { implicit_viscosity: true, ..Scheme::default() };
         match bingham_metrics(CONVERGED_N, ratio, &implicit) {
             Ok((results, p, s)) => {
-                // The plug-width metric is the regularised model's, not resolution's (see
-                // docs/verification.md): reported once, at the default resolution.
+                // The plug width is reported once, at the default resolution: it is about
+                // 1.5 d at H/12, H/24 and H/36 alike (docs/verification.md).
                 out.extend(results.into_iter().take(2));
                 particles = particles.max(p);
                 steps += s;
