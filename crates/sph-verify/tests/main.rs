@@ -88,9 +88,10 @@ const STRESS_KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // over 2e4 steps (issue 5's pairwise-cohesion noise).
     ("long-run", "ke_max_over_rho_g_H3_resting_drop_R5d_20000_steps", 7.5e-3),
     ("long-run", "centroid_drift_over_d_resting_drop_R5d_20000_steps", 0.2),
-    // The Newtonian block's front (the spill over the first rib, 95th percentile of x) moves
-    // 24 % between c = 40 and 80 m/s at 6 particles across (9.5 % at 12).
-    ("sound-speed", "front_advance_rel_change_c40_to_c80_tau0", 0.27),
+    // The Newtonian block's front (the spill over the first rib, 95th percentile of x: the
+    // fourth particle from the front) moves 5.4 % between c = 40 and 80 m/s at 6 particles
+    // across with alpha c held (24 % at a fixed alpha; 22 % and 9.5 % at 12 across).
+    ("sound-speed", "front_advance_rel_change_c40_to_c80_tau0", 0.059),
 ];
 
 #[test]

@@ -544,18 +544,21 @@ pub(crate) struct Ribbed {
     pub par: sph_sim::core::Par,
     /// Displacement of the first particle along x, m (0: none).
     pub perturb: f64,
+    /// Monaghan artificial viscosity alpha (0.02 in the sweep). Its kinematic viscosity is
+    /// about `alpha c h / 8` in 2D, so at a fixed alpha it grows with the sound speed.
+    pub artificial: f64,
 }
 
 impl Ribbed {
     /// The sweep's settings at `n` particles across and yield stress `tau_b` (Pa).
     pub(crate) fn new(n: usize, tau_b: f64) -> Self {
-        Self { n, tau_b, sound: 20.0, par: sph_sim::core::Par::Rayon, perturb: 0.0 }
+        Self { n, tau_b, sound: 20.0, par: sph_sim::core::Par::Rayon, perturb: 0.0, artificial: 0.02 }
     }
 }
 
 /// One ribbed-floor run of the slag block (see [`yield_sweep`]).
 pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error::Error>> {
-    let Ribbed { n, tau_b, sound, par, perturb } = spec;
+    let Ribbed { n, tau_b, sound, par, perturb, artificial } = spec;
     let width = 5e-3;
     let d = width / n as f64;
     let (eta_b, rho) = (0.1, 2600.0);
@@ -593,7 +596,7 @@ pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error:
         .negative_pressure(sph_sim::NegativePressure::ClampToZero)
         // The impacts on the ribs need it as the dam break does (without it tau_B = 0 blows up
         // at step 5896 at 6 particles across).
-        .artificial_viscosity(0.02)
+        .artificial_viscosity(artificial)
         .fluid_positions(&block)
         .wall(WallSet::new(floor)?)
         .wall(WallSet::new(ribs)?)

@@ -18,51 +18,64 @@ type Error = Box<dyn std::error::Error>;
 /// Largest accepted relative change between c = 40 and 80 m/s (physics.md §C.8).
 const SOUND_BOUND: f64 = 0.05;
 
+/// Artificial viscosity of the `sound-speed` runs at c = 40 m/s; at c it is
+/// `ALPHA_40 * 40 / c`, so that `alpha c h` (the artificial kinematic viscosity, about
+/// `alpha c h / 8` in 2D) stays that of c = 40 m/s.
+const ALPHA_40: f64 = 0.02;
+
 /// The `sound-speed` stress case (physics.md §C.8): the slag block of `yield-stress-sweep`
 /// on its inclined ribbed wall (`resolution` particles across, default 12) at c = 20, 40 and
 /// 80 m/s, for tau_B = 0 and 20 Pa. The retained fraction (the holdup behind the first rib)
 /// and the front's advance over 0.1 s may change by less than 5 % between 40 and 80 m/s (weak
-/// compressibility converged); the change from 20 to 40 m/s is reported beside it.
+/// compressibility converged), with the artificial viscosity's `alpha c` held at its
+/// c = 40 m/s value (alpha = 0.04, 0.02, 0.01); the change from 20 to 40 m/s is reported
+/// beside it. A fixed alpha = 0.02 (the sweep's) would let the artificial kinematic viscosity
+/// grow with c (at 80 m/s about 2.5 times the slag's 3.8e-5 m^2/s at 12 across): those
+/// changes are reported too (`_fixed_alpha`), without a bound.
 pub(crate) fn sound_speed(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "sound-speed";
     let n = opts.resolution.unwrap_or(12).clamp(4, 60);
     let mut out = Vec::new();
     let (mut particles, mut steps) = (0, 0);
     for tau in [0.0, 20.0] {
+        // (c, alpha): the scaled series, then the fixed-alpha ends (c = 40 is shared).
+        let specs = [
+            (20.0, 2.0 * ALPHA_40),
+            (40.0, ALPHA_40),
+            (80.0, 0.5 * ALPHA_40),
+            (20.0, ALPHA_40),
+            (80.0, ALPHA_40),
+        ];
         let mut runs = Vec::new();
-        for c in [20.0, 40.0, 80.0] {
-            match ribbed_drop(Ribbed { sound: c, ..Ribbed::new(n, tau) }) {
+        for (c, alpha) in specs {
+            match ribbed_drop(Ribbed { sound: c, artificial: alpha, ..Ribbed::new(n, tau) }) {
                 Ok(r) => {
                     particles = r.particles;
                     steps += r.steps;
                     // The block's front starts at x = n d.
                     runs.push((r.retained, r.front - n as f64 * r.spacing));
                 }
-                Err(e) => out.extend(failure(CASE, &format!("tau{tau} c{c}"), &*e)),
+                Err(e) => out.extend(failure(CASE, &format!("tau{tau} c{c} alpha{alpha}"), &*e)),
             }
         }
-        if let [c20, c40, c80] = runs[..] {
-            for (what, k) in [("retained_fraction", 0usize), ("front_advance", 1)] {
-                let get = |r: (f64, f64)| if k == 0 { r.0 } else { r.1 };
-                let change = |a: f64, b: f64| (b - a).abs() / a.abs().max(f64::MIN_POSITIVE);
+        let [c20, c40, c80, c20_fixed, c80_fixed] = runs[..] else { continue };
+        for (what, k) in [("retained_fraction", 0usize), ("front_advance", 1)] {
+            let get = |r: (f64, f64)| if k == 0 { r.0 } else { r.1 };
+            let change = |a: f64, b: f64| (b - a).abs() / a.abs().max(f64::MIN_POSITIVE);
+            for (pair, series, from, to, bound) in [
+                ("c40_to_c80", "", c40, c80, SOUND_BOUND),
+                ("c20_to_c40", "", c20, c40, f64::INFINITY),
+                ("c40_to_c80", "_fixed_alpha", c40, c80_fixed, f64::INFINITY),
+                ("c20_to_c40", "_fixed_alpha", c20_fixed, c40, f64::INFINITY),
+            ] {
                 let mut r = CaseResult::new(
                     CASE,
-                    &format!("{what}_rel_change_c40_to_c80_tau{tau}"),
-                    change(get(c40), get(c80)),
-                    SOUND_BOUND,
+                    &format!("{what}_rel_change_{pair}{series}_tau{tau}"),
+                    change(get(from), get(to)),
+                    bound,
                 );
-                r.reference = Some(get(c40));
-                r.measured = Some(get(c80));
-                out.push(r);
-                // Reported beside it: the change from 20 to 40 m/s (no bound of its own).
-                let mut r = CaseResult::new(
-                    CASE,
-                    &format!("{what}_rel_change_c20_to_c40_tau{tau}"),
-                    change(get(c20), get(c40)),
-                    f64::INFINITY,
-                );
-                r.reference = Some(get(c20));
-                r.measured = Some(get(c40));
+                r.reference = Some(get(from));
+                r.measured = Some(get(to));
                 out.push(r);
             }
         }
