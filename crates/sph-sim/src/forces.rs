@@ -149,7 +149,8 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
 ) {
     par.for_each_mut(out, |i, d| {
         let x_i = targets[i];
-        let mut m = S::Matrix::ZERO;
+        // M_i is symmetric (`-sum_j V_j F_ij x_ij x_ij^T`): its upper triangle, row by row.
+        let mut upper = [S::Real::ZERO; 6];
         let mut g = S::Matrix::ZERO;
         let mut diffuse = S::Real::ZERO;
         for (k, (set, vel)) in sets.iter().enumerate() {
@@ -157,18 +158,25 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
                 let j = j as usize;
                 let x_ij = periodic.displacement(x_i, set.pos[j]);
                 let r2 = x_ij.length_squared();
-                let grad = x_ij * kernel.grad_factor(r2.sqrt());
                 let vol = set.mass[j] / set.density[j];
-                m = m + S::Matrix::outer(grad, -x_ij).scale(vol);
-                g = g + S::Matrix::outer(vel[j] - target_vel[i], grad).scale(vol);
+                // V_j grad_i W_ij, formed once: M and G take it unscaled.
+                let vgrad = x_ij * (kernel.grad_factor(r2.sqrt()) * vol);
+                let mut e = 0;
+                for a in 0..S::DIM {
+                    for b in a..S::DIM {
+                        upper[e] -= vgrad[a] * x_ij[b];
+                        e += 1;
+                    }
+                }
+                g = g + S::Matrix::outer(vel[j] - target_vel[i], vgrad);
                 if let (0, Some((_, eps))) = (k, diffusion) {
                     // 2 (rho_j - rho_i) (x_ji . grad_i W) / (r^2 + eps) V_j.
-                    diffuse -= S::Real::TWO * (set.density[j] - target_density[i]) * x_ij.dot(grad)
-                        / (r2 + eps)
-                        * vol;
+                    diffuse -=
+                        S::Real::TWO * (set.density[j] - target_density[i]) * x_ij.dot(vgrad) / (r2 + eps);
                 }
             }
         }
+        let m = symmetric::<S>(&upper);
         let support = (0..S::DIM).map(|a| m.entry(a, a)).fold(S::Real::ZERO, |acc, x| acc + x)
             / S::Real::from_f64(S::DIM as f64);
         let l = max_condition
@@ -193,6 +201,36 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
         }
         *d = -target_density[i] * div + diffusion.map_or(S::Real::ZERO, |(dhc, _)| dhc * diffuse);
     });
+}
+
+/// The symmetric matrix whose upper triangle, row by row, is `upper` (the first
+/// `D (D + 1) / 2` entries).
+#[inline]
+fn symmetric<S: Space>(upper: &[S::Real; 6]) -> S::Matrix {
+    let mut m = S::Matrix::ZERO;
+    let mut e = 0;
+    for a in 0..S::DIM {
+        for b in a..S::DIM {
+            let mut row = S::Vector::ZERO;
+            row[b] = upper[e];
+            m = m + S::Matrix::outer(unit::<S>(a), row);
+            if a != b {
+                let mut col = S::Vector::ZERO;
+                col[a] = upper[e];
+                m = m + S::Matrix::outer(unit::<S>(b), col);
+            }
+            e += 1;
+        }
+    }
+    m
+}
+
+/// The unit vector along axis `a`.
+#[inline]
+fn unit<S: Space>(a: usize) -> S::Vector {
+    let mut v = S::Vector::ZERO;
+    v[a] = S::Real::ONE;
+    v
 }
 
 /// `(D / (-sum_j V_j F r_j^2), D / (-sum_j V_j F r_j^2 r_j^2/(r_j^2 + 0.01 h^2)))` over the
