@@ -21,6 +21,11 @@ where
     /// Advances the scene by one kick-drift-kick (velocity Verlet) step:
     /// `v^{n+1/2} = v^n + dt/2 a^n`, `x^{n+1} = x^n + dt v^{n+1/2}`, state and `a^{n+1}` at
     /// `x^{n+1}` (velocity-dependent terms with `v^{n+1/2}`), `v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}`.
+    /// After each kick, velocity components smaller in magnitude than `eps^2 c0` (eps the
+    /// precision's machine epsilon, c0 the reference sound speed: 6e-13 m/s in f32 and 2e-30 m/s
+    /// in f64 at c0 = 44 m/s) are set to zero, so that round-off never decays into subnormal
+    /// numbers (slow, microcoded arithmetic); the floor lies about 1e7 times below the scheme's
+    /// own velocity noise (about eps c0).
     ///
     /// dt is the smallest stability limit of the current state (adaptive) or the fixed value,
     /// which must not exceed those limits. Errors: [`StepError::TimeStepAboveLimit`] (nothing
@@ -61,12 +66,14 @@ where
         };
         let dtr = S::Real::from_f64(dt);
         let half = dtr * S::Real::HALF;
+        let floor = S::Real::from_f64(self.params.velocity_floor);
         {
             let periodic = self.params.periodic;
             let cols = self.fluid.split_mut();
             let acc = &*cols.acc;
             self.params.par.for_each_mut2(cols.pos, cols.vel, |i, x, v| {
                 *v += acc[i] * half;
+                flush_tiny::<S>(v, floor);
                 *x = periodic.wrap(*x + *v * dtr);
             });
         }
@@ -93,7 +100,10 @@ where
         {
             let cols = self.fluid.split_mut();
             let acc = &*cols.acc;
-            self.params.par.for_each_mut(cols.vel, |i, v| *v += acc[i] * half);
+            self.params.par.for_each_mut(cols.vel, |i, v| {
+                *v += acc[i] * half;
+                flush_tiny::<S>(v, floor);
+            });
         }
         let (viscous_iterations, viscous_residual) = self.implicit_viscous_step(step, dt)?;
         let mut summary = self.summarise();
@@ -342,6 +352,24 @@ where
         let cols = self.fluid.split_mut();
         for (x, dr) in cols.pos.iter_mut().zip(&self.shift) {
             *x = periodic.wrap(*x + *dr);
+        }
+    }
+}
+
+/// Sets the components of `v` below `floor` (m/s) in magnitude to zero.
+///
+/// The floor is `eps^2 c0` (eps the precision's machine epsilon: 6e-13 m/s in f32 and
+/// 2e-30 m/s in f64 at c0 = 44 m/s), far below the scheme's velocity noise (about eps c0: a
+/// pressure round-off of eps rho0 c0^2 over one acoustic step). Without it, velocity components
+/// that are zero by symmetry in a resting region pick up round-off and decay into subnormal
+/// numbers, whose arithmetic is microcoded: in the f32 dam break of docs/performance.md about
+/// 7,000 of the 192,000 fluid velocity components were subnormal, and the pair sweeps ran
+/// 1.3-1.6 times slower than with them flushed.
+#[inline]
+fn flush_tiny<S: Space>(v: &mut S::Vector, floor: S::Real) {
+    for k in 0..S::DIM {
+        if v[k].abs() < floor {
+            v[k] = S::Real::ZERO;
         }
     }
 }
