@@ -371,3 +371,81 @@ fn a_run_reordered_every_five_steps_follows_the_unsorted_one() {
     // Only the order of the sums differs: round-off, far below the spacing.
     assert!(worst < 1e-9 * crate::D, "positions differ by {worst:e} m");
 }
+
+#[test]
+fn the_continuity_rate_is_exact_for_a_linear_velocity_field() {
+    // v = A x: the gradient-corrected divergence is exact for linear fields, so every particle
+    // whose moment matrix is well conditioned (here: all of a jittered 3D block, free surface
+    // included) has d rho/dt = -rho tr(A). One step of 1e-9 s (the pressure's kick changes
+    // the velocities by about 1e-9 relative).
+    let d = 0.01;
+    let a = [[0.3, -0.2, 0.1], [0.05, -0.4, 0.2], [0.1, 0.15, 0.25]];
+    let trace = a[0][0] + a[1][1] + a[2][2];
+    let mut rng = 12345u64;
+    let mut jitter = || {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((rng >> 33) as f64 / f64::from(1u32 << 31) - 0.5) * 0.2 * d
+    };
+    let particles: Vec<ParticleInit<D3<f64>>> =
+        lattice::cell_centred_lattice::<D3<f64>>(DVec3::ZERO, [7, 7, 7], d)
+            .into_iter()
+            .map(|p| {
+                let x = p + DVec3::new(jitter(), jitter(), jitter());
+                let v = DVec3::new(
+                    a[0][0] * x.x + a[0][1] * x.y + a[0][2] * x.z,
+                    a[1][0] * x.x + a[1][1] * x.y + a[1][2] * x.z,
+                    a[2][0] * x.x + a[2][1] * x.y + a[2][2] * x.z,
+                );
+                ParticleInit { pos: x, vel: v, mass: 1000.0 * d * d * d, density: 1000.0 }
+            })
+            .collect();
+    let dt = 1e-9;
+    let mut sim = SimulationBuilder::<D3<f64>>::new(d)
+        .reference_density(1000.0)
+        .sound_speed(10.0)
+        .viscosity(1e-3)
+        .density_mode(sph_sim::DensityMode::Continuity { reinit_every: 1000 })
+        .time_step(sph_sim::TimeStep::FixedUnchecked(dt))
+        .fluid_particles(&particles)
+        .build()
+        .unwrap();
+    sim.step().unwrap();
+    for (i, rho) in sim.fluid().density().iter().enumerate() {
+        let rate = (rho - 1000.0) / (1000.0 * dt);
+        assert!((rate + trace).abs() < 1e-5 * trace.abs(), "particle {i}: rate {rate}, want {}", -trace);
+    }
+}
+
+#[test]
+fn velocity_components_below_the_floor_are_zeroed_and_others_kept() {
+    // f32, c0 = 10 m/s: the floor eps^2 c0 is 1.4e-13 m/s. A subnormal component (1e-40) and
+    // one just under the floor are zeroed by the kick; one well above it is kept to round-off.
+    use sph_sim::core::D2;
+    use sph_sim::glam::Vec2;
+    let d = 0.01f32;
+    let particles = [
+        ParticleInit::<D2<f32>> {
+            pos: Vec2::new(0.0, 0.0),
+            vel: Vec2::new(1e-40, 1e-13),
+            mass: 0.1,
+            density: 1000.0,
+        },
+        ParticleInit::<D2<f32>> {
+            pos: Vec2::new(1.0, 0.0),
+            vel: Vec2::new(1e-9, -2e-6),
+            mass: 0.1,
+            density: 1000.0,
+        },
+    ];
+    let mut sim = SimulationBuilder::<D2<f32>>::new(f64::from(d))
+        .reference_density(1000.0)
+        .sound_speed(10.0)
+        .viscosity(1e-3)
+        .fluid_particles(&particles)
+        .build()
+        .unwrap();
+    sim.step().unwrap();
+    let v = sim.fluid().vel();
+    assert_eq!(v[0], Vec2::ZERO, "{:?}", v[0]);
+    assert!((v[1].x - 1e-9).abs() < 1e-15 && (v[1].y + 2e-6).abs() < 1e-12, "{:?}", v[1]);
+}
