@@ -537,7 +537,6 @@ where
             reinit_near_walls: self.core.reinit_near_walls,
             diffusion: self.core.diffusion,
             volume: self.core.spacing.powi(S::DIM as i32),
-            velocity_floor: RealOf::<S>::EPSILON.to_f64().powi(2) * eos.reference_sound_speed().to_f64(),
         };
         let mut walls = Vec::with_capacity(self.core.walls.len());
         for spec in self.core.walls {

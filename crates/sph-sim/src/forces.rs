@@ -207,30 +207,22 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
 /// `D (D + 1) / 2` entries).
 #[inline]
 fn symmetric<S: Space>(upper: &[S::Real; 6]) -> S::Matrix {
+    // Entry (a, b), a <= b, sits at a D - a (a - 1) / 2 + (b - a).
+    let at = |a: usize, b: usize| {
+        let (a, b) = (a.min(b), a.max(b));
+        a * S::DIM - a * a.saturating_sub(1) / 2 + (b - a)
+    };
     let mut m = S::Matrix::ZERO;
-    let mut e = 0;
     for a in 0..S::DIM {
-        for b in a..S::DIM {
-            let mut row = S::Vector::ZERO;
-            row[b] = upper[e];
-            m = m + S::Matrix::outer(unit::<S>(a), row);
-            if a != b {
-                let mut col = S::Vector::ZERO;
-                col[a] = upper[e];
-                m = m + S::Matrix::outer(unit::<S>(b), col);
-            }
-            e += 1;
+        let mut row = S::Vector::ZERO;
+        let mut unit = S::Vector::ZERO;
+        unit[a] = S::Real::ONE;
+        for b in 0..S::DIM {
+            row[b] = upper[at(a, b)];
         }
+        m = m + S::Matrix::outer(unit, row);
     }
     m
-}
-
-/// The unit vector along axis `a`.
-#[inline]
-fn unit<S: Space>(a: usize) -> S::Vector {
-    let mut v = S::Vector::ZERO;
-    v[a] = S::Real::ONE;
-    v
 }
 
 /// `(D / (-sum_j V_j F r_j^2), D / (-sum_j V_j F r_j^2 r_j^2/(r_j^2 + 0.01 h^2)))` over the

@@ -59,9 +59,6 @@ pub(crate) struct Params<S: Space> {
     pub implicit: Option<(f64, u32)>,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
     pub volume: f64,
-    /// Velocity components below this (m/s) are set to zero at each kick: `eps^2 c0`, eps the
-    /// precision's machine epsilon (see `crate::step`).
-    pub velocity_floor: f64,
 }
 
 /// A weakly compressible SPH scene (physics.md §A): fluid particles, wall sets, and the scheme

@@ -66,7 +66,9 @@ where
         };
         let dtr = S::Real::from_f64(dt);
         let half = dtr * S::Real::HALF;
-        let floor = S::Real::from_f64(self.params.velocity_floor);
+        // eps^2 c0 (see `flush_tiny`).
+        let floor =
+            S::Real::from_f64(S::Real::EPSILON.to_f64().powi(2) * self.eos.reference_sound_speed().to_f64());
         {
             let periodic = self.params.periodic;
             let cols = self.fluid.split_mut();

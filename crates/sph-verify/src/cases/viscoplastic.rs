@@ -112,30 +112,31 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(12).clamp(6, 80);
     let ratio = opts.eta_ratio.unwrap_or(RATIO);
     let scheme = Scheme { implicit_viscosity: opts.implicit_viscosity, ..Scheme::default() };
-    let (mut out, mut particles, mut steps) = match bingham_metrics(n, ratio, &scheme) {
+    let (main, mut particles, mut steps) = match bingham_metrics(n, ratio, &scheme) {
         Ok(r) => r,
         Err(e) => return failure(CASE, "simulation", &*e),
     };
-    if opts.eta_ratio.is_none() {
-        let implicit = Scheme { implicit_viscosity: true, ..Scheme::default() };
+    let implicit = Scheme { implicit_viscosity: true, ..Scheme::default() };
+    // Without `--eta-ratio` the width comes from the WIDTH_RATIO run at the same resolution.
+    let width = if opts.eta_ratio.is_none() {
         match bingham_metrics(n, WIDTH_RATIO, &implicit) {
-            Ok((results, p, s)) => {
-                // The width metric of this run replaces the default ratio's.
-                out.truncate(2);
-                out.extend(results.into_iter().skip(2));
+            Ok((m, p, s)) => {
                 particles = particles.max(p);
                 steps += s;
+                m.width
             }
             Err(e) => return failure(CASE, "plug-width simulation", &*e),
         }
-    }
+    } else {
+        main.width
+    };
+    let mut out = vec![main.profile, main.plug, width];
     if opts.resolution.is_none() && !opts.implicit_viscosity {
-        let implicit = Scheme { implicit_viscosity: true, ..Scheme::default() };
         match bingham_metrics(CONVERGED_N, ratio, &implicit) {
-            Ok((results, p, s)) => {
+            Ok((m, p, s)) => {
                 // The plug width is reported once, at the default resolution: it is about
                 // 1.5 d at H/12, H/24 and H/36 alike (docs/verification.md).
-                out.extend(results.into_iter().take(2));
+                out.extend([m.profile, m.plug]);
                 particles = particles.max(p);
                 steps += s;
             }
@@ -145,14 +146,23 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     stamp(out, particles, steps)
 }
 
-/// The three `bingham-poiseuille` metrics at `n` particles across the half-width with
-/// eta0 = `ratio` eta_B under `scheme` (profile e_inf over u_p, plug velocity, plug
-/// half-width error over d); also (particles, steps).
+/// The three `bingham-poiseuille` metrics of one run.
+struct BinghamMetrics {
+    /// Profile e_inf over the exact plug velocity.
+    profile: CaseResult,
+    /// Plug velocity over the exact one.
+    plug: CaseResult,
+    /// Plug half-width error over d.
+    width: CaseResult,
+}
+
+/// The `bingham-poiseuille` metrics at `n` particles across the half-width with
+/// eta0 = `ratio` eta_B under `scheme`; also (particles, steps).
 fn bingham_metrics(
     n: usize,
     ratio: f64,
     scheme: &Scheme,
-) -> Result<(Vec<CaseResult>, usize, u64), Box<dyn std::error::Error>> {
+) -> Result<(BinghamMetrics, usize, u64), Box<dyn std::error::Error>> {
     const CASE: &str = "bingham-poiseuille";
     let tag = format!(
         "n{n}{}{}",
@@ -182,7 +192,7 @@ fn bingham_metrics(
         CaseResult::new(CASE, &format!("plug_half_width_error_over_d_{tag}"), (edge - y0).abs() / d, 1.0);
     width.measured = Some(edge);
     width.reference = Some(y0);
-    Ok((vec![profile, plug_r, width], particles, steps))
+    Ok((BinghamMetrics { profile, plug: plug_r, width }, particles, steps))
 }
 
 /// The `power-law-poiseuille` case (physics.md §B.5), n = 0.5 and 1.5, k for u_max = 0.05 m/s.
