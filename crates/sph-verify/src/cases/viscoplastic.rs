@@ -522,6 +522,8 @@ pub(crate) fn yield_sweep(opts: &RunOptions) -> Vec<CaseResult> {
 
 /// What one ribbed-floor run ([`ribbed_drop`]) measured.
 pub(crate) struct RibbedRun {
+    /// The smallest step taken, s.
+    pub smallest_dt: f64,
     /// Fraction of the fluid still behind the first rib after 0.1 s.
     pub retained: f64,
     /// The front after 0.1 s: the 95th percentile of the fluid's x (single spray particles
@@ -557,18 +559,29 @@ pub(crate) struct Ribbed {
     /// Monaghan artificial viscosity alpha (0.02 in the sweep). Its kinematic viscosity is
     /// about `alpha c h / 8` in 2D, so at a fixed alpha it grows with the sound speed.
     pub artificial: f64,
+    /// Upper bound on the adaptive time step, s (`f64::INFINITY` in the sweep): runs at
+    /// several sound speeds share one dt with it.
+    pub max_dt: f64,
 }
 
 impl Ribbed {
     /// The sweep's settings at `n` particles across and yield stress `tau_b` (Pa).
     pub(crate) fn new(n: usize, tau_b: f64) -> Self {
-        Self { n, tau_b, sound: 20.0, par: sph_sim::core::Par::Rayon, perturb: 0.0, artificial: 0.02 }
+        Self {
+            n,
+            tau_b,
+            sound: 20.0,
+            par: sph_sim::core::Par::Rayon,
+            perturb: 0.0,
+            artificial: 0.02,
+            max_dt: f64::INFINITY,
+        }
     }
 }
 
 /// One ribbed-floor run of the slag block (see [`yield_sweep`]).
 pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error::Error>> {
-    let Ribbed { n, tau_b, sound, par, perturb, artificial } = spec;
+    let Ribbed { n, tau_b, sound, par, perturb, artificial, max_dt } = spec;
     let width = 5e-3;
     let d = width / n as f64;
     let (eta_b, rho) = (0.1, 2600.0);
@@ -607,11 +620,16 @@ pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error:
         // The impacts on the ribs need it as the dam break does (without it tau_B = 0 blows up
         // at step 5896 at 6 particles across).
         .artificial_viscosity(artificial)
+        .time_step(sph_sim::TimeStep::Adaptive { safety: 1.0, max: max_dt })
         .fluid_positions(&block)
         .wall(WallSet::new(floor)?)
         .wall(WallSet::new(ribs)?)
         .build()?;
-    sim.run_until(0.1, |_, _| core::ops::ControlFlow::Continue(()))?;
+    let mut smallest_dt = f64::INFINITY;
+    sim.run_until(0.1, |_, report| {
+        smallest_dt = smallest_dt.min(report.dt);
+        core::ops::ControlFlow::Continue(())
+    })?;
     let hash = sim.state_hash();
     crate::note_state(hash);
     let f = sim.fluid();
@@ -623,6 +641,7 @@ pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error:
         .filter(|&&e| !(e >= eta_b * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
         .count();
     Ok(RibbedRun {
+        smallest_dt: smallest_dt.min(max_dt),
         retained: kept as f64 / f.len() as f64,
         front: {
             let mut x: Vec<f64> = f.pos().iter().map(|x| x.x).collect();

@@ -23,59 +23,90 @@ const SOUND_BOUND: f64 = 0.05;
 /// `alpha c h / 8` in 2D) stays that of c = 40 m/s.
 const ALPHA_40: f64 = 0.02;
 
+/// Shift of one particle (m) in the `sound-speed` noise-floor run at c = 40 m/s: the change it
+/// makes is the run-to-run spread of each measure, against which the changes with c are read.
+const PERTURB: f64 = 1e-9;
+
 /// The `sound-speed` stress case (physics.md §C.8): the slag block of `yield-stress-sweep`
 /// on its inclined ribbed wall (`resolution` particles across, default 12) at c = 20, 40 and
 /// 80 m/s, for tau_B = 0 and 20 Pa. The retained fraction (the holdup behind the first rib)
 /// and the front's advance over 0.1 s may change by less than 5 % between 40 and 80 m/s (weak
-/// compressibility converged), with the artificial viscosity's `alpha c` held at its
-/// c = 40 m/s value (alpha = 0.04, 0.02, 0.01); the change from 20 to 40 m/s is reported
-/// beside it. A fixed alpha = 0.02 (the sweep's) would let the artificial kinematic viscosity
-/// grow with c (at 80 m/s about 2.5 times the slag's 3.8e-5 m^2/s at 12 across): those
-/// changes are reported too (`_fixed_alpha`), without a bound.
+/// compressibility converged).
+///
+/// Only the compressibility may differ between the runs of the bounded series, so each holds
+/// what the scheme would otherwise scale with c:
+/// - one time step for all three, the smallest the c = 80 m/s run takes (acoustic dt ~ h / c
+///   would otherwise halve from run to run, and with it the MLS re-initialisation interval,
+///   100 steps, in physical time);
+/// - the artificial viscosity's `alpha c` at its c = 40 m/s value (alpha = 0.04, 0.02, 0.01),
+///   since its kinematic viscosity is about `alpha c h / 8` in 2D.
+///
+/// Reported beside them without a bound: the same runs at each sound speed's own adaptive
+/// step (`_own_dt`, what a user running at that c gets), at a fixed alpha = 0.02
+/// (`_fixed_alpha`, shared dt), the change from 20 to 40 m/s, the advance of the fluid's
+/// centroid, the change a 1e-9 m shift of one particle makes at c = 40 m/s, and the change
+/// from the c = 80 m/s run's own steps to the shared ones (the two noise floors of each
+/// measure: the block's state, and its step sequence).
 pub(crate) fn sound_speed(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "sound-speed";
     let n = opts.resolution.unwrap_or(12).clamp(4, 60);
     let mut out = Vec::new();
     let (mut particles, mut steps) = (0, 0);
     for tau in [0.0, 20.0] {
-        // (c, alpha): the scaled series, then the fixed-alpha ends (c = 40 is shared).
-        let specs = [
-            (20.0, 2.0 * ALPHA_40),
-            (40.0, ALPHA_40),
-            (80.0, 0.5 * ALPHA_40),
-            (20.0, ALPHA_40),
-            (80.0, ALPHA_40),
-        ];
-        let mut runs = Vec::new();
-        for (c, alpha) in specs {
-            match ribbed_drop(Ribbed { sound: c, artificial: alpha, ..Ribbed::new(n, tau) }) {
-                Ok(r) => {
-                    particles = r.particles;
-                    steps += r.steps;
-                    // The block's front starts at x = n d.
-                    runs.push((r.retained, r.front - n as f64 * r.spacing));
-                }
-                Err(e) => out.extend(failure(CASE, &format!("tau{tau} c{c} alpha{alpha}"), &*e)),
+        let mut run = |c: f64, alpha: f64, perturb: f64, max_dt: f64| {
+            let r =
+                ribbed_drop(Ribbed { sound: c, artificial: alpha, perturb, max_dt, ..Ribbed::new(n, tau) })
+                    .map_err(|e| failure(CASE, &format!("tau{tau} c{c} alpha{alpha}"), &*e))?;
+            particles = r.particles;
+            steps += r.steps;
+            // The block's front starts at x = n d, its centroid at x = n d / 2.
+            let start = n as f64 * r.spacing;
+            let centroid = r.positions.iter().map(|x| x.x).sum::<f64>() / r.positions.len() as f64;
+            Ok::<_, Vec<CaseResult>>((r.smallest_dt, [r.retained, r.front - start, centroid - 0.5 * start]))
+        };
+        let inf = f64::INFINITY;
+        let series = (|| -> Result<[[f64; 3]; 9], Vec<CaseResult>> {
+            // Own dt first: the c = 80 m/s run fixes the shared step.
+            let (dt, own80) = run(80.0, 0.5 * ALPHA_40, 0.0, inf)?;
+            let own20 = run(20.0, 2.0 * ALPHA_40, 0.0, inf)?.1;
+            let own40 = run(40.0, ALPHA_40, 0.0, inf)?.1;
+            let c20 = run(20.0, 2.0 * ALPHA_40, 0.0, dt)?.1;
+            let c40 = run(40.0, ALPHA_40, 0.0, dt)?.1;
+            let c80 = run(80.0, 0.5 * ALPHA_40, 0.0, dt)?.1;
+            let c20_fixed = run(20.0, ALPHA_40, 0.0, dt)?.1;
+            let c80_fixed = run(80.0, ALPHA_40, 0.0, dt)?.1;
+            let perturbed = run(40.0, ALPHA_40, PERTURB, dt)?.1;
+            Ok([own20, own40, own80, c20, c40, c80, c20_fixed, c80_fixed, perturbed])
+        })();
+        let [own20, own40, own80, c20, c40, c80, c20_fixed, c80_fixed, perturbed] = match series {
+            Ok(s) => s,
+            Err(f) => {
+                out.extend(f);
+                continue;
             }
-        }
-        let [c20, c40, c80, c20_fixed, c80_fixed] = runs[..] else { continue };
-        for (what, k) in [("retained_fraction", 0usize), ("front_advance", 1)] {
-            let get = |r: (f64, f64)| if k == 0 { r.0 } else { r.1 };
-            let change = |a: f64, b: f64| (b - a).abs() / a.abs().max(f64::MIN_POSITIVE);
-            for (pair, series, from, to, bound) in [
-                ("c40_to_c80", "", c40, c80, SOUND_BOUND),
-                ("c20_to_c40", "", c20, c40, f64::INFINITY),
-                ("c40_to_c80", "_fixed_alpha", c40, c80_fixed, f64::INFINITY),
-                ("c20_to_c40", "_fixed_alpha", c20_fixed, c40, f64::INFINITY),
+        };
+        for (what, k) in [("retained_fraction", 0usize), ("front_advance", 1), ("centroid_advance", 2)] {
+            let change = |a: [f64; 3], b: [f64; 3]| (b[k] - a[k]).abs() / a[k].abs().max(f64::MIN_POSITIVE);
+            // The retained fraction and the front are bounded; the centroid is reported.
+            let bound = if k < 2 { SOUND_BOUND } else { inf };
+            for (pair, label, from, to, bound) in [
+                ("c40_to_c80", "", c40, c80, bound),
+                ("c20_to_c40", "", c20, c40, inf),
+                ("c40_to_c80", "_own_dt", own40, own80, inf),
+                ("c20_to_c40", "_own_dt", own20, own40, inf),
+                ("c40_to_c80", "_fixed_alpha", c40, c80_fixed, inf),
+                ("c20_to_c40", "_fixed_alpha", c20_fixed, c40, inf),
+                ("c40_perturbed_1e-9m", "", c40, perturbed, inf),
+                ("c80_own_to_shared_dt", "", own80, c80, inf),
             ] {
                 let mut r = CaseResult::new(
                     CASE,
-                    &format!("{what}_rel_change_{pair}{series}_tau{tau}"),
-                    change(get(from), get(to)),
+                    &format!("{what}_rel_change_{pair}{label}_tau{tau}"),
+                    change(from, to),
                     bound,
                 );
-                r.reference = Some(get(from));
-                r.measured = Some(get(to));
+                r.reference = Some(from[k]);
+                r.measured = Some(to[k]);
                 out.push(r);
             }
         }
