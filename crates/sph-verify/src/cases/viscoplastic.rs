@@ -641,7 +641,7 @@ pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error:
         .filter(|&&e| !(e >= eta_b * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12)))
         .count();
     Ok(RibbedRun {
-        smallest_dt: smallest_dt.min(max_dt),
+        smallest_dt,
         retained: kept as f64 / f.len() as f64,
         front: {
             let mut x: Vec<f64> = f.pos().iter().map(|x| x.x).collect();
