@@ -91,6 +91,7 @@ struct Core<S: Space> {
     density: DensityMode,
     mls: MlsConfig,
     time_step: TimeStep,
+    time_scheme: crate::TimeScheme,
     periodic: Periodicity<S>,
     domain: Option<(S::Vector, S::Vector)>,
     fluid: Vec<ParticleInit<S>>,
@@ -129,6 +130,7 @@ impl<S: Space> SimulationBuilder<S> {
                 density: DensityMode::default(),
                 mls: MlsConfig::default(),
                 time_step: TimeStep::default(),
+                time_scheme: crate::TimeScheme::KickDriftKick,
                 periodic: Periodicity::none(),
                 domain: None,
                 fluid: Vec::new(),
@@ -349,6 +351,14 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         self.core.blow_up = policy;
         self
     }
+    /// How the velocity-dependent terms and the continuity equation are coupled to the kicks
+    /// (default [`TimeScheme::KickDriftKick`](crate::TimeScheme::KickDriftKick), first order
+    /// in dt for them; [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder) for second
+    /// order).
+    pub fn time_scheme(mut self, scheme: crate::TimeScheme) -> Self {
+        self.core.time_scheme = scheme;
+        self
+    }
     /// Time-step control (default adaptive, safety 1, no cap).
     pub fn time_step(mut self, ts: TimeStep) -> Self {
         self.core.time_step = ts;
@@ -520,6 +530,7 @@ where
             density: self.core.density,
             mls: self.core.mls,
             time_step: self.core.time_step,
+            time_scheme: self.core.time_scheme,
             periodic: self.core.periodic,
             domain: self.core.domain,
             par: self.core.par,

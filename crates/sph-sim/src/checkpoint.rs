@@ -2,7 +2,9 @@
 //!
 //! A checkpoint holds what changes while a scene runs: time, steps, the stability limits and
 //! the initial dt, the fluid's columns (position, velocity, acceleration, mass, density,
-//! pressure), the external forces, and every wall's columns. To restart, build the same scene
+//! pressure), the external forces, the previous step's continuity rate (kept by
+//! [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder), empty otherwise; format
+//! version 2, version 1 files without it are still read), and every wall's columns. To restart, build the same scene
 //! again with the same [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings,
 //! the kernel, the rheology and the surface-tension model are code, not data), then call
 //! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
@@ -32,8 +34,9 @@ use sph_surface_tension::SurfaceTension;
 
 use crate::{Limits, Simulation};
 
-/// The checkpoint format version this build writes and reads.
-pub const CHECKPOINT_VERSION: u32 = 1;
+/// The checkpoint format version this build writes (2: the continuity rate column after the
+/// external forces). It also reads version 1, which has no rate column.
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 const MAGIC: &[u8; 8] = b"SPHCKPT\0";
 
@@ -178,6 +181,8 @@ where
         }
         put64(&mut out, self.external.len() as u64);
         out.extend_from_slice(bytemuck::cast_slice(&self.external));
+        put64(&mut out, self.drho_prev.len() as u64);
+        out.extend_from_slice(bytemuck::cast_slice(&self.drho_prev));
         put64(&mut out, self.walls.len() as u64);
         for w in &self.walls {
             put64(&mut out, w.particles.len() as u64);
@@ -227,7 +232,7 @@ where
     /// differ), [`CheckpointError::State`].
     pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8]) -> Result<(), CheckpointError> {
         let counts: Vec<usize> = self.walls.iter().map(|w| w.particles.len()).collect();
-        let Parsed { time, steps, initial_dt, fresh, limits, n, fluid, n_ext, external, walls } =
+        let Parsed { time, steps, initial_dt, fresh, limits, n, fluid, n_ext, external, n_rate, rate, walls } =
             parse::<S>(bytes, &counts)?;
         // Everything is read and checked: apply.
         let zero = sph_core::ParticleInit {
@@ -258,6 +263,9 @@ where
         self.external.clear();
         self.external.resize(n_ext, S::Vector::ZERO);
         fill(&mut self.external, external);
+        self.drho_prev.clear();
+        self.drho_prev.resize(n_rate, S::Real::ZERO);
+        fill(&mut self.drho_prev, rate);
         for (w, cols) in self.walls.iter_mut().zip(&walls) {
             let c = w.particles.split_mut();
             fill(c.pos, cols[0]);
@@ -305,6 +313,8 @@ struct Parsed<'a> {
     fluid: Vec<&'a [u8]>,
     n_ext: usize,
     external: &'a [u8],
+    n_rate: usize,
+    rate: &'a [u8],
     walls: Vec<Vec<&'a [u8]>>,
 }
 
@@ -318,7 +328,7 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
         return Err(CheckpointError::Truncated { needed: MAGIC.len() + 12, got: bytes.len() });
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap_or([0; 4]));
-    if version != CHECKPOINT_VERSION {
+    if !(1..=CHECKPOINT_VERSION).contains(&version) {
         return Err(CheckpointError::Version { found: version, expected: CHECKPOINT_VERSION });
     }
     let (body, tail) = bytes.split_at(bytes.len() - 8);
@@ -351,6 +361,12 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
     }
     let n_ext = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
     let external = r.column(n_ext, vector)?;
+    let (n_rate, rate) = if version >= 2 {
+        let n_rate = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
+        (n_rate, r.column(n_rate, real)?)
+    } else {
+        (0, &[][..])
+    };
     check("wall sets", r.u64()?, wall_counts.len() as u64)?;
     let mut walls = Vec::new();
     for &count in wall_counts {
@@ -370,7 +386,7 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
             scene: 0,
         });
     }
-    Ok(Parsed { time, steps, initial_dt, fresh, limits, n, fluid, n_ext, external, walls })
+    Ok(Parsed { time, steps, initial_dt, fresh, limits, n, fluid, n_ext, external, n_rate, rate, walls })
 }
 
 /// Writes `bytes` to a temporary file next to `path`, runs `before_rename` (a failure there

@@ -91,6 +91,38 @@ pub enum NegativePressure {
     ClampToZero,
 }
 
+/// How a step couples the velocity-dependent terms and the continuity equation to its two
+/// velocity kicks (physics.md §A.6).
+///
+/// Both schemes kick, drift and kick as velocity Verlet does
+/// (`v^{n+1/2} = v^n + dt/2 a^n`, `x^{n+1} = x^n + dt v^{n+1/2}`, `v^{n+1} = v^{n+1/2} + dt/2
+/// a^{n+1}`); they differ in what the state at `x^{n+1}` is evaluated with. Measured on a 2D
+/// Taylor-Green vortex (20 x 20, Re = 100, c = 10 m/s, continuity density without
+/// re-initialisation, t = 0.05 and 0.2 s), halving dt from the acoustic limit down to 1/8 of
+/// it: the particle positions' difference between successive halvings falls by 2.00, 2.00
+/// with [`KickDriftKick`](Self::KickDriftKick) (first order) and by about 4 with
+/// [`SecondOrder`](Self::SecondOrder) (docs/verification.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum TimeScheme {
+    /// The viscous, artificial-viscosity, shear-rate and wall-velocity terms at `x^{n+1}` use
+    /// the half-step velocity `v^{n+1/2}`, and the continuity equation advances by
+    /// `rho^{n+1} = rho^n + dt D(x^{n+1}, v^{n+1/2})` (default; what every figure in
+    /// docs/verification.md was measured with). First order in dt for those terms: the
+    /// error is small at the acoustic step but grows with it.
+    #[default]
+    KickDriftKick,
+    /// The same kicks, with the state at `x^{n+1}` evaluated with the predicted velocity
+    /// `v* = v^{n+1/2} + dt/2 a^n` (the velocity then returns to `v^{n+1/2}` for the second
+    /// kick; extra passes see `v*`), and the continuity equation advanced by the trapezoidal
+    /// rule `rho^{n+1} = rho^n + dt/2 (D^n + D^{n+1})`, `D^n` the rate of the previous step
+    /// (kept in checkpoints). Second order in dt. The first step, and the first after
+    /// [`Simulation::fluid_columns_mut`](crate::Simulation::fluid_columns_mut) or a change of
+    /// the particle count, has no `D^n` and takes `dt D^{n+1}`. Dynamic wall particles keep
+    /// the first-order update. Costs one extra velocity and density-rate column.
+    SecondOrder,
+}
+
 /// Time-step control (physics.md §A.6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]

@@ -71,7 +71,8 @@ mod wall;
 pub use builder::SimulationBuilder;
 pub use config::{
     BlowUp, CONTINUITY_MAX_CONDITION, CONTINUITY_MIN_SUPPORT, DensityMode, Limit, Limits, NegativePressure,
-    Quarantined, Shifting, TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean, ViscousIntegration,
+    Quarantined, Shifting, TimeScheme, TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean,
+    ViscousIntegration,
 };
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StageTimes, StepReport};

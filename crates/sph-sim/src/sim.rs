@@ -38,6 +38,7 @@ pub(crate) struct Params<S: Space> {
     pub density: DensityMode,
     pub mls: MlsConfig,
     pub time_step: TimeStep,
+    pub time_scheme: crate::TimeScheme,
     pub periodic: Periodicity<S>,
     pub domain: Option<(S::Vector, S::Vector)>,
     pub par: Par,
@@ -95,6 +96,10 @@ pub struct Simulation<
     pub(crate) method: Vec<DensityMethod>,
     pub(crate) rho_prev: Vec<S::Real>,
     pub(crate) drho: Vec<S::Real>,
+    /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder): the previous step's
+    /// continuity rate `D^n` (empty or of another length: none), and scratch for `v^{n+1/2}`.
+    pub(crate) drho_prev: Vec<S::Real>,
+    pub(crate) vel_half: Vec<S::Vector>,
     pub(crate) shift: Vec<S::Vector>,
     /// Velocity corrections of the wall guard (scratch).
     pub(crate) guard_dv: Vec<S::Vector>,
@@ -219,6 +224,8 @@ where
             method: Vec::new(),
             rho_prev: Vec::new(),
             drho: Vec::new(),
+            drho_prev: Vec::new(),
+            vel_half: Vec::new(),
             shift: Vec::new(),
             guard_dv: Vec::new(),
             external: Vec::new(),
@@ -264,6 +271,7 @@ where
     /// domain and densities, masses positive.
     pub fn fluid_columns_mut(&mut self) -> ParticlesMut<'_, S> {
         self.fresh = false;
+        self.drho_prev.clear();
         self.fluid.split_mut()
     }
 
@@ -308,7 +316,9 @@ where
         self.extra.resize(keep.len() - gone);
         // Lengths agree by construction.
         let _ = self.fluid.retain(&keep);
-        for column in [&mut self.rho_prev, &mut self.drho, &mut self.shear, &mut self.eta] {
+        for column in
+            [&mut self.rho_prev, &mut self.drho, &mut self.drho_prev, &mut self.shear, &mut self.eta]
+        {
             if column.len() == keep.len() {
                 sph_core::retain_column(column, &keep);
             }
@@ -730,7 +740,7 @@ where
         // The grid's order is a permutation of 0..len by construction.
         let _ = self.fluid.permute(&perm, &mut scratch.particles);
         self.extra.permute(&perm);
-        for column in [&mut self.shear, &mut self.eta] {
+        for column in [&mut self.shear, &mut self.eta, &mut self.drho_prev] {
             if column.len() == perm.len() {
                 sph_core::permute_column(column, &perm, &mut scratch.reals);
             }

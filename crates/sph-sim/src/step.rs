@@ -98,15 +98,12 @@ where
         if self.params.sort_every > 0 && step % u64::from(self.params.sort_every) == 0 {
             self.reorder_fluid()?;
         }
-        self.refresh(Some(dt))?;
-        {
-            let cols = self.fluid.split_mut();
-            let acc = &*cols.acc;
-            self.params.par.for_each_mut(cols.vel, |i, v| {
-                *v += acc[i] * half;
-                flush_tiny::<S>(v, floor);
-            });
+        let second_order = self.params.time_scheme == crate::TimeScheme::SecondOrder;
+        if second_order {
+            self.predict_velocity(half);
         }
+        self.refresh(Some(dt))?;
+        self.second_kick(half, floor, second_order);
         let (viscous_iterations, viscous_residual) = self.implicit_viscous_step(step, dt)?;
         let mut summary = self.summarise();
         match self.params.blow_up {
@@ -135,6 +132,30 @@ where
         report.viscous_iterations = viscous_iterations;
         report.viscous_residual = viscous_residual;
         Ok(report)
+    }
+
+    /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder): keeps `v^{n+1/2}` and sets
+    /// the velocities to the predicted `v* = v^{n+1/2} + dt/2 a^n` for the state at `x^{n+1}`.
+    fn predict_velocity(&mut self, half: S::Real) {
+        self.vel_half.clear();
+        self.vel_half.extend_from_slice(self.fluid.vel());
+        let cols = self.fluid.split_mut();
+        let acc = &*cols.acc;
+        self.params.par.for_each_mut(cols.vel, |i, v| *v += acc[i] * half);
+    }
+
+    /// `v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}` (from the kept `v^{n+1/2}` when `predicted`),
+    /// with the velocity floor.
+    fn second_kick(&mut self, half: S::Real, floor: S::Real, predicted: bool) {
+        let cols = self.fluid.split_mut();
+        if predicted {
+            cols.vel.copy_from_slice(&self.vel_half);
+        }
+        let acc = &*cols.acc;
+        self.params.par.for_each_mut(cols.vel, |i, v| {
+            *v += acc[i] * half;
+            flush_tiny::<S>(v, floor);
+        });
     }
 
     /// [`StepError::ParticleLeftDomain`] for the first fluid particle outside the domain box.

@@ -56,6 +56,12 @@ fn steady_state_steps_do_not_allocate() {
             sim.step().unwrap();
         });
         assert_eq!(n, 0, "Cross, {par:?}: {n} allocations in 200 steps");
+        let mut sim =
+            builder(par).viscosity(1e-3).time_scheme(sph_sim::TimeScheme::SecondOrder).build().unwrap();
+        let n = allocations(&mut || {
+            sim.step().unwrap();
+        });
+        assert_eq!(n, 0, "second-order scheme, {par:?}: {n} allocations in 200 steps");
     }
 }
 

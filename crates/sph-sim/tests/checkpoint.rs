@@ -8,7 +8,7 @@ use sph_sim::checkpoint::{CHECKPOINT_VERSION, CheckpointError};
 use sph_sim::core::lattice;
 use sph_sim::glam::DVec2;
 use sph_sim::rheology::Cross;
-use sph_sim::{DensityMode, Simulation, SimulationBuilder};
+use sph_sim::{DensityMode, Simulation, SimulationBuilder, TimeScheme};
 
 use super::{D, S};
 
@@ -17,6 +17,11 @@ type Sim = Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64
 /// A 10 x 10 block collapsing in a 0.3 m wide tank: Cross rheology (shear-rate and viscosity
 /// fields), MLS re-initialisation every 10 steps.
 fn collapse() -> Sim {
+    collapse_with(TimeScheme::KickDriftKick)
+}
+
+/// [`collapse`] under `scheme`.
+fn collapse_with(scheme: TimeScheme) -> Sim {
     let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [10, 10, 1], D);
     let walls = box_walls::<S>(DVec2::ZERO, DVec2::new(0.3, 0.2), D, 3, Faces::open_top::<S>()).unwrap();
     SimulationBuilder::<S>::new(D)
@@ -25,6 +30,7 @@ fn collapse() -> Sim {
         .rheology(Cross::bingham(0.01, 0.5).unwrap())
         .gravity(DVec2::new(0.0, -9.81))
         .density_mode(DensityMode::Continuity { reinit_every: 10 })
+        .time_scheme(scheme)
         .fluid_positions(&fluid)
         .wall(WallSet::new(walls).unwrap())
         .build()
@@ -39,8 +45,15 @@ fn tmp(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn a_split_run_continues_bit_for_bit() {
-    let mut whole = collapse();
-    let mut first = collapse();
+    // The second-order scheme carries the previous step's continuity rate across the split.
+    for scheme in [TimeScheme::KickDriftKick, TimeScheme::SecondOrder] {
+        split_run(scheme);
+    }
+}
+
+fn split_run(scheme: TimeScheme) {
+    let mut whole = collapse_with(scheme);
+    let mut first = collapse_with(scheme);
     for _ in 0..37 {
         whole.step().unwrap();
         first.step().unwrap();
@@ -49,10 +62,10 @@ fn a_split_run_continues_bit_for_bit() {
     let cut = |_: usize, x: DVec2| x.x < 0.02 && x.y < 0.02;
     assert!(whole.remove_fluid(cut) > 0);
     first.remove_fluid(cut);
-    let path = tmp("split.ckpt");
+    let path = tmp(&format!("split-{scheme:?}.ckpt"));
     first.save_checkpoint(&path).unwrap();
     drop(first);
-    let mut second = collapse();
+    let mut second = collapse_with(scheme);
     second.restore_checkpoint(&path).unwrap();
     assert_eq!(second.state_hash(), whole.state_hash());
     for _ in 37..90 {
@@ -190,4 +203,31 @@ fn an_implicit_viscosity_run_restarts_to_the_solver_tolerance() {
     // Measured: 1.2e-12 m.
     assert!(drift < 1e-9 * D, "positions differ by {drift:e} m after the restart");
     assert!(whole.fluid().vel().iter().any(|v| v.length() > 0.01), "the block really moved");
+}
+
+#[test]
+fn a_version_1_checkpoint_is_still_read() {
+    // Version 1 had no continuity-rate column: rebuild one from a version 2 file of the
+    // default scheme (whose rate column is empty) by dropping that column's count.
+    let mut sim = collapse();
+    for _ in 0..5 {
+        sim.step().unwrap();
+    }
+    let v2 = sim.checkpoint_bytes();
+    let n = sim.fluid().len();
+    // magic, version, dimension, real width; time, steps, initial dt, fresh; five limits; n;
+    // the fluid columns (3 vectors, 3 reals); the external-force count (none here).
+    let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
+    let rate_count_at = 8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8;
+    assert_eq!(&v2[rate_count_at..rate_count_at + 8], &0u64.to_le_bytes(), "the rate column is empty");
+    let mut v1 = [&v2[..rate_count_at], &v2[rate_count_at + 8..v2.len() - 8]].concat();
+    v1[8..12].copy_from_slice(&1u32.to_le_bytes());
+    let sum = sph_sim::core::Fnv1a::hash(&v1);
+    v1.extend_from_slice(&sum.to_le_bytes());
+    let mut restored = collapse();
+    restored.restore_checkpoint_bytes(&v1).unwrap();
+    assert_eq!(restored.state_hash(), sim.state_hash());
+    let (a, b) = (sim.step().unwrap(), restored.step().unwrap());
+    assert_eq!(a.dt.to_bits(), b.dt.to_bits());
+    assert_eq!(restored.state_hash(), sim.state_hash());
 }

@@ -449,3 +449,78 @@ fn velocity_components_below_the_floor_are_zeroed_and_others_kept() {
     assert_eq!(v[0], Vec2::ZERO, "{:?}", v[0]);
     assert!((v[1].x - 1e-9).abs() < 1e-15 && (v[1].y + 2e-6).abs() < 1e-12, "{:?}", v[1]);
 }
+
+/// End positions of a 2D Taylor-Green vortex (12 x 12 in a periodic unit square, Re = 100,
+/// c = 10 m/s) after 0.05 s in `steps` equal steps under `scheme` and `density`.
+fn vortex_positions(steps: u32, scheme: sph_sim::TimeScheme, density: sph_sim::DensityMode) -> Vec<DVec2> {
+    use std::f64::consts::PI;
+    let n = 12;
+    let d = 1.0 / f64::from(n);
+    let eos = sph_sim::eos::Tait::new(1.0, 10.0).unwrap();
+    let fluid: Vec<ParticleInit<S>> = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [12, 12, 1], d)
+        .into_iter()
+        .map(|p| {
+            let pressure = -0.25 * ((4.0 * PI * p.x).cos() + (4.0 * PI * p.y).cos());
+            let rho = sph_sim::eos::EquationOfState::density(&eos, pressure).unwrap();
+            let (a, b) = (2.0 * PI * p.x, 2.0 * PI * p.y);
+            ParticleInit {
+                pos: p,
+                vel: DVec2::new(-a.cos() * b.sin(), a.sin() * b.cos()),
+                mass: rho * d * d,
+                density: rho,
+            }
+        })
+        .collect();
+    let periodic = sph_sim::core::Periodicity::new(DVec2::ZERO, DVec2::ONE, [true, true, false]).unwrap();
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .reference_density(1.0)
+        .sound_speed(10.0)
+        .viscosity(0.01)
+        .periodic(periodic)
+        .density_mode(density)
+        .time_scheme(scheme)
+        // 0.05 s in `steps` steps; 30 steps are within the acoustic limit here.
+        .time_step(sph_sim::TimeStep::Fixed(0.05 / f64::from(steps)))
+        .fluid_particles(&fluid)
+        .build()
+        .unwrap();
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    sim.fluid().pos().to_vec()
+}
+
+/// Ratios of the RMS position differences between runs at dt, dt/2 and dt/4: 2 for a first
+/// order scheme, 4 for a second-order one.
+fn convergence_ratio(scheme: sph_sim::TimeScheme, density: sph_sim::DensityMode) -> f64 {
+    let runs: Vec<Vec<DVec2>> = [30, 60, 120].iter().map(|&k| vortex_positions(k, scheme, density)).collect();
+    let rms = |a: &[DVec2], b: &[DVec2]| {
+        let s: f64 = a
+            .iter()
+            .zip(b)
+            .map(|(p, q)| {
+                let mut e = *p - *q;
+                // Periodic wrap of the difference.
+                e -= e.round();
+                e.length_squared()
+            })
+            .sum();
+        (s / a.len() as f64).sqrt()
+    };
+    rms(&runs[0], &runs[1]) / rms(&runs[1], &runs[2])
+}
+
+#[test]
+fn the_second_order_scheme_converges_at_second_order_in_dt() {
+    use sph_sim::{DensityMode, TimeScheme};
+    // Continuity density without re-initialisation (a step-count schedule would differ
+    // between the runs), and summation density.
+    let continuity = DensityMode::Continuity { reinit_every: u32::MAX };
+    for density in [continuity, DensityMode::Summation] {
+        let ratio = convergence_ratio(TimeScheme::SecondOrder, density);
+        assert!((3.5..4.5).contains(&ratio), "{density:?}: ratio {ratio}, second order is 4");
+    }
+    // The default evaluates the state at x^{n+1} with v^{n+1/2}: first order.
+    let ratio = convergence_ratio(TimeScheme::KickDriftKick, continuity);
+    assert!((1.8..2.2).contains(&ratio), "default: ratio {ratio}, first order is 2");
+}
