@@ -562,6 +562,8 @@ pub(crate) struct Ribbed {
     /// Upper bound on the adaptive time step, s (`f64::INFINITY` in the sweep): runs at
     /// several sound speeds share one dt with it.
     pub max_dt: f64,
+    /// The step's coupling (the default scheme in the sweep).
+    pub time_scheme: sph_sim::TimeScheme,
 }
 
 impl Ribbed {
@@ -575,13 +577,14 @@ impl Ribbed {
             perturb: 0.0,
             artificial: 0.02,
             max_dt: f64::INFINITY,
+            time_scheme: sph_sim::TimeScheme::KickDriftKick,
         }
     }
 }
 
 /// One ribbed-floor run of the slag block (see [`yield_sweep`]).
 pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error::Error>> {
-    let Ribbed { n, tau_b, sound, par, perturb, artificial, max_dt } = spec;
+    let Ribbed { n, tau_b, sound, par, perturb, artificial, max_dt, time_scheme } = spec;
     let width = 5e-3;
     let d = width / n as f64;
     let (eta_b, rho) = (0.1, 2600.0);
@@ -621,6 +624,7 @@ pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error:
         // at step 5896 at 6 particles across).
         .artificial_viscosity(artificial)
         .time_step(sph_sim::TimeStep::Adaptive { safety: 1.0, max: max_dt })
+        .time_scheme(time_scheme)
         .fluid_positions(&block)
         .wall(WallSet::new(floor)?)
         .wall(WallSet::new(ribs)?)

@@ -12,6 +12,7 @@ use sph_sim::{NegativePressure, SimulationBuilder};
 use crate::cases::flow::{failure, stamp};
 use crate::cases::viscoplastic::{Ribbed, ribbed_drop};
 use crate::{CaseResult, RunOptions};
+use sph_sim::TimeScheme;
 
 type Error = Box<dyn std::error::Error>;
 
@@ -33,8 +34,10 @@ const PERTURB: f64 = 1e-9;
 /// and the front's advance over 0.1 s may change by less than 5 % between 40 and 80 m/s (weak
 /// compressibility converged).
 ///
-/// Only the compressibility may differ between the runs of the bounded series, so each holds
-/// what the scheme would otherwise scale with c:
+/// Only the compressibility may differ between the runs of the bounded series, so all run
+/// the second-order coupling ([`TimeScheme::SecondOrder`]: the default's first-order error in
+/// dt would otherwise enter as dt changes) and each holds what the scheme would otherwise
+/// scale with c:
 /// - one time step for all three, the smallest the c = 80 m/s run takes (acoustic dt ~ h / c
 ///   would otherwise halve from run to run, and with it the MLS re-initialisation interval,
 ///   100 steps, in physical time);
@@ -46,17 +49,25 @@ const PERTURB: f64 = 1e-9;
 /// (`_fixed_alpha`, shared dt), the change from 20 to 40 m/s, the advance of the fluid's
 /// centroid, the change a 1e-9 m shift of one particle makes at c = 40 m/s, and the change
 /// from the c = 80 m/s run's own steps to the shared ones (the two noise floors of each
-/// measure: the block's state, and its step sequence).
+/// measure: the block's state, and its step sequence), and the bounded pair under the default
+/// [`TimeScheme::KickDriftKick`] (`_kick_drift_kick`).
 pub(crate) fn sound_speed(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "sound-speed";
     let n = opts.resolution.unwrap_or(12).clamp(4, 60);
     let mut out = Vec::new();
     let (mut particles, mut steps) = (0, 0);
     for tau in [0.0, 20.0] {
-        let mut run = |c: f64, alpha: f64, perturb: f64, max_dt: f64| {
+        let mut run_with = |scheme: TimeScheme, c: f64, alpha: f64, perturb: f64, max_dt: f64| {
+            let spec = Ribbed {
+                sound: c,
+                artificial: alpha,
+                perturb,
+                max_dt,
+                time_scheme: scheme,
+                ..Ribbed::new(n, tau)
+            };
             let r =
-                ribbed_drop(Ribbed { sound: c, artificial: alpha, perturb, max_dt, ..Ribbed::new(n, tau) })
-                    .map_err(|e| failure(CASE, &format!("tau{tau} c{c} alpha{alpha}"), &*e))?;
+                ribbed_drop(spec).map_err(|e| failure(CASE, &format!("tau{tau} c{c} alpha{alpha}"), &*e))?;
             particles = r.particles;
             steps += r.steps;
             // The block's front starts at x = n d, its centroid at x = n d / 2.
@@ -65,7 +76,9 @@ pub(crate) fn sound_speed(opts: &RunOptions) -> Vec<CaseResult> {
             Ok::<_, Vec<CaseResult>>((r.smallest_dt, [r.retained, r.front - start, centroid - 0.5 * start]))
         };
         let inf = f64::INFINITY;
-        let series = (|| -> Result<[[f64; 3]; 9], Vec<CaseResult>> {
+        let series = (|| -> Result<[[f64; 3]; 11], Vec<CaseResult>> {
+            let mut run =
+                |c, alpha, perturb, max_dt| run_with(TimeScheme::SecondOrder, c, alpha, perturb, max_dt);
             // Own dt first: the c = 80 m/s run fixes the shared step.
             let (dt, own80) = run(80.0, 0.5 * ALPHA_40, 0.0, inf)?;
             let own20 = run(20.0, 2.0 * ALPHA_40, 0.0, inf)?.1;
@@ -76,9 +89,12 @@ pub(crate) fn sound_speed(opts: &RunOptions) -> Vec<CaseResult> {
             let c20_fixed = run(20.0, ALPHA_40, 0.0, dt)?.1;
             let c80_fixed = run(80.0, ALPHA_40, 0.0, dt)?.1;
             let perturbed = run(40.0, ALPHA_40, PERTURB, dt)?.1;
-            Ok([own20, own40, own80, c20, c40, c80, c20_fixed, c80_fixed, perturbed])
+            let kdk40 = run_with(TimeScheme::KickDriftKick, 40.0, ALPHA_40, 0.0, dt)?.1;
+            let kdk80 = run_with(TimeScheme::KickDriftKick, 80.0, 0.5 * ALPHA_40, 0.0, dt)?.1;
+            Ok([own20, own40, own80, c20, c40, c80, c20_fixed, c80_fixed, perturbed, kdk40, kdk80])
         })();
-        let [own20, own40, own80, c20, c40, c80, c20_fixed, c80_fixed, perturbed] = match series {
+        let [own20, own40, own80, c20, c40, c80, c20_fixed, c80_fixed, perturbed, kdk40, kdk80] = match series
+        {
             Ok(s) => s,
             Err(f) => {
                 out.extend(f);
@@ -98,6 +114,7 @@ pub(crate) fn sound_speed(opts: &RunOptions) -> Vec<CaseResult> {
                 ("c20_to_c40", "_fixed_alpha", c20_fixed, c40, inf),
                 ("c40_perturbed_1e-9m", "", c40, perturbed, inf),
                 ("c80_own_to_shared_dt", "", own80, c80, inf),
+                ("c40_to_c80", "_kick_drift_kick", kdk40, kdk80, inf),
             ] {
                 let mut r = CaseResult::new(
                     CASE,
