@@ -120,6 +120,11 @@ pub enum TimeScheme {
     /// [`Simulation::fluid_columns_mut`](crate::Simulation::fluid_columns_mut) or a change of
     /// the particle count, has no `D^n` and takes `dt D^{n+1}`. Dynamic wall particles keep
     /// the first-order update. Costs one extra velocity and density-rate column.
+    ///
+    /// Less robust with pairwise cohesion: the trapezoidal density update loses the damping
+    /// the default's end-point rate gives acoustic noise, and in the `cohesion-stability`
+    /// stress case (sigma x 10, resting drops) the run stops with a density blow-up or the
+    /// particles pair (docs/verification.md). For smooth flows where accuracy in dt matters.
     SecondOrder,
 }
 
