@@ -117,8 +117,9 @@ pub enum TimeScheme {
     /// kick; extra passes see `v*`), and the continuity equation advanced by the trapezoidal
     /// rule `rho^{n+1} = rho^n + dt/2 (D^n + D^{n+1})`, `D^n` the rate of the previous step
     /// (kept in checkpoints). Second order in dt. The first step, and the first after
-    /// [`Simulation::fluid_columns_mut`](crate::Simulation::fluid_columns_mut) or a change of
-    /// the particle count, has no `D^n` and takes `dt D^{n+1}`. Dynamic wall particles keep
+    /// [`Simulation::fluid_columns_mut`](crate::Simulation::fluid_columns_mut) or after fluid
+    /// particles are added, has no `D^n` and takes `dt D^{n+1}` (removed particles take
+    /// theirs with them). Dynamic wall particles keep
     /// the first-order update. Costs one extra velocity and density-rate column.
     ///
     /// Less robust with pairwise cohesion: the trapezoidal density update loses the damping
