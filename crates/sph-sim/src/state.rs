@@ -153,23 +153,20 @@ where
         });
         let dt = S::Real::from_f64(dt);
         let cols = self.fluid.split_mut();
-        if self.params.time_scheme == crate::TimeScheme::SecondOrder {
-            if self.drho_prev.len() == n {
-                // Trapezoidal rule: rho^{n+1} = rho^n + dt/2 (D^n + D^{n+1}).
-                let half = dt * S::Real::HALF;
-                for ((rho, d), d_prev) in cols.density.iter_mut().zip(&self.drho).zip(&self.drho_prev) {
-                    *rho += (*d + *d_prev) * half;
-                }
-            } else {
-                for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
-                    *rho += *d * dt;
-                }
+        let second_order = self.params.time_scheme == crate::TimeScheme::SecondOrder;
+        if second_order && self.drho_prev.len() == n {
+            // Trapezoidal rule: rho^{n+1} = rho^n + dt/2 (D^n + D^{n+1}).
+            let half = dt * S::Real::HALF;
+            for ((rho, d), d_prev) in cols.density.iter_mut().zip(&self.drho).zip(&self.drho_prev) {
+                *rho += (*d + *d_prev) * half;
             }
-            self.drho_prev.clone_from(&self.drho);
-            return;
+        } else {
+            for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
+                *rho += *d * dt;
+            }
         }
-        for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
-            *rho += *d * dt;
+        if second_order {
+            self.drho_prev.clone_from(&self.drho);
         }
     }
 

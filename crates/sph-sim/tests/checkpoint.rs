@@ -37,6 +37,15 @@ fn collapse_with(scheme: TimeScheme) -> Sim {
         .unwrap()
 }
 
+/// [`collapse`] after `steps` steps.
+fn collapse_after(steps: usize) -> Sim {
+    let mut sim = collapse();
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    sim
+}
+
 fn tmp(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("sph-sim-checkpoint-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -80,10 +89,7 @@ fn split_run(scheme: TimeScheme) {
 
 #[test]
 fn bad_checkpoints_are_refused_and_change_nothing() {
-    let mut sim = collapse();
-    for _ in 0..5 {
-        sim.step().unwrap();
-    }
+    let sim = collapse_after(5);
     let good = sim.checkpoint_bytes();
     let mut target = collapse();
     let before = target.state_hash();
@@ -209,10 +215,7 @@ fn an_implicit_viscosity_run_restarts_to_the_solver_tolerance() {
 fn a_version_1_checkpoint_is_still_read() {
     // Version 1 had no continuity-rate column: rebuild one from a version 2 file of the
     // default scheme (whose rate column is empty) by dropping that column's count.
-    let mut sim = collapse();
-    for _ in 0..5 {
-        sim.step().unwrap();
-    }
+    let mut sim = collapse_after(5);
     let v2 = sim.checkpoint_bytes();
     let n = sim.fluid().len();
     // magic, version, dimension, real width; time, steps, initial dt, fresh; five limits; n;
