@@ -29,6 +29,15 @@ pub enum NeighborError {
         /// Index of the particle.
         index: usize,
     },
+    /// A Verlet list does not belong to the particle sets it is restricted for: another number
+    /// of targets, or a source index beyond the source set (see [`crate::restrict_into`]).
+    #[error("neighbor list of {listed} targets does not fit the {targets} particles given")]
+    ListMismatch {
+        /// Particles given (targets, or sources when an index is out of range).
+        targets: usize,
+        /// Targets the list has.
+        listed: usize,
+    },
     /// More particles than 32-bit neighbor indices can address.
     #[error("{count} particles exceed the limit of {limit}")]
     TooManyParticles {

@@ -5,13 +5,106 @@ use sph_core::{Csr, Par, Periodicity, Real, Space, Vector};
 use crate::NeighborError;
 
 /// Targets per chunk of the parallel build.
-const CHUNK: usize = 1024;
+pub(crate) const CHUNK: usize = 1024;
 
 /// One chunk's neighbor indices and per-target counts, reused from build to build.
 #[derive(Clone, Debug, Default)]
-struct ChunkScratch {
-    indices: Vec<u32>,
-    counts: Vec<usize>,
+pub(crate) struct ChunkScratch {
+    pub(crate) indices: Vec<u32>,
+    pub(crate) counts: Vec<usize>,
+}
+
+/// Concatenates the chunks' lists into the CSR arrays: offsets serially (one add per target),
+/// the indices in parallel (each half of the chunks copied into its own part of `indices`).
+/// `indices` is resized, not cleared, so a list of similar size reuses its memory untouched.
+pub(crate) fn copy_chunks(
+    par: Par,
+    chunks: &[ChunkScratch],
+    offsets: &mut Vec<usize>,
+    indices: &mut Vec<u32>,
+) {
+    for chunk in chunks {
+        for &n in &chunk.counts {
+            offsets.push(offsets[offsets.len() - 1] + n);
+        }
+    }
+    indices.resize(offsets[offsets.len() - 1], 0);
+    fill_segments(par, indices, 0..chunks.len(), &|c| chunks[c].indices.len(), &|c, out| {
+        out.copy_from_slice(&chunks[c].indices);
+    });
+}
+
+/// Splits `out` into consecutive segments of `len(c)` entries for `c` in `range` and calls
+/// `fill(c, segment)` on each, halving the range between rayon tasks (no allocation).
+pub(crate) fn fill_segments<L, F>(
+    par: Par,
+    out: &mut [u32],
+    range: core::ops::Range<usize>,
+    len: &L,
+    fill: &F,
+) where
+    L: Fn(usize) -> usize + Sync,
+    F: Fn(usize, &mut [u32]) + Sync,
+{
+    if range.len() <= 4 || par.num_threads() == 1 {
+        let mut at = 0;
+        for c in range {
+            let n = len(c);
+            fill(c, &mut out[at..at + n]);
+            at += n;
+        }
+        return;
+    }
+    let mid = range.start + range.len() / 2;
+    let left: usize = (range.start..mid).map(len).sum();
+    let (a, b) = out.split_at_mut(left);
+    par.join(
+        || fill_segments(par, a, range.start..mid, len, fill),
+        || fill_segments(par, b, mid..range.end, len, fill),
+    );
+}
+
+/// A neighbor list kept as the parallel build's chunks: targets `CHUNK k..CHUNK (k + 1)` in
+/// chunk `k` (1,024 targets to a chunk), each with its own index array and per-target counts,
+/// neighbors ascending. Filled by [`CellGrid::query_chunked_into`] and read by
+/// [`crate::restrict_into`]; [`ChunkedList::to_csr`] concatenates it.
+#[derive(Clone, Debug, Default)]
+pub struct ChunkedList {
+    pub(crate) chunks: Vec<ChunkScratch>,
+    pub(crate) targets: usize,
+}
+
+impl ChunkedList {
+    /// An empty list with zero targets.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of target particles.
+    pub fn num_targets(&self) -> usize {
+        self.targets
+    }
+
+    /// Total number of (target, source) pairs.
+    pub fn num_pairs(&self) -> usize {
+        self.chunks.iter().map(|c| c.indices.len()).sum()
+    }
+
+    /// The same list as one CSR (reusing `out`'s buffers).
+    pub fn to_csr(&self, out: &mut Csr) {
+        let (offsets, indices) = out.parts_mut();
+        offsets.clear();
+        offsets.push(0);
+        copy_chunks(Par::Seq, &self.chunks, offsets, indices);
+    }
+
+    /// Bytes held by the chunks' allocations.
+    pub fn allocated_bytes(&self) -> usize {
+        self.chunks
+            .iter()
+            .map(|c| c.indices.capacity() * size_of::<u32>() + c.counts.capacity() * size_of::<usize>())
+            .sum()
+    }
 }
 
 /// A uniform-grid cell list over one source particle set.
@@ -54,7 +147,7 @@ pub struct CellGrid<S: Space> {
     cell_of: Vec<u32>,
     cursor: Vec<u32>,
     sorted_pos: Vec<S::Vector>,
-    chunks: Vec<ChunkScratch>,
+    chunks: ChunkedList,
     num_sources: usize,
 }
 
@@ -94,7 +187,7 @@ impl<S: Space> CellGrid<S> {
             cell_of: Vec::new(),
             cursor: Vec::new(),
             sorted_pos: Vec::new(),
-            chunks: Vec::new(),
+            chunks: ChunkedList::default(),
             num_sources: 0,
         })
     }
@@ -175,9 +268,9 @@ impl<S: Space> CellGrid<S> {
         check_positions::<S>(targets, "target")?;
         let (offsets, indices) = out.parts_mut();
         offsets.clear();
-        indices.clear();
         offsets.push(0);
         if par.num_threads() == 1 {
+            indices.clear();
             for &x in targets {
                 let start = indices.len();
                 self.visit(x, |j| indices.push(j));
@@ -186,28 +279,44 @@ impl<S: Space> CellGrid<S> {
             }
             return Ok(());
         }
-        let nchunks = targets.len().div_ceil(CHUNK);
         let mut chunks = core::mem::take(&mut self.chunks);
-        chunks.resize_with(nchunks, ChunkScratch::default);
-        let this = &*self;
-        par.for_each_mut_grained(&mut chunks[..nchunks], 1, |c, chunk| {
+        self.query_chunks(targets, par, &mut chunks);
+        copy_chunks(par, &chunks.chunks, offsets, indices);
+        self.chunks = chunks;
+        Ok(())
+    }
+
+    /// [`CellGrid::query_into`] into a [`ChunkedList`]: the same neighbors, left in the
+    /// build's chunks of targets instead of being concatenated into one array (no copy, and
+    /// no second buffer of the list's size). A Verlet list ([`crate::restrict_into`]) is kept
+    /// this way.
+    pub fn query_chunked_into(
+        &self,
+        targets: &[S::Vector],
+        par: Par,
+        out: &mut ChunkedList,
+    ) -> Result<(), NeighborError> {
+        check_positions::<S>(targets, "target")?;
+        self.query_chunks(targets, par, out);
+        Ok(())
+    }
+
+    /// Fills `out` chunk by chunk, the chunks in parallel.
+    fn query_chunks(&self, targets: &[S::Vector], par: Par, out: &mut ChunkedList) {
+        let nchunks = targets.len().div_ceil(CHUNK);
+        out.chunks.resize_with(nchunks, ChunkScratch::default);
+        out.chunks.truncate(nchunks);
+        out.targets = targets.len();
+        par.for_each_mut_grained(&mut out.chunks, 1, |c, chunk| {
             chunk.indices.clear();
             chunk.counts.clear();
             for &x in &targets[c * CHUNK..((c + 1) * CHUNK).min(targets.len())] {
                 let start = chunk.indices.len();
-                this.visit(x, |j| chunk.indices.push(j));
+                self.visit(x, |j| chunk.indices.push(j));
                 chunk.indices[start..].sort_unstable();
                 chunk.counts.push(chunk.indices.len() - start);
             }
         });
-        for chunk in &chunks[..nchunks] {
-            for &n in &chunk.counts {
-                offsets.push(offsets[offsets.len() - 1] + n);
-            }
-            indices.extend_from_slice(&chunk.indices);
-        }
-        self.chunks = chunks;
-        Ok(())
     }
 
     /// Chooses origin, cell sizes and cell counts for `sources`.
@@ -338,7 +447,7 @@ impl<S: Space> CellGrid<S> {
     }
 }
 
-fn check_positions<S: Space>(pos: &[S::Vector], set: &'static str) -> Result<(), NeighborError> {
+pub(crate) fn check_positions<S: Space>(pos: &[S::Vector], set: &'static str) -> Result<(), NeighborError> {
     let limit = u32::MAX as usize;
     if pos.len() > limit {
         return Err(NeighborError::TooManyParticles { count: pos.len(), limit });

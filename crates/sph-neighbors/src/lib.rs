@@ -7,11 +7,14 @@
 //! - periodic axes (minimum-image distances, see [`sph_core::Periodicity`]),
 //! - a cell-order permutation ([`CellGrid::cell_order`]) for cache locality,
 //! - deterministic output: neighbors in ascending index order, identical for
-//!   [`sph_core::Par::Seq`] and [`sph_core::Par::Rayon`].
+//!   [`sph_core::Par::Seq`] and [`sph_core::Par::Rayon`],
+//! - Verlet (skin) lists: [`restrict_into`] cuts a list built at a widened radius down to the
+//!   true one, bitwise equal to a fresh query while [`max_displacement`] stays under half the
+//!   skin.
 //!
 //! The parallel build splits the targets into chunks, each filling its own reused buffer in
-//! one distance pass, then concatenates the chunks into the CSR arrays; no locks, and no
-//! allocation once the buffers have grown.
+//! one distance pass, then concatenates the chunks into the CSR arrays (the copy split between
+//! the threads); no locks, and no allocation once the buffers have grown.
 //!
 //! ## Example
 //!
@@ -32,6 +35,8 @@
 
 mod error;
 mod grid;
+mod verlet;
 
 pub use error::NeighborError;
-pub use grid::{CellGrid, brute_force_into};
+pub use grid::{CellGrid, ChunkedList, brute_force_into};
+pub use verlet::{RestrictScratch, max_displacement, restrict_into};

@@ -1,9 +1,12 @@
 //! Integration tests of sph-neighbors: the cell grid against brute force (proptest), periodic
-//! axes, cross-set queries, determinism across `Par` modes, and errors.
+//! axes, cross-set queries, Verlet lists restricted after moves under half the skin,
+//! determinism across `Par` modes, and errors.
 
 use proptest::prelude::*;
 use sph_core::{Csr, D2, D3, NeighborList, Par, Periodicity, Real, Space, Vector, lattice, real};
-use sph_neighbors::{CellGrid, NeighborError, brute_force_into};
+use sph_neighbors::{
+    CellGrid, ChunkedList, NeighborError, RestrictScratch, brute_force_into, max_displacement, restrict_into,
+};
 
 fn to_vecs<S: Space>(pts: &[[f64; 3]]) -> Vec<S::Vector> {
     pts.iter().map(|c| S::Vector::from_components(c.map(real::<S>))).collect()
@@ -28,6 +31,70 @@ fn check<S: Space>(
     prop_assert!(seq.check(sources.len()));
     prop_assert_eq!(&seq, &brute);
     prop_assert_eq!(&seq, &par);
+    // The chunked form holds the same list.
+    let (mut chunked, mut flat) = (ChunkedList::new(), Csr::new());
+    grid.query_chunked_into(&targets, Par::Rayon, &mut chunked).unwrap();
+    chunked.to_csr(&mut flat);
+    prop_assert_eq!(&flat, &brute);
+    prop_assert_eq!(chunked.num_targets(), targets.len());
+    prop_assert_eq!(chunked.num_pairs(), brute.num_pairs());
+    Ok(())
+}
+
+/// A Verlet list built at `radius + skin`, restricted after every particle of both sets moved
+/// by `moves` (each scaled to under half the skin), equals brute force at `radius` for the
+/// moved positions, on one thread and on two.
+fn check_restrict<S: Space>(
+    src: &[[f64; 3]],
+    tgt: Option<&[[f64; 3]]>,
+    moves: &[[f64; 3]],
+    radius: f64,
+    skin: f64,
+    periodic: Periodicity<S>,
+) -> Result<(), TestCaseError> {
+    let sources = to_vecs::<S>(src);
+    let targets = tgt.map_or_else(|| sources.clone(), to_vecs::<S>);
+    let mut grid = CellGrid::<S>::new(real::<S>(radius + skin), periodic).unwrap();
+    grid.rebuild(&sources).unwrap();
+    let mut wide = ChunkedList::new();
+    grid.query_chunked_into(&targets, Par::Seq, &mut wide).unwrap();
+    // Each displacement at most 0.49 skin in length (components in [-1, 1] scaled by 0.28).
+    let shift = |set: &[S::Vector], offset: usize| -> Vec<S::Vector> {
+        set.iter()
+            .enumerate()
+            .map(|(i, &x)| {
+                let m = moves[(i + offset) % moves.len()].map(|c| c * 0.28 * skin);
+                periodic.wrap(x + to_vecs::<S>(&[m])[0])
+            })
+            .collect()
+    };
+    let moved_sources = shift(&sources, 0);
+    let moved_targets = if tgt.is_some() { shift(&targets, 7) } else { moved_sources.clone() };
+    prop_assert!(max_displacement::<S>(&moved_sources, &sources, &periodic).to_f64() < 0.5 * skin);
+    let r = real::<S>(radius);
+    let (mut seq, mut brute) = (Csr::new(), Csr::new());
+    let mut scratch = RestrictScratch::default();
+    restrict_into::<S>(&wide, &moved_targets, &moved_sources, r, &periodic, Par::Seq, &mut scratch, &mut seq)
+        .unwrap();
+    brute_force_into(&moved_sources, &moved_targets, r, &periodic, &mut brute).unwrap();
+    prop_assert_eq!(&seq, &brute);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let par = pool.install(|| {
+        let mut par = Csr::new();
+        restrict_into::<S>(
+            &wide,
+            &moved_targets,
+            &moved_sources,
+            r,
+            &periodic,
+            Par::Rayon,
+            &mut scratch,
+            &mut par,
+        )
+        .unwrap();
+        par
+    });
+    prop_assert_eq!(&par, &brute);
     Ok(())
 }
 
@@ -99,6 +166,22 @@ proptest! {
         swapped::<D2<f64>>(&src, &tgt, radius)?;
         swapped::<D3<f64>>(&src, &tgt, radius)?;
         swapped::<D3<f32>>(&src, &tgt, radius)?;
+    }
+
+    #[test]
+    fn restricted_verlet_lists_match_brute_force(
+        src in points(1..400, -1.0, 1.0),
+        tgt in points(1..300, -1.4, 1.4),
+        moves in points(1..50, -1.0, 1.0),
+        radius in 0.05f64..0.45,
+        skin_fraction in 0.0f64..0.5,
+        flags in prop::array::uniform3(any::<bool>()),
+    ) {
+        let skin = skin_fraction * radius;
+        check_restrict::<D2<f64>>(&src, None, &moves, radius, skin, Periodicity::none())?;
+        check_restrict::<D3<f32>>(&src, Some(&tgt), &moves, radius, skin, Periodicity::none())?;
+        check_restrict::<D3<f64>>(&src, None, &moves, radius, skin, periodic_box::<D3<f64>>(flags))?;
+        check_restrict::<D2<f64>>(&src, Some(&tgt), &moves, radius, skin, periodic_box::<D2<f64>>(flags))?;
     }
 
     /// Sparse sets in a large domain stay correct (the grid widens its cells).
@@ -216,4 +299,113 @@ fn multi_chunk_sets_match_brute_force() {
     check::<D3<f64>>(&pts, None, 0.12, Periodicity::none()).unwrap();
     check::<D3<f64>>(&pts, Some(&tgt), 0.12, periodic_box::<D3<f64>>([true, false, true])).unwrap();
     check::<D2<f32>>(&pts, None, 0.05, periodic_box::<D2<f32>>([true, true, false])).unwrap();
+}
+
+/// Many chunks of targets (the parallel restriction's split of the output between threads):
+/// 20,000 jittered lattice points, moved under half the skin, against a fresh query.
+#[test]
+fn restriction_of_a_large_set_equals_a_fresh_query() {
+    type S = D3<f32>;
+    let d = 0.1f32;
+    let mut pos = lattice::cell_centred_lattice::<S>(<S as Space>::Vector::ZERO, [40, 25, 20], d);
+    let (radius, skin) = (0.26f32, 0.026f32);
+    let mut seed = 7u64;
+    let mut jitter = |scale: f32| {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * scale
+    };
+    for x in &mut pos {
+        *x += sph_core::glam::Vec3::new(jitter(0.2 * d), jitter(0.2 * d), jitter(0.2 * d));
+    }
+    let mut grid = CellGrid::<S>::new(radius + skin, Periodicity::none()).unwrap();
+    grid.rebuild(&pos).unwrap();
+    let mut wide = ChunkedList::new();
+    grid.query_chunked_into(&pos, Par::Seq, &mut wide).unwrap();
+    let moved: Vec<_> = pos
+        .iter()
+        .map(|&x| {
+            x + sph_core::glam::Vec3::new(jitter(0.55 * skin), jitter(0.55 * skin), jitter(0.55 * skin))
+        })
+        .collect();
+    assert!(max_displacement::<S>(&moved, &pos, &Periodicity::none()) < 0.5 * skin);
+    let mut fresh = CellGrid::<S>::new(radius, Periodicity::none()).unwrap();
+    fresh.rebuild(&moved).unwrap();
+    let mut expected = Csr::new();
+    fresh.query_into(&moved, Par::Seq, &mut expected).unwrap();
+    // Some pairs left the support and some entered it (the test exercises both).
+    let mut at_build = Csr::new();
+    let mut build_grid = CellGrid::<S>::new(radius, Periodicity::none()).unwrap();
+    build_grid.rebuild(&pos).unwrap();
+    build_grid.query_into(&pos, Par::Seq, &mut at_build).unwrap();
+    assert_ne!(at_build, expected);
+    let mut scratch = RestrictScratch::default();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    for _ in 0..2 {
+        let mut list = Csr::new();
+        pool.install(|| {
+            restrict_into::<S>(
+                &wide,
+                &moved,
+                &moved,
+                radius,
+                &Periodicity::none(),
+                Par::Rayon,
+                &mut scratch,
+                &mut list,
+            )
+        })
+        .unwrap();
+        assert_eq!(list, expected);
+        restrict_into::<S>(
+            &wide,
+            &moved,
+            &moved,
+            radius,
+            &Periodicity::none(),
+            Par::Seq,
+            &mut scratch,
+            &mut list,
+        )
+        .unwrap();
+        assert_eq!(list, expected);
+    }
+}
+
+/// The restriction refuses a list of other sets and non-finite positions; the displacement is
+/// infinite when it cannot be measured.
+#[test]
+fn restriction_errors_are_typed() {
+    type S = D2<f64>;
+    use sph_core::glam::DVec2;
+    let pos = [DVec2::ZERO, DVec2::new(0.5, 0.0), DVec2::new(3.0, 0.0)];
+    let mut grid = CellGrid::<S>::new(1.2, Periodicity::none()).unwrap();
+    grid.rebuild(&pos).unwrap();
+    let mut wide = ChunkedList::new();
+    grid.query_chunked_into(&pos, Par::Seq, &mut wide).unwrap();
+    let (mut out, mut scratch) = (Csr::new(), RestrictScratch::default());
+    let none = Periodicity::none();
+    assert_eq!(
+        restrict_into::<S>(&wide, &pos[..2], &pos, 1.0, &none, Par::Seq, &mut scratch, &mut out),
+        Err(NeighborError::ListMismatch { targets: 2, listed: 3 })
+    );
+    assert_eq!(
+        restrict_into::<S>(&wide, &pos, &pos[..1], 1.0, &none, Par::Seq, &mut scratch, &mut out),
+        Err(NeighborError::ListMismatch { targets: 1, listed: 3 })
+    );
+    let bad = [DVec2::ZERO, DVec2::new(f64::NAN, 0.0), DVec2::ZERO];
+    assert_eq!(
+        restrict_into::<S>(&wide, &bad, &pos, 1.0, &none, Par::Seq, &mut scratch, &mut out),
+        Err(NeighborError::NonFinitePosition { set: "target", index: 1 })
+    );
+    restrict_into::<S>(&wide, &pos, &pos, 1.0, &none, Par::Seq, &mut scratch, &mut out).unwrap();
+    assert_eq!(out, Csr::from_lists(&[vec![0, 1], vec![0, 1], vec![2]]));
+    assert_eq!(max_displacement::<S>(&pos, &pos[..2], &none), f64::INFINITY);
+    assert_eq!(max_displacement::<S>(&bad, &pos, &none), f64::INFINITY);
+    let moved = [DVec2::new(0.3, 0.4), pos[1], pos[2]];
+    assert!((max_displacement::<S>(&moved, &pos, &none) - 0.5).abs() < 1e-15);
+    // Minimum image: a particle that crossed a periodic seam moved 0.1, not 1.9.
+    let p = Periodicity::<S>::new(DVec2::ZERO, DVec2::new(2.0, 2.0), [true, false, false]).unwrap();
+    let a = [DVec2::new(1.95, 0.0)];
+    let b = [DVec2::new(0.05, 0.0)];
+    assert!((max_displacement::<S>(&b, &a, &p) - 0.1).abs() < 1e-12);
 }

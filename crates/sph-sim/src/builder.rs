@@ -85,6 +85,7 @@ struct Core<S: Space> {
     wall_guard: Option<f64>,
     viscous_integration: ViscousIntegration,
     sort_every: u32,
+    skin: Option<f64>,
     reinit_near_walls: bool,
     diffusion: f64,
     negative: NegativePressure,
@@ -124,6 +125,7 @@ impl<S: Space> SimulationBuilder<S> {
                 wall_guard: None,
                 viscous_integration: ViscousIntegration::Explicit,
                 sort_every: 0,
+                skin: None,
                 reinit_near_walls: true,
                 diffusion: 0.0,
                 negative: NegativePressure::default(),
@@ -346,6 +348,26 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         self.core.sort_every = steps;
         self
     }
+    /// The Verlet skin of the neighbor lists, m (finite, in [0, 2 h]; default
+    /// [`DEFAULT_SKIN_OVER_H`](crate::DEFAULT_SKIN_OVER_H) h, reduced where a periodic box
+    /// is too short for it; 0: a cell query at every evaluation).
+    ///
+    /// With a skin `s` the lists are built by a cell query at radius `2h + s` (Verlet 1967)
+    /// and, at every evaluation, cut down to the kernel support by a distance test over those
+    /// pairs; they are rebuilt when a fluid or moving wall particle has moved `s / 2` since the
+    /// last build (or a set changed). The lists the sweeps read are exactly those of a query at
+    /// the support, in the same order, so results are bitwise those of `neighbor_skin(0.0)`.
+    /// A larger skin means fewer rebuilds but more pairs scanned per cut (about
+    /// `(1 + s / 2h)^D` times the pairs) and that much more list memory; with the acoustic
+    /// time-step limit a particle moves at most about `0.25 h Ma` per step, so the default
+    /// 0.2 h lasts at least four steps at Mach 0.1 (see
+    /// [`Simulation::neighbor_rebuilds`](crate::Simulation::neighbor_rebuilds)).
+    /// An explicit skin that does not fit a periodic box (length below `2 (2h + s)`) fails the
+    /// build with [`BuildError::Neighbors`].
+    pub fn neighbor_skin(mut self, skin: f64) -> Self {
+        self.core.skin = Some(skin);
+        self
+    }
     /// What a step does when a particle blows up (default [`BlowUp::Stop`]; see [`BlowUp`]).
     pub fn on_blow_up(mut self, policy: BlowUp) -> Self {
         self.core.blow_up = policy;
@@ -508,6 +530,7 @@ where
             return Err(BuildError::UnmetNeed { pass, missing });
         }
         let support = kernel.support_radius();
+        let skin = self.skin(h, support.to_f64())?;
         let (kappa_p, kappa) = if self.core.lattice_correction {
             crate::forces::lattice_factors(&kernel, self.core.spacing)
         } else {
@@ -539,6 +562,7 @@ where
             blow_up: self.core.blow_up,
             wall_guard: self.core.wall_guard,
             sort_every: self.core.sort_every,
+            skin,
             implicit: match self.core.viscous_integration {
                 ViscousIntegration::Implicit { tolerance, max_iterations } => {
                     Some((tolerance, max_iterations))
@@ -553,7 +577,7 @@ where
         for spec in self.core.walls {
             walls.push(Wall::new(spec, &params, eos.reference_density(), support)?);
         }
-        let grid = CellGrid::new(support, self.core.periodic)?;
+        let grid = CellGrid::new(support + S::Real::from_f64(skin), self.core.periodic)?;
         let mut surface = self.surface;
         if T::ACTIVE {
             let cal =
@@ -573,6 +597,24 @@ where
 }
 
 impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
+    /// The Verlet skin, m: the user's (checked) or the default, cut to what the periodic
+    /// axes allow (`support` in m).
+    fn skin(&self, h: f64, support: f64) -> Result<f64, BuildError> {
+        if let Some(skin) = self.core.skin {
+            if !(skin.is_finite() && (0.0..=2.0 * h).contains(&skin)) {
+                return Err(BuildError::NeighborSkinOutOfRange { skin, smoothing_length: h });
+            }
+            return Ok(skin);
+        }
+        let p = &self.core.periodic;
+        let room = (0..S::DIM)
+            .filter(|&k| p.is_periodic(k))
+            .map(|k| 0.5 * p.length()[k].to_f64() - support)
+            .fold(f64::INFINITY, f64::min);
+        // A hair inside the room, so that the grid's own check (length >= 2 radius) passes.
+        Ok((crate::DEFAULT_SKIN_OVER_H * h).min(room * (1.0 - 1e-5)).max(0.0))
+    }
+
     /// Checks the physical and numerical settings that do not need the kernel or the EOS.
     fn validate_settings(&self) -> Result<(), BuildError> {
         if !(self.core.background.is_finite() && self.core.background >= 0.0) {

@@ -62,6 +62,11 @@ pub const CONTINUITY_MAX_CONDITION: f64 = 100.0;
 /// 2D bound, where twice it is still stable.
 pub const VISCOUS_SAFETY: f64 = 0.6;
 
+/// Default Verlet skin of the neighbor lists in smoothing lengths (dimensionless; the skin is
+/// `0.2 h`). See [`SimulationBuilder::neighbor_skin`](crate::SimulationBuilder::neighbor_skin):
+/// the lists are built at `2h + 0.2 h` and rebuilt once a particle has moved `0.1 h`.
+pub const DEFAULT_SKIN_OVER_H: f64 = 0.2;
+
 /// Smallest support fill `tr(M_i) / D` (about 1 in the bulk) at which the continuity equation
 /// uses the gradient-corrected divergence; below it the plain divergence is used.
 ///

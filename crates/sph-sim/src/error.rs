@@ -145,6 +145,15 @@ pub enum BuildError {
         /// The offending fraction of d.
         fraction: f64,
     },
+    /// A Verlet skin that is not finite, negative or above 2 h
+    /// ([`SimulationBuilder::neighbor_skin`](crate::SimulationBuilder::neighbor_skin)).
+    #[error("neighbor skin {skin} m is outside [0, 2 h] with h = {smoothing_length} m")]
+    NeighborSkinOutOfRange {
+        /// The offending skin, m.
+        skin: f64,
+        /// The smoothing length, m.
+        smoothing_length: f64,
+    },
     /// Implicit-viscosity settings out of range: a tolerance outside (0, 0.1] or zero
     /// iterations ([`ViscousIntegration::Implicit`](crate::ViscousIntegration::Implicit)).
     #[error(

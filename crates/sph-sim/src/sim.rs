@@ -2,7 +2,7 @@
 
 use core::ops::ControlFlow;
 
-use sph_boundary::{WallSet, WallTreatment};
+use sph_boundary::WallSet;
 use sph_core::{
     Csr, Par, ParticleInit, Particles, ParticlesMut, Pass, Periodicity, Real, RealOf, Space, Vector,
 };
@@ -56,6 +56,8 @@ pub(crate) struct Params<S: Space> {
     pub wall_guard: Option<f64>,
     /// Steps between reorderings of the fluid into cell order (0: never).
     pub sort_every: u32,
+    /// Verlet skin of the neighbor lists, m (0: a cell query every evaluation).
+    pub skin: f64,
     /// Implicit viscosity: `(tolerance, max_iterations)` (`None`: explicit).
     pub implicit: Option<(f64, u32)>,
     /// d^D, m^D: the volume of a lattice particle (wall particles keep it).
@@ -93,6 +95,11 @@ pub struct Simulation<
     pub(crate) walls: Vec<Wall<S>>,
     pub(crate) grid: CellGrid<S>,
     pub(crate) neighbors: Csr,
+    /// Verlet lists (unused when the skin is 0).
+    pub(crate) skin: crate::lists::Skin<S>,
+    /// Cells of the support radius for the reordering when the skin widens `grid`'s (so that
+    /// the cell order, and with it the round-off of a sorted run, does not depend on the skin).
+    pub(crate) sort_grid: Option<CellGrid<S>>,
     pub(crate) method: Vec<DensityMethod>,
     pub(crate) rho_prev: Vec<S::Real>,
     pub(crate) drho: Vec<S::Real>,
@@ -221,6 +228,8 @@ where
             walls,
             grid,
             neighbors: Csr::default(),
+            skin: crate::lists::Skin::default(),
+            sort_grid: None,
             method: Vec::new(),
             rho_prev: Vec::new(),
             drho: Vec::new(),
@@ -649,32 +658,6 @@ where
         }
     }
 
-    /// The fluid grid and neighbor lists, and each wall's lists with the fluid (and, for moving
-    /// walls or when `all_walls`, the wall grid and a dynamic wall's own lists).
-    pub(crate) fn rebuild_neighbors(&mut self, all_walls: bool) -> Result<(), StepError> {
-        let par = self.params.par;
-        let periodic = self.params.periodic.any();
-        self.grid.rebuild(self.fluid.pos())?;
-        self.grid.query_into(self.fluid.pos(), par, &mut self.neighbors)?;
-        for w in &mut self.walls {
-            if w.moving || all_walls {
-                w.grid.rebuild(w.particles.pos())?;
-                if w.treatment == WallTreatment::Dynamic {
-                    w.grid.query_into(w.particles.pos(), par, &mut w.own)?;
-                }
-            }
-            w.grid.query_into(self.fluid.pos(), par, &mut w.from_fluid)?;
-            if periodic {
-                self.grid.query_into(w.particles.pos(), par, &mut w.to_fluid)?;
-            } else {
-                // The same pairs (symmetric criterion, same radius), without a query of every
-                // wall particle against the fluid grid: exactly the query's list.
-                w.from_fluid.transpose_into(w.particles.len(), &mut w.to_fluid);
-            }
-        }
-        Ok(())
-    }
-
     /// Neighbors, density, pressure, walls, accelerations, extra passes. `dt` is the step just
     /// drifted (for the continuity equation); `None` when evaluating without a step.
     pub(crate) fn refresh(&mut self, dt: Option<f64>) -> Result<(), StepError> {
@@ -713,8 +696,9 @@ where
         Ok(())
     }
 
-    /// Reorders the fluid particles into the cell order of the neighbor grid (cells of half
-    /// the search radius, x fastest, then y, then z; within a cell by index), carrying every
+    /// Reorders the fluid particles into the cell order of a grid of the kernel support (cells
+    /// of half the support, x fastest, then y, then z; within a cell by index; the same order
+    /// whatever the Verlet skin), carrying every
     /// per-particle quantity along (see
     /// [`SimulationBuilder::sort_every`](crate::SimulationBuilder::sort_every)), and returns
     /// the permutation (`new[k] = old[perm[k]]`). The state stays evaluated: the next step
@@ -732,10 +716,18 @@ where
     /// [`Simulation::sort_fluid_by_cell`] without the neighbor lists (a step rebuilds them
     /// right after).
     pub(crate) fn reorder_fluid(&mut self) -> Result<(), StepError> {
-        self.grid.rebuild(self.fluid.pos())?;
+        let grid = if self.params.skin > 0.0 {
+            if self.sort_grid.is_none() {
+                self.sort_grid = Some(CellGrid::new(self.kernel.support_radius(), self.params.periodic)?);
+            }
+            self.sort_grid.as_mut().unwrap_or(&mut self.grid)
+        } else {
+            &mut self.grid
+        };
+        grid.rebuild(self.fluid.pos())?;
         let mut perm = core::mem::take(&mut self.sort_perm);
         perm.clear();
-        perm.extend_from_slice(self.grid.cell_order());
+        perm.extend_from_slice(grid.cell_order());
         let scratch = &mut self.sort_scratch;
         // The grid's order is a permutation of 0..len by construction.
         let _ = self.fluid.permute(&perm, &mut scratch.particles);
@@ -752,6 +744,7 @@ where
             sph_core::permute_column(&mut self.method, &perm, &mut scratch.methods);
         }
         self.implicit.forget();
+        self.invalidate_skin();
         self.sort_perm = perm;
         Ok(())
     }

@@ -33,6 +33,8 @@ pub(crate) struct Wall<S: Space> {
     pub method: Vec<DensityMethod>,
     /// Copy of the densities, for dynamic-wall density sweeps.
     pub rho_prev: Vec<S::Real>,
+    /// Wide lists of the Verlet scheme (empty when the skin is 0).
+    pub skin: crate::lists::WallSkin<S>,
 }
 
 impl<S: Space> Wall<S> {
@@ -89,11 +91,25 @@ impl<S: Space> Wall<S> {
             let cols = particles.split_mut();
             cols.vel.fill(velocity);
         }
-        let mut grid = CellGrid::new(support, params.periodic)?;
+        let mut grid = CellGrid::new(support + S::Real::from_f64(params.skin), params.periodic)?;
         grid.rebuild(particles.pos())?;
         let mut own = Csr::default();
+        let mut skin = crate::lists::WallSkin::default();
         if treatment == WallTreatment::Dynamic {
-            grid.query_into(particles.pos(), params.par, &mut own)?;
+            // At support + skin, then cut to the support (the same list when the skin is 0).
+            grid.query_chunked_into(particles.pos(), params.par, &mut skin.own)?;
+            let pos = particles.pos();
+            let mut scratch = sph_neighbors::RestrictScratch::default();
+            sph_neighbors::restrict_into(
+                &skin.own,
+                pos,
+                pos,
+                support,
+                &params.periodic,
+                params.par,
+                &mut scratch,
+                &mut own,
+            )?;
         }
         Ok(Self {
             particles,
@@ -109,6 +125,7 @@ impl<S: Space> Wall<S> {
             visc_vel: vec![velocity; n],
             method: vec![DensityMethod::Mls; if treatment == WallTreatment::Dynamic { n } else { 0 }],
             rho_prev: Vec::new(),
+            skin,
         })
     }
 

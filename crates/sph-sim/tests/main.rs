@@ -7,6 +7,7 @@ mod implicit;
 mod scheme;
 mod surface;
 mod validation;
+mod verlet;
 
 use sph_sim::boundary::WallSet;
 use sph_sim::boundary::sample::{Faces, box_walls};

@@ -40,6 +40,10 @@ pub struct ThroughputOptions {
     /// Steps between reorderings of the fluid into cell order
     /// ([`SimulationBuilder::sort_every`]; 0, the default: never).
     pub sort_every: u32,
+    /// Verlet skin of the neighbor lists in h ([`SimulationBuilder::neighbor_skin`]; `None`,
+    /// the default: the builder's default, [`sph_sim::DEFAULT_SKIN_OVER_H`]; 0: a cell
+    /// query every step).
+    pub skin_over_h: Option<f64>,
 }
 
 impl Default for ThroughputOptions {
@@ -52,6 +56,7 @@ impl Default for ThroughputOptions {
             warm: 20,
             steps: 100,
             sort_every: 0,
+            skin_over_h: None,
         }
     }
 }
@@ -106,6 +111,9 @@ pub struct ThroughputResult {
     pub peak_rss_mib: f64,
     /// Seconds per stage over the timed steps.
     pub stages: Stages,
+    /// Cell-query builds of the Verlet lists during the timed steps
+    /// ([`sph_sim::Simulation::neighbor_rebuilds`]; 0 with no skin).
+    pub list_builds: u64,
 }
 
 /// Resident memory of this process now and at its peak, bytes (Linux `/proc/self/status`;
@@ -164,7 +172,11 @@ pub fn dam_break_scene<S: Space>(o: &ThroughputOptions) -> Result<sph_sim::Simul
         Faces::open_top::<S>(),
     )?;
     let height = 1.0;
-    Ok(SimulationBuilder::<S>::new(d)
+    let mut builder = SimulationBuilder::<S>::new(d);
+    if let Some(skin) = o.skin_over_h {
+        builder = builder.neighbor_skin(skin * o.h_ratio * d);
+    }
+    Ok(builder
         .smoothing_ratio(o.h_ratio)
         .sort_every(o.sort_every)
         .reference_density(1000.0)
@@ -187,6 +199,7 @@ fn dam_break<S: Space>(o: &ThroughputOptions) -> Result<ThroughputResult, Error>
         sim.step()?;
     }
     sim.reset_stage_times();
+    let builds = sim.neighbor_rebuilds();
     let mut pairs = 0u64;
     let start = Instant::now();
     for _ in 0..o.steps {
@@ -220,5 +233,6 @@ fn dam_break<S: Space>(o: &ThroughputOptions) -> Result<ThroughputResult, Error>
             forces_s: t.forces,
             other_s: (wall_s - t.total()).max(0.0),
         },
+        list_builds: sim.neighbor_rebuilds() - builds,
     })
 }

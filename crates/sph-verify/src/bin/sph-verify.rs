@@ -76,6 +76,10 @@ struct ThroughputCli {
     /// Reorder the fluid into cell order every N steps (0: never).
     #[arg(long, default_value_t = 0)]
     sort_every: u32,
+    /// Verlet skin of the neighbor lists, in h (default: the library's 0.2; 0: a cell query
+    /// every step).
+    #[arg(long)]
+    skin: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -226,6 +230,7 @@ fn throughput_main(args: &[String]) -> ExitCode {
             threads,
             steps: cli.steps,
             sort_every: cli.sort_every,
+            skin_over_h: cli.skin,
             ..ThroughputOptions::default()
         };
         let r = match throughput(&options) {
@@ -268,8 +273,8 @@ fn throughput_main(args: &[String]) -> ExitCode {
             );
             let st = &r.stages;
             println!(
-                "  stages: neighbors {:.2} s, density {:.2} s, walls {:.2} s, forces {:.2} s, other {:.2} s",
-                st.neighbors_s, st.density_s, st.walls_s, st.forces_s, st.other_s
+                "  stages: neighbors {:.2} s ({} list builds), density {:.2} s, walls {:.2} s, forces {:.2} s, other {:.2} s",
+                st.neighbors_s, r.list_builds, st.density_s, st.walls_s, st.forces_s, st.other_s
             );
         }
     }

@@ -1,0 +1,192 @@
+//! Verlet (skin) lists: a neighbor list built once with a widened radius and restricted to the
+//! true radius at every step while no particle has moved far enough to leave it.
+
+use sph_core::{Csr, Par, Periodicity, Real, Space, Vector};
+
+use crate::NeighborError;
+use crate::grid::{CHUNK, ChunkScratch, ChunkedList, check_positions, copy_chunks};
+
+/// Reused buffers of [`restrict_into`] (on more than one thread: the kept pairs of each chunk
+/// before they are concatenated); keep one so that steady-state calls do not allocate.
+#[derive(Clone, Debug, Default)]
+pub struct RestrictScratch {
+    chunks: Vec<ChunkScratch>,
+}
+
+/// Writes into `out` the pairs of `wide` whose current distance is below `radius` (m, strict,
+/// minimum image on periodic axes), keeping each target's ascending order.
+///
+/// The Verlet-list scheme (Verlet 1967; in SPH e.g. Dominguez et al. 2011, Int. J. Numer.
+/// Meth. Fluids 67): build `wide` with [`crate::CellGrid::query_chunked_into`] on a grid of
+/// radius `radius + skin` (skin >= 0, m) and remember the positions it was built with. While
+/// every particle of both sets has moved less than `skin / 2` since (see
+/// [`max_displacement`]), each pair now closer than `radius` was closer than `radius + skin`
+/// then, so it is in `wide`, and the restriction is exactly the list a fresh query at `radius`
+/// returns: the same pairs in the same order, bitwise. It tests about `((radius + skin) /
+/// radius)^D` times the final pairs, against several times that for a cell query (whose
+/// stencil covers a box, not a ball), and needs no per-list sort.
+///
+/// `targets` and `sources` are the current positions (m) of the sets `wide` was built for (the
+/// same slice twice for a set against itself).
+///
+/// Errors: [`NeighborError::NonFinitePosition`]; [`NeighborError::ListMismatch`] when `wide`
+/// has another number of targets than `targets` or names a source index beyond `sources`.
+///
+/// ```
+/// use sph_core::{Csr, D2, NeighborList, Par, Periodicity};
+/// use sph_core::glam::DVec2;
+/// use sph_neighbors::{CellGrid, ChunkedList, RestrictScratch, max_displacement, restrict_into};
+/// let (radius, skin) = (1.0, 0.2);
+/// let built = [DVec2::new(0.0, 0.0), DVec2::new(1.1, 0.0)];
+/// let mut grid = CellGrid::<D2<f64>>::new(radius + skin, Periodicity::none())?;
+/// grid.rebuild(&built)?;
+/// let mut wide = ChunkedList::new();
+/// grid.query_chunked_into(&built, Par::Seq, &mut wide)?;
+/// // Both particles move 0.06 (< skin / 2) towards each other: the wide list still covers.
+/// let now = [DVec2::new(0.06, 0.0), DVec2::new(1.04, 0.0)];
+/// assert!(max_displacement::<D2<f64>>(&now, &built, &Periodicity::none()) < 0.5 * skin);
+/// let (mut exact, mut scratch) = (Csr::new(), RestrictScratch::default());
+/// restrict_into::<D2<f64>>(&wide, &now, &now, radius, &Periodicity::none(), Par::Seq, &mut scratch, &mut exact)?;
+/// assert_eq!(exact.neighbors(0), &[0, 1]);
+/// # Ok::<(), sph_neighbors::NeighborError>(())
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn restrict_into<S: Space>(
+    wide: &ChunkedList,
+    targets: &[S::Vector],
+    sources: &[S::Vector],
+    radius: S::Real,
+    periodic: &Periodicity<S>,
+    par: Par,
+    scratch: &mut RestrictScratch,
+    out: &mut Csr,
+) -> Result<(), NeighborError> {
+    check_positions::<S>(targets, "target")?;
+    check_positions::<S>(sources, "source")?;
+    if wide.targets != targets.len() {
+        return Err(NeighborError::ListMismatch { targets: targets.len(), listed: wide.targets });
+    }
+    let sets: Sets<'_, S> = Sets { targets, sources, r2: radius * radius };
+    // The same difference as `Periodicity::displacement` (which is `x_i - x_j` without
+    // periodic axes), with the test hoisted out of the pair loop.
+    let fits = if periodic.any() {
+        sets.restrict(wide, |a, b| periodic.displacement(a, b), par, scratch, out)
+    } else {
+        sets.restrict(wide, |a, b| a - b, par, scratch, out)
+    };
+    if fits {
+        Ok(())
+    } else {
+        Err(NeighborError::ListMismatch { targets: sources.len(), listed: wide.targets })
+    }
+}
+
+/// The positions and radius of one restriction.
+struct Sets<'a, S: Space> {
+    targets: &'a [S::Vector],
+    sources: &'a [S::Vector],
+    r2: S::Real,
+}
+
+impl<S: Space> Sets<'_, S> {
+    /// Appends to `kept` the pairs of chunk `c` of `wide` within the radius, calling
+    /// `count(n)` with each target's number; false if a source index is out of range.
+    #[inline]
+    fn chunk<D>(
+        &self,
+        wide: &ChunkScratch,
+        c: usize,
+        disp: &D,
+        kept: &mut Vec<u32>,
+        mut count: impl FnMut(usize),
+    ) -> bool
+    where
+        D: Fn(S::Vector, S::Vector) -> S::Vector,
+    {
+        let mut fits = true;
+        let mut at = 0;
+        for (i, &n) in (c * CHUNK..).zip(&wide.counts) {
+            let x = self.targets[i];
+            let start = kept.len();
+            for &j in &wide.indices[at..at + n] {
+                match self.sources.get(j as usize) {
+                    Some(&y) => {
+                        if disp(x, y).length_squared() < self.r2 {
+                            kept.push(j);
+                        }
+                    }
+                    None => fits = false,
+                }
+            }
+            at += n;
+            count(kept.len() - start);
+        }
+        fits
+    }
+
+    /// The restriction (see [`restrict_into`]) with the displacement `disp`; false if the
+    /// wide list names a source beyond `sources` (`out` is then unusable).
+    fn restrict<D>(
+        &self,
+        wide: &ChunkedList,
+        disp: D,
+        par: Par,
+        scratch: &mut RestrictScratch,
+        out: &mut Csr,
+    ) -> bool
+    where
+        D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
+    {
+        let (offsets, indices) = out.parts_mut();
+        offsets.clear();
+        offsets.push(0);
+        if par.num_threads() == 1 {
+            // Straight into the output, one chunk after the other.
+            indices.clear();
+            let mut fits = true;
+            for (c, chunk) in wide.chunks.iter().enumerate() {
+                fits &=
+                    self.chunk(chunk, c, &disp, indices, |n| offsets.push(offsets[offsets.len() - 1] + n));
+            }
+            return fits;
+        }
+        let nchunks = wide.chunks.len();
+        scratch.chunks.resize_with(nchunks, ChunkScratch::default);
+        let kept = &mut scratch.chunks[..nchunks];
+        let fits = core::sync::atomic::AtomicBool::new(true);
+        par.for_each_mut_grained(kept, 1, |c, out| {
+            out.indices.clear();
+            out.counts.clear();
+            let counts = &mut out.counts;
+            if !self.chunk(&wide.chunks[c], c, &disp, &mut out.indices, |n| counts.push(n)) {
+                fits.store(false, core::sync::atomic::Ordering::Relaxed);
+            }
+        });
+        copy_chunks(par, &scratch.chunks[..nchunks], offsets, indices);
+        fits.into_inner()
+    }
+}
+
+/// The largest distance (m, minimum image on periodic axes) between `now[i]` and `then[i]`:
+/// how far the particles have moved since a Verlet list was built (see [`restrict_into`]).
+///
+/// Infinite when the slices differ in length or a position is not finite, so that a caller
+/// comparing it with half the skin rebuilds.
+pub fn max_displacement<S: Space>(
+    now: &[S::Vector],
+    then: &[S::Vector],
+    periodic: &Periodicity<S>,
+) -> S::Real {
+    if now.len() != then.len() {
+        return S::Real::INFINITY;
+    }
+    let mut m2 = S::Real::ZERO;
+    for (&a, &b) in now.iter().zip(then) {
+        let d2 = periodic.displacement(a, b).length_squared();
+        if !d2.is_finite() {
+            return S::Real::INFINITY;
+        }
+        m2 = m2.max(d2);
+    }
+    m2.sqrt()
+}
