@@ -72,6 +72,8 @@ pub(crate) fn fill_segments<L, F>(
 pub struct ChunkedList {
     pub(crate) chunks: Vec<ChunkScratch>,
     pub(crate) targets: usize,
+    /// Fill cursors of [`ChunkedList::transpose_into`] (one per target of the output).
+    cursor: Vec<usize>,
 }
 
 impl ChunkedList {
@@ -96,6 +98,52 @@ impl ChunkedList {
         offsets.clear();
         offsets.push(0);
         copy_chunks(Par::Seq, &self.chunks, offsets, indices);
+    }
+
+    /// Writes the transpose of this list into `out`: for each of `num_sources` sources `j`,
+    /// the targets `i` that list `j`, ascending (as [`Csr::transpose_into`], reusing `out`'s
+    /// allocations). Indices at or above `num_sources` are skipped.
+    pub fn transpose_into(&self, num_sources: usize, out: &mut ChunkedList) {
+        let nchunks = num_sources.div_ceil(CHUNK);
+        out.chunks.resize_with(nchunks, ChunkScratch::default);
+        out.chunks.truncate(nchunks);
+        out.targets = num_sources;
+        for (c, chunk) in out.chunks.iter_mut().enumerate() {
+            chunk.counts.clear();
+            chunk.counts.resize(CHUNK.min(num_sources - c * CHUNK), 0);
+        }
+        for &j in self.chunks.iter().flat_map(|c| &c.indices) {
+            let j = j as usize;
+            if j < num_sources {
+                out.chunks[j / CHUNK].counts[j % CHUNK] += 1;
+            }
+        }
+        out.cursor.clear();
+        out.cursor.resize(num_sources, 0);
+        for (c, chunk) in out.chunks.iter_mut().enumerate() {
+            let mut at = 0;
+            for (k, &n) in chunk.counts.iter().enumerate() {
+                out.cursor[c * CHUNK + k] = at;
+                at += n;
+            }
+            chunk.indices.clear();
+            chunk.indices.resize(at, 0);
+        }
+        let mut i = 0u32;
+        for chunk in &self.chunks {
+            let mut at = 0;
+            for &n in &chunk.counts {
+                for &j in &chunk.indices[at..at + n] {
+                    let j = j as usize;
+                    if j < num_sources {
+                        out.chunks[j / CHUNK].indices[out.cursor[j]] = i;
+                        out.cursor[j] += 1;
+                    }
+                }
+                at += n;
+                i += 1;
+            }
+        }
     }
 
     /// Bytes held by the chunks' allocations.

@@ -27,10 +27,13 @@ pub struct RestrictScratch {
 /// stencil covers a box, not a ball), and needs no per-list sort.
 ///
 /// `targets` and `sources` are the current positions (m) of the sets `wide` was built for (the
-/// same slice twice for a set against itself).
+/// same slice twice for a set against itself). Only the targets are checked for finite
+/// positions (a static source set is checked once, when its grid is built): a source with a
+/// non-finite position is never within the radius, so it is left out.
 ///
-/// Errors: [`NeighborError::NonFinitePosition`]; [`NeighborError::ListMismatch`] when `wide`
-/// has another number of targets than `targets` or names a source index beyond `sources`.
+/// Errors: [`NeighborError::NonFinitePosition`] (a target); [`NeighborError::ListMismatch`]
+/// when `wide` has another number of targets than `targets` or names a source index beyond
+/// `sources`.
 ///
 /// ```
 /// use sph_core::{Csr, D2, NeighborList, Par, Periodicity};
@@ -62,7 +65,6 @@ pub fn restrict_into<S: Space>(
     out: &mut Csr,
 ) -> Result<(), NeighborError> {
     check_positions::<S>(targets, "target")?;
-    check_positions::<S>(sources, "source")?;
     if wide.targets != targets.len() {
         return Err(NeighborError::ListMismatch { targets: targets.len(), listed: wide.targets });
     }

@@ -161,6 +161,13 @@ proptest! {
             b_to_a.transpose_into(a.len(), &mut t);
             prop_assert!(t.check(b.len()));
             prop_assert_eq!(&t, &a_to_b);
+            // The chunked list's transpose is the same list.
+            let (mut chunked, mut chunked_t, mut flat) = (ChunkedList::new(), ChunkedList::new(), Csr::new());
+            ga.query_chunked_into(&b, Par::Seq, &mut chunked).unwrap();
+            chunked.transpose_into(a.len(), &mut chunked_t);
+            chunked_t.to_csr(&mut flat);
+            prop_assert_eq!(&flat, &a_to_b);
+            prop_assert_eq!(chunked_t.num_targets(), a.len());
             Ok(())
         }
         swapped::<D2<f64>>(&src, &tgt, radius)?;

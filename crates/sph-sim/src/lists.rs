@@ -34,7 +34,7 @@ pub(crate) struct WallSkin<S: Space> {
     pub reference: Vec<S::Vector>,
     /// Fluid targets -> wall particles.
     pub from_fluid: ChunkedList,
-    /// Wall targets -> fluid (periodic scenes only; otherwise the transpose is taken).
+    /// Wall targets -> fluid (a query on periodic axes, else the transpose of `from_fluid`).
     pub to_fluid: ChunkedList,
     /// Wall particles -> themselves (dynamic walls).
     pub own: ChunkedList,
@@ -102,6 +102,11 @@ where
                 w.grid.query_chunked_into(fluid, par, &mut w.skin.from_fluid)?;
                 if periodic {
                     self.grid.query_chunked_into(pos, par, &mut w.skin.to_fluid)?;
+                } else {
+                    // Restricted each evaluation with the displacement wall - fluid, the exact
+                    // negative of the fluid-to-wall one, so the same pairs as the transpose of
+                    // the restricted fluid-to-wall list, restricted in parallel.
+                    w.skin.from_fluid.transpose_into(pos.len(), &mut w.skin.to_fluid);
                 }
             } else {
                 w.grid.query_into(fluid, par, &mut w.from_fluid)?;
@@ -165,20 +170,16 @@ where
                 &mut skin.scratch,
                 &mut w.from_fluid,
             )?;
-            if periodic.any() {
-                restrict_into(
-                    &w.skin.to_fluid,
-                    pos,
-                    fluid,
-                    support,
-                    periodic,
-                    par,
-                    &mut skin.scratch,
-                    &mut w.to_fluid,
-                )?;
-            } else {
-                w.from_fluid.transpose_into(w.particles.len(), &mut w.to_fluid);
-            }
+            restrict_into(
+                &w.skin.to_fluid,
+                pos,
+                fluid,
+                support,
+                periodic,
+                par,
+                &mut skin.scratch,
+                &mut w.to_fluid,
+            )?;
         }
         Ok(())
     }
