@@ -11,7 +11,7 @@ pub(crate) const CHUNK: usize = 1024;
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ChunkScratch {
     pub(crate) indices: Vec<u32>,
-    pub(crate) counts: Vec<usize>,
+    pub(crate) counts: Vec<u32>,
 }
 
 /// Concatenates the chunks' lists into the CSR arrays: offsets serially (one add per target),
@@ -25,7 +25,7 @@ pub(crate) fn copy_chunks(
 ) {
     for chunk in chunks {
         for &n in &chunk.counts {
-            offsets.push(offsets[offsets.len() - 1] + n);
+            offsets.push(offsets[offsets.len() - 1] + n as usize);
         }
     }
     indices.resize(offsets[offsets.len() - 1], 0);
@@ -72,8 +72,9 @@ pub(crate) fn fill_segments<L, F>(
 pub struct ChunkedList {
     pub(crate) chunks: Vec<ChunkScratch>,
     pub(crate) targets: usize,
-    /// Fill cursors of [`ChunkedList::transpose_into`] (one per target of the output).
-    cursor: Vec<usize>,
+    /// Fill cursors of [`ChunkedList::transpose_into`] (one per target of the output, within
+    /// its chunk).
+    cursor: Vec<u32>,
 }
 
 impl ChunkedList {
@@ -123,8 +124,8 @@ impl ChunkedList {
         for (c, chunk) in out.chunks.iter_mut().enumerate() {
             let mut at = 0;
             for (k, &n) in chunk.counts.iter().enumerate() {
-                out.cursor[c * CHUNK + k] = at;
-                at += n;
+                out.cursor[c * CHUNK + k] = at as u32;
+                at += n as usize;
             }
             chunk.indices.clear();
             chunk.indices.resize(at, 0);
@@ -133,14 +134,14 @@ impl ChunkedList {
         for chunk in &self.chunks {
             let mut at = 0;
             for &n in &chunk.counts {
-                for &j in &chunk.indices[at..at + n] {
+                for &j in &chunk.indices[at..at + n as usize] {
                     let j = j as usize;
                     if j < num_sources {
-                        out.chunks[j / CHUNK].indices[out.cursor[j]] = i;
+                        out.chunks[j / CHUNK].indices[out.cursor[j] as usize] = i;
                         out.cursor[j] += 1;
                     }
                 }
-                at += n;
+                at += n as usize;
                 i += 1;
             }
         }
@@ -148,10 +149,7 @@ impl ChunkedList {
 
     /// Bytes held by the chunks' allocations.
     pub fn allocated_bytes(&self) -> usize {
-        self.chunks
-            .iter()
-            .map(|c| c.indices.capacity() * size_of::<u32>() + c.counts.capacity() * size_of::<usize>())
-            .sum()
+        self.chunks.iter().map(|c| (c.indices.capacity() + c.counts.capacity()) * size_of::<u32>()).sum()
     }
 }
 
@@ -362,7 +360,7 @@ impl<S: Space> CellGrid<S> {
                 let start = chunk.indices.len();
                 self.visit(x, |j| chunk.indices.push(j));
                 chunk.indices[start..].sort_unstable();
-                chunk.counts.push(chunk.indices.len() - start);
+                chunk.counts.push((chunk.indices.len() - start) as u32);
             }
         });
     }

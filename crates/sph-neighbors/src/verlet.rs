@@ -4,13 +4,24 @@
 use sph_core::{Csr, Par, Periodicity, Real, Space, Vector};
 
 use crate::NeighborError;
-use crate::grid::{CHUNK, ChunkScratch, ChunkedList, check_positions, copy_chunks};
+use crate::grid::{CHUNK, ChunkScratch, ChunkedList, check_positions, fill_segments};
 
-/// Reused buffers of [`restrict_into`] (on more than one thread: the kept pairs of each chunk
-/// before they are concatenated); keep one so that steady-state calls do not allocate.
+/// Reused buffers of [`restrict_into`] (on more than one thread: one bit per wide pair and a
+/// count per target, about 1/30 of the wide list's memory); keep one so that steady-state calls
+/// do not allocate.
 #[derive(Clone, Debug, Default)]
 pub struct RestrictScratch {
-    chunks: Vec<ChunkScratch>,
+    chunks: Vec<Kept>,
+}
+
+/// One chunk of targets on the parallel path: which of its wide pairs are kept (64 to a word,
+/// in list order), how many per target and in all.
+#[derive(Clone, Debug, Default)]
+struct Kept {
+    bits: Vec<u64>,
+    counts: Vec<u32>,
+    total: usize,
+    fits: bool,
 }
 
 /// Writes into `out` the pairs of `wide` whose current distance is below `radius` (m, strict,
@@ -110,7 +121,7 @@ impl<S: Space> Sets<'_, S> {
         for (i, &n) in (c * CHUNK..).zip(&wide.counts) {
             let x = self.targets[i];
             let start = kept.len();
-            for &j in &wide.indices[at..at + n] {
+            for &j in &wide.indices[at..at + n as usize] {
                 match self.sources.get(j as usize) {
                     Some(&y) => {
                         if disp(x, y).length_squared() < self.r2 {
@@ -120,8 +131,43 @@ impl<S: Space> Sets<'_, S> {
                     None => fits = false,
                 }
             }
-            at += n;
+            at += n as usize;
             count(kept.len() - start);
+        }
+        fits
+    }
+
+    /// Calls `keep(kept)` for each wide pair of chunk `c` in order and `count(n)` with each
+    /// target's number kept; false if a source index is out of range (not kept).
+    #[inline]
+    fn test<D>(
+        &self,
+        wide: &ChunkScratch,
+        c: usize,
+        disp: &D,
+        mut keep: impl FnMut(bool),
+        mut count: impl FnMut(usize),
+    ) -> bool
+    where
+        D: Fn(S::Vector, S::Vector) -> S::Vector,
+    {
+        let mut fits = true;
+        let mut at = 0;
+        for (i, &n) in (c * CHUNK..).zip(&wide.counts) {
+            let x = self.targets[i];
+            let mut kept = 0;
+            for &j in &wide.indices[at..at + n as usize] {
+                let inside = if let Some(&y) = self.sources.get(j as usize) {
+                    disp(x, y).length_squared() < self.r2
+                } else {
+                    fits = false;
+                    false
+                };
+                keep(inside);
+                kept += usize::from(inside);
+            }
+            at += n as usize;
+            count(kept);
         }
         fits
     }
@@ -152,20 +198,62 @@ impl<S: Space> Sets<'_, S> {
             }
             return fits;
         }
+        // Pass 1 (parallel): the distance test of every wide pair, as bits, and the counts.
         let nchunks = wide.chunks.len();
-        scratch.chunks.resize_with(nchunks, ChunkScratch::default);
+        scratch.chunks.resize_with(nchunks, Kept::default);
         let kept = &mut scratch.chunks[..nchunks];
-        let fits = core::sync::atomic::AtomicBool::new(true);
         par.for_each_mut_grained(kept, 1, |c, out| {
-            out.indices.clear();
+            out.bits.clear();
             out.counts.clear();
-            let counts = &mut out.counts;
-            if !self.chunk(&wide.chunks[c], c, &disp, &mut out.indices, |n| counts.push(n)) {
-                fits.store(false, core::sync::atomic::Ordering::Relaxed);
+            out.total = 0;
+            let (mut word, mut k) = (0u64, 0usize);
+            let (bits, counts, total) = (&mut out.bits, &mut out.counts, &mut out.total);
+            out.fits = self.test(
+                &wide.chunks[c],
+                c,
+                &disp,
+                |keep| {
+                    word |= u64::from(keep) << (k % 64);
+                    k += 1;
+                    if k % 64 == 0 {
+                        bits.push(word);
+                        word = 0;
+                    }
+                },
+                |n| {
+                    counts.push(n as u32);
+                    *total += n;
+                },
+            );
+            if k % 64 != 0 {
+                out.bits.push(word);
             }
         });
-        copy_chunks(par, &scratch.chunks[..nchunks], offsets, indices);
-        fits.into_inner()
+        let kept = &scratch.chunks[..nchunks];
+        if kept.iter().any(|k| !k.fits) {
+            return false;
+        }
+        // Offsets (serial, one add per target), then pass 2 (parallel): the kept indices,
+        // written straight into each chunk's part of the output.
+        for k in kept {
+            for &n in &k.counts {
+                offsets.push(offsets[offsets.len() - 1] + n as usize);
+            }
+        }
+        indices.resize(offsets[offsets.len() - 1], 0);
+        fill_segments(par, indices, 0..nchunks, &|c| kept[c].total, &|c, out| {
+            let listed = &wide.chunks[c].indices;
+            let mut at = 0;
+            for (w, &bits) in kept[c].bits.iter().enumerate() {
+                let mut bits = bits;
+                while bits != 0 {
+                    out[at] = listed[64 * w + bits.trailing_zeros() as usize];
+                    at += 1;
+                    bits &= bits - 1;
+                }
+            }
+        });
+        true
     }
 }
 
