@@ -102,50 +102,16 @@ struct Sets<'a, S: Space> {
 }
 
 impl<S: Space> Sets<'_, S> {
-    /// Appends to `kept` the pairs of chunk `c` of `wide` within the radius, calling
-    /// `count(n)` with each target's number; false if a source index is out of range.
-    #[inline]
-    fn chunk<D>(
-        &self,
-        wide: &ChunkScratch,
-        c: usize,
-        disp: &D,
-        kept: &mut Vec<u32>,
-        mut count: impl FnMut(usize),
-    ) -> bool
-    where
-        D: Fn(S::Vector, S::Vector) -> S::Vector,
-    {
-        let mut fits = true;
-        let mut at = 0;
-        for (i, &n) in (c * CHUNK..).zip(&wide.counts) {
-            let x = self.targets[i];
-            let start = kept.len();
-            for &j in &wide.indices[at..at + n as usize] {
-                match self.sources.get(j as usize) {
-                    Some(&y) => {
-                        if disp(x, y).length_squared() < self.r2 {
-                            kept.push(j);
-                        }
-                    }
-                    None => fits = false,
-                }
-            }
-            at += n as usize;
-            count(kept.len() - start);
-        }
-        fits
-    }
-
-    /// Calls `keep(kept)` for each wide pair of chunk `c` in order and `count(n)` with each
-    /// target's number kept; false if a source index is out of range (not kept).
+    /// Calls `keep(j, kept)` for each wide pair (source `j`) of chunk `c` in order and
+    /// `count(n)` with each target's number kept; false if a source index is out of range (not
+    /// kept).
     #[inline]
     fn test<D>(
         &self,
         wide: &ChunkScratch,
         c: usize,
         disp: &D,
-        mut keep: impl FnMut(bool),
+        mut keep: impl FnMut(u32, bool),
         mut count: impl FnMut(usize),
     ) -> bool
     where
@@ -163,7 +129,7 @@ impl<S: Space> Sets<'_, S> {
                     fits = false;
                     false
                 };
-                keep(inside);
+                keep(j, inside);
                 kept += usize::from(inside);
             }
             at += n as usize;
@@ -193,8 +159,12 @@ impl<S: Space> Sets<'_, S> {
             indices.clear();
             let mut fits = true;
             for (c, chunk) in wide.chunks.iter().enumerate() {
-                fits &=
-                    self.chunk(chunk, c, &disp, indices, |n| offsets.push(offsets[offsets.len() - 1] + n));
+                let keep = |j, inside| {
+                    if inside {
+                        indices.push(j);
+                    }
+                };
+                fits &= self.test(chunk, c, &disp, keep, |n| offsets.push(offsets[offsets.len() - 1] + n));
             }
             return fits;
         }
@@ -212,7 +182,7 @@ impl<S: Space> Sets<'_, S> {
                 &wide.chunks[c],
                 c,
                 &disp,
-                |keep| {
+                |_, keep| {
                     word |= u64::from(keep) << (k % 64);
                     k += 1;
                     if k % 64 == 0 {

@@ -347,34 +347,15 @@ fn restriction_of_a_large_set_equals_a_fresh_query() {
     assert_ne!(at_build, expected);
     let mut scratch = RestrictScratch::default();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    for _ in 0..2 {
+    // Twice each (the reused scratch), on two threads and on one.
+    for par in [Par::Rayon, Par::Seq, Par::Rayon, Par::Seq] {
         let mut list = Csr::new();
+        let none = Periodicity::none();
         pool.install(|| {
-            restrict_into::<S>(
-                &wide,
-                &moved,
-                &moved,
-                radius,
-                &Periodicity::none(),
-                Par::Rayon,
-                &mut scratch,
-                &mut list,
-            )
+            restrict_into::<S>(&wide, &moved, &moved, radius, &none, par, &mut scratch, &mut list)
         })
         .unwrap();
-        assert_eq!(list, expected);
-        restrict_into::<S>(
-            &wide,
-            &moved,
-            &moved,
-            radius,
-            &Periodicity::none(),
-            Par::Seq,
-            &mut scratch,
-            &mut list,
-        )
-        .unwrap();
-        assert_eq!(list, expected);
+        assert_eq!(list, expected, "{par:?}");
     }
 }
 
