@@ -793,7 +793,7 @@ where
 /// ([`Simulation::stage_times`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTimes {
-    /// Neighbor search (fluid grid and lists, wall lists), s.
+    /// Neighbor search (cell queries at list builds, the Verlet-list cut every evaluation), s.
     pub neighbors: f64,
     /// Density (continuity or summation, MLS re-initialisation, dynamic walls), s.
     pub density: f64,
