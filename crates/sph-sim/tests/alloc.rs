@@ -3,7 +3,8 @@
 //! with implicit viscosity, sequentially), once the scratch
 //! buffers have grown to the scene. Buffers grow (amortised doubling) only when a neighbour
 //! count passes its largest so far. The counter is per thread: the sequential runs see every
-//! allocation, the rayon runs those of the calling thread. (The workspace forbids `unsafe`,
+//! allocation, the rayon runs those of the calling thread. The Newtonian window includes
+//! rebuilds of the Verlet lists (asserted). (The workspace forbids `unsafe`,
 //! which a counting `GlobalAlloc` needs, hence the dev-dependency.)
 
 use sph_sim::SimulationBuilder;
@@ -46,10 +47,17 @@ fn allocations(step: &mut dyn FnMut()) -> u64 {
 fn steady_state_steps_do_not_allocate() {
     for par in [Par::Seq, Par::Rayon] {
         let mut sim = builder(par).viscosity(1e-3).build().unwrap();
+        let (mut steps, mut builds_before) = (0, 0);
         let n = allocations(&mut || {
             sim.step().unwrap();
+            steps += 1;
+            if steps == 150 {
+                builds_before = sim.neighbor_rebuilds();
+            }
         });
         assert_eq!(n, 0, "Newtonian, {par:?}: {n} allocations in 200 steps");
+        // The window includes steps that rebuild the Verlet lists (the column is settling).
+        assert!(sim.neighbor_rebuilds() > builds_before, "{par:?}: no list rebuild in the window");
         let cross = Cross::bingham_with(0.1, 2.0, 100.0, CrossMapping::Matched).unwrap();
         let mut sim = builder(par).rheology(cross).build().unwrap();
         let n = allocations(&mut || {
