@@ -100,6 +100,37 @@ fn verlet_lists_with_a_moving_dynamic_wall_and_periodic_axes() {
 }
 
 #[test]
+fn verlet_lists_with_a_moving_adami_wall_without_periodic_axes() {
+    // A column in an open tank with a plate sliding over it at 0.5 m/s: the plate's
+    // wall-to-fluid list is restricted from a transposed wide list that moves with it.
+    let run = |skin: Option<f64>| {
+        let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [10, 10, 1], D);
+        let tank = box_walls::<S>(DVec2::ZERO, DVec2::new(0.3, 0.2), D, 3, Faces::open_top::<S>()).unwrap();
+        let plate: Vec<DVec2> = (0..12)
+            .flat_map(|i| (0..3).map(move |k| DVec2::new((i as f64 + 0.5) * D, 0.1 + (k as f64 + 0.5) * D)))
+            .collect();
+        let mut b = SimulationBuilder::<S>::new(D)
+            .sound_speed(15.0)
+            .viscosity(1e-3)
+            .gravity(DVec2::new(0.0, -9.81))
+            .fluid_positions(&fluid)
+            .wall(WallSet::new(tank).unwrap())
+            .wall(WallSet::new(plate).unwrap().with_velocity(DVec2::new(0.5, 0.0)).unwrap());
+        if let Some(s) = skin {
+            b = b.neighbor_skin(s);
+        }
+        let mut sim = b.build().unwrap();
+        for _ in 0..300 {
+            sim.step().unwrap();
+        }
+        sim
+    };
+    let (skin, none) = (run(None), run(Some(0.0)));
+    assert_eq!(skin.state_hash(), none.state_hash());
+    assert!(skin.neighbor_rebuilds() > 2, "{} builds", skin.neighbor_rebuilds());
+}
+
+#[test]
 fn a_sorted_run_does_not_depend_on_the_skin() {
     // The reordering uses cells of the support whatever the skin.
     let (mut skin, mut none) = (collapse(None, 10), collapse(Some(0.0), 10));
