@@ -717,10 +717,12 @@ where
     /// right after).
     pub(crate) fn reorder_fluid(&mut self) -> Result<(), StepError> {
         let grid = if self.params.skin > 0.0 {
-            if self.sort_grid.is_none() {
-                self.sort_grid = Some(CellGrid::new(self.kernel.support_radius(), self.params.periodic)?);
+            match &mut self.sort_grid {
+                Some(grid) => grid,
+                slot @ None => {
+                    slot.insert(CellGrid::new(self.kernel.support_radius(), self.params.periodic)?)
+                }
             }
-            self.sort_grid.as_mut().unwrap_or(&mut self.grid)
         } else {
             &mut self.grid
         };
