@@ -7,7 +7,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use sph_sim::core::{Csr, D3, NeighborList, Par, Periodicity, Space, lattice};
-use sph_sim::neighbors::{CellGrid, ChunkedList, RestrictScratch, restrict_into};
+use sph_sim::neighbors::{CellGrid, ChunkedList, restrict_into};
 
 fn build(c: &mut Criterion) {
     type S = D3<f64>;
@@ -51,7 +51,7 @@ fn restrict(c: &mut Criterion) {
         grid.rebuild(&pos).unwrap();
         let mut wide = ChunkedList::new();
         grid.query_chunked_into(&pos, Par::Rayon, &mut wide).unwrap();
-        let (mut list, mut scratch) = (Csr::new(), RestrictScratch::default());
+        let mut list = Csr::new();
         println!(
             "verlet_restrict_3d/{}: {} wide pairs per particle",
             pos.len(),
@@ -61,17 +61,8 @@ fn restrict(c: &mut Criterion) {
         for par in [Par::Seq, Par::Rayon] {
             g.bench_with_input(BenchmarkId::new(format!("{par:?}"), pos.len()), &par, |b, &par| {
                 b.iter(|| {
-                    restrict_into::<S>(
-                        &wide,
-                        &pos,
-                        &pos,
-                        radius,
-                        &Periodicity::none(),
-                        par,
-                        &mut scratch,
-                        &mut list,
-                    )
-                    .unwrap();
+                    restrict_into::<S>(&wide, &pos, &pos, radius, &Periodicity::none(), par, &mut list)
+                        .unwrap();
                 });
             });
         }

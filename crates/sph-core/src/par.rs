@@ -83,6 +83,44 @@ impl Par {
         }
     }
 
+    /// `leaf` over consecutive ranges of `0..len` of at most `leaf_len` items, combined pairwise
+    /// (`combine(left, right)`, left the lower indices) up a tree that halves the range at its
+    /// midpoint: the same tree whatever the mode or thread count, so a combine that is not
+    /// associative (a floating-point sum) still gives bitwise-identical results. Halves run in
+    /// parallel under `Rayon`; no allocation. `leaf_len` is clamped to at least 1; `len` 0
+    /// calls `leaf(0..0)` once.
+    pub fn reduce<T, L, C>(self, len: usize, leaf_len: usize, leaf: &L, combine: &C) -> T
+    where
+        T: Send,
+        L: Fn(core::ops::Range<usize>) -> T + Sync,
+        C: Fn(T, T) -> T + Sync,
+    {
+        self.reduce_range(0..len, leaf_len.max(1), leaf, combine)
+    }
+
+    fn reduce_range<T, L, C>(
+        self,
+        range: core::ops::Range<usize>,
+        leaf_len: usize,
+        leaf: &L,
+        combine: &C,
+    ) -> T
+    where
+        T: Send,
+        L: Fn(core::ops::Range<usize>) -> T + Sync,
+        C: Fn(T, T) -> T + Sync,
+    {
+        if range.len() <= leaf_len {
+            return leaf(range);
+        }
+        let mid = range.start + range.len() / 2;
+        let (a, b) = self.join(
+            || self.reduce_range(range.start..mid, leaf_len, leaf, combine),
+            || self.reduce_range(mid..range.end, leaf_len, leaf, combine),
+        );
+        combine(a, b)
+    }
+
     /// Runs `a` and `b`, potentially in parallel, and returns both results.
     #[inline]
     pub fn join<A, B, RA, RB>(self, a: A, b: B) -> (RA, RB)

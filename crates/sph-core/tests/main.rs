@@ -179,6 +179,36 @@ fn par_modes_agree() {
     assert_eq!((x, y), (4, 9));
 }
 
+/// `Par::reduce` combines over a fixed tree: a floating-point sum (not associative) is the
+/// same bitwise in both modes and equals the tree's own sum, which differs from the plain
+/// left-to-right sum; the first match and the arg-max go to the lowest index; edge cases.
+#[test]
+fn reduce_is_deterministic_and_covers_every_index() {
+    fn tree(x: &[f64]) -> f64 {
+        if x.len() <= 64 { x.iter().sum() } else { tree(&x[..x.len() / 2]) + tree(&x[x.len() / 2..]) }
+    }
+    let x: Vec<f64> = (0..10_007).map(|i| ((i as f64) * 0.37).sin() * 10f64.powi(i % 13 - 6)).collect();
+    let leaf = |r: core::ops::Range<usize>| x[r].iter().sum::<f64>();
+    let add = |a: f64, b: f64| a + b;
+    let seq = Par::Seq.reduce(x.len(), 64, &leaf, &add);
+    let par = Par::Rayon.reduce(x.len(), 64, &leaf, &add);
+    assert_eq!(seq.to_bits(), par.to_bits());
+    // The tree by hand: halve at the midpoint until at most 64 items.
+    assert_eq!(seq.to_bits(), tree(&x).to_bits());
+    let plain: f64 = x.iter().sum();
+    assert_ne!(seq.to_bits(), plain.to_bits(), "the data should tell the orders apart");
+    assert!((seq - plain).abs() <= 1e-9 * x.iter().map(|v| v.abs()).sum::<f64>());
+    // Every index exactly once.
+    let count = Par::Rayon.reduce(x.len(), 7, &|r: core::ops::Range<usize>| r.len(), &|a, b| a + b);
+    assert_eq!(count, x.len());
+    // First match wins, whichever half finds one.
+    let first = |r: core::ops::Range<usize>| r.into_iter().find(|&i| i % 1000 == 999 && i > 3000);
+    assert_eq!(Par::Rayon.reduce(x.len(), 100, &first, &|a, b| a.or(b)), Some(3999));
+    // Empty range: one leaf call on 0..0; a zero leaf length is clamped to one item.
+    assert_eq!(Par::Rayon.reduce(0, 16, &|r: core::ops::Range<usize>| r.len(), &|a, b| a + b), 0);
+    assert_eq!(Par::Seq.reduce(5, 0, &|r: core::ops::Range<usize>| r.len(), &|a, b| a.max(b)), 1);
+}
+
 #[test]
 fn matrix_helpers() {
     use sph_core::Matrix;

@@ -39,4 +39,4 @@ mod verlet;
 
 pub use error::NeighborError;
 pub use grid::{CellGrid, ChunkedList, brute_force_into};
-pub use verlet::{RestrictScratch, max_displacement, restrict_into};
+pub use verlet::{max_displacement, restrict_into};

@@ -4,25 +4,7 @@
 use sph_core::{Csr, Par, Periodicity, Real, Space, Vector};
 
 use crate::NeighborError;
-use crate::grid::{CHUNK, ChunkScratch, ChunkedList, check_positions, fill_segments};
-
-/// Reused buffers of [`restrict_into`] (on more than one thread: one bit per wide pair and a
-/// count per target, about 1/30 of the wide list's memory); keep one so that steady-state calls
-/// do not allocate.
-#[derive(Clone, Debug, Default)]
-pub struct RestrictScratch {
-    chunks: Vec<Kept>,
-}
-
-/// One chunk of targets on the parallel path: which of its wide pairs are kept (64 to a word,
-/// in list order), how many per target and in all.
-#[derive(Clone, Debug, Default)]
-struct Kept {
-    bits: Vec<u64>,
-    counts: Vec<u32>,
-    total: usize,
-    fits: bool,
-}
+use crate::grid::{CHUNK, ChunkScratch, ChunkedList};
 
 /// Writes into `out` the pairs of `wide` whose current distance is below `radius` (m, strict,
 /// minimum image on periodic axes), keeping each target's ascending order.
@@ -38,18 +20,26 @@ struct Kept {
 /// stencil covers a box, not a ball), and needs no per-list sort.
 ///
 /// `targets` and `sources` are the current positions (m) of the sets `wide` was built for (the
-/// same slice twice for a set against itself). Only the targets are checked for finite
-/// positions (a static source set is checked once, when its grid is built): a source with a
-/// non-finite position is never within the radius, so it is left out.
+/// same slice twice for a set against itself). Only targets with pairs in `wide` are checked
+/// for finite positions (the others get no neighbors whatever their position; a static source
+/// set is checked once, when its grid is built): a source with a non-finite position is never
+/// within the radius, so it is left out.
 ///
-/// Errors: [`NeighborError::NonFinitePosition`] (a target); [`NeighborError::ListMismatch`]
-/// when `wide` has another number of targets than `targets` or names a source index beyond
-/// `sources`.
+/// Cost: one pass over `wide` with no branch on the distance test (every source is written
+/// and the cursor advances when it is kept, into an output sized for the wide list and then
+/// cut). On `n` threads the targets are split into `n` parts of equal wide pairs, each
+/// compacted into its own part of the output, and each part's kept pairs are then moved down
+/// next to the previous part's (a copy of `(n - 1) / n` of the list, about a tenth of the
+/// restriction's time). No allocation once the output has grown to the wide list's size.
+///
+/// Errors: [`NeighborError::NonFinitePosition`] (the lowest such target);
+/// [`NeighborError::ListMismatch`] when `wide` has another number of targets than `targets`
+/// or names a source index beyond `sources`.
 ///
 /// ```
 /// use sph_core::{Csr, D2, NeighborList, Par, Periodicity};
 /// use sph_core::glam::DVec2;
-/// use sph_neighbors::{CellGrid, ChunkedList, RestrictScratch, max_displacement, restrict_into};
+/// use sph_neighbors::{CellGrid, ChunkedList, max_displacement, restrict_into};
 /// let (radius, skin) = (1.0, 0.2);
 /// let built = [DVec2::new(0.0, 0.0), DVec2::new(1.1, 0.0)];
 /// let mut grid = CellGrid::<D2<f64>>::new(radius + skin, Periodicity::none())?;
@@ -59,12 +49,11 @@ struct Kept {
 /// // Both particles move 0.06 (< skin / 2) towards each other: the wide list still covers.
 /// let now = [DVec2::new(0.06, 0.0), DVec2::new(1.04, 0.0)];
 /// assert!(max_displacement::<D2<f64>>(&now, &built, &Periodicity::none()) < 0.5 * skin);
-/// let (mut exact, mut scratch) = (Csr::new(), RestrictScratch::default());
-/// restrict_into::<D2<f64>>(&wide, &now, &now, radius, &Periodicity::none(), Par::Seq, &mut scratch, &mut exact)?;
+/// let mut exact = Csr::new();
+/// restrict_into::<D2<f64>>(&wide, &now, &now, radius, &Periodicity::none(), Par::Seq, &mut exact)?;
 /// assert_eq!(exact.neighbors(0), &[0, 1]);
 /// # Ok::<(), sph_neighbors::NeighborError>(())
 /// ```
-#[allow(clippy::too_many_arguments)]
 pub fn restrict_into<S: Space>(
     wide: &ChunkedList,
     targets: &[S::Vector],
@@ -72,27 +61,31 @@ pub fn restrict_into<S: Space>(
     radius: S::Real,
     periodic: &Periodicity<S>,
     par: Par,
-    scratch: &mut RestrictScratch,
     out: &mut Csr,
 ) -> Result<(), NeighborError> {
-    check_positions::<S>(targets, "target")?;
     if wide.targets != targets.len() {
         return Err(NeighborError::ListMismatch { targets: targets.len(), listed: wide.targets });
     }
     let sets: Sets<'_, S> = Sets { targets, sources, r2: radius * radius };
     // The same difference as `Periodicity::displacement` (which is `x_i - x_j` without
     // periodic axes), with the test hoisted out of the pair loop.
-    let fits = if periodic.any() {
-        sets.restrict(wide, |a, b| periodic.displacement(a, b), par, scratch, out)
+    let status = if periodic.any() {
+        sets.restrict(wide, |a, b| periodic.displacement(a, b), par, out)
     } else {
-        sets.restrict(wide, |a, b| a - b, par, scratch, out)
+        sets.restrict(wide, |a, b| a - b, par, out)
     };
-    if fits {
-        Ok(())
-    } else {
+    if status.bad != usize::MAX {
+        Err(NeighborError::NonFinitePosition { set: "target", index: status.bad })
+    } else if !status.fits {
         Err(NeighborError::ListMismatch { targets: sources.len(), listed: wide.targets })
+    } else {
+        Ok(())
     }
 }
+
+/// The fewest wide pairs a thread is given: below that, waking a second thread costs more than
+/// it saves (a wall's lists with the fluid are mostly empty targets).
+const MIN_PAIRS_PER_PART: usize = 1 << 18;
 
 /// The positions and radius of one restriction.
 struct Sets<'a, S: Space> {
@@ -102,128 +95,153 @@ struct Sets<'a, S: Space> {
 }
 
 impl<S: Space> Sets<'_, S> {
-    /// Calls `keep(j, kept)` for each wide pair (source `j`) of chunk `c` in order and
-    /// `count(n)` with each target's number kept; false if a source index is out of range (not
-    /// kept).
+    /// Whether source `j` is closer than the radius to `x` under `disp`; an index beyond the
+    /// sources is not, and clears `fits`.
     #[inline]
-    fn test<D>(
-        &self,
-        wide: &ChunkScratch,
-        c: usize,
-        disp: &D,
-        mut keep: impl FnMut(u32, bool),
-        mut count: impl FnMut(usize),
-    ) -> bool
+    fn inside<D>(&self, x: S::Vector, j: u32, disp: &D, fits: &mut bool) -> bool
     where
         D: Fn(S::Vector, S::Vector) -> S::Vector,
     {
-        let mut fits = true;
-        let mut at = 0;
-        for (i, &n) in (c * CHUNK..).zip(&wide.counts) {
-            let x = self.targets[i];
-            let mut kept = 0;
-            for &j in &wide.indices[at..at + n as usize] {
-                let inside = if let Some(&y) = self.sources.get(j as usize) {
-                    disp(x, y).length_squared() < self.r2
-                } else {
-                    fits = false;
-                    false
-                };
-                keep(j, inside);
-                kept += usize::from(inside);
-            }
-            at += n as usize;
-            count(kept);
+        if let Some(&y) = self.sources.get(j as usize) {
+            disp(x, y).length_squared() < self.r2
+        } else {
+            *fits = false;
+            false
         }
-        fits
     }
 
-    /// The restriction (see [`restrict_into`]) with the displacement `disp`; false if the
-    /// wide list names a source beyond `sources` (`out` is then unusable).
-    fn restrict<D>(
+    /// Writes the kept sources of chunk `c` of `wide` into `out` from its start, without a
+    /// branch on the test (each source is written, and the cursor advances when it is kept;
+    /// a write past the end of `out` is dropped), and calls `count(at)` with the cursor after
+    /// each target. Returns the number written. An index out of range clears `status.fits`; a
+    /// target with wide pairs and a non-finite position lowers `status.bad` to its index.
+    #[inline]
+    fn compact<D>(
+        &self,
+        chunk: &ChunkScratch,
+        c: usize,
+        disp: &D,
+        out: &mut [u32],
+        status: &mut Status,
+        mut count: impl FnMut(usize),
+    ) -> usize
+    where
+        D: Fn(S::Vector, S::Vector) -> S::Vector,
+    {
+        let mut at = 0;
+        let mut rest = chunk.indices.as_slice();
+        for (i, &n) in (c * CHUNK..).zip(&chunk.counts) {
+            if n != 0 {
+                let (mine, tail) = rest.split_at(n as usize);
+                rest = tail;
+                let x = self.targets[i];
+                if !x.is_finite() {
+                    status.bad = status.bad.min(i);
+                }
+                for &j in mine {
+                    let keep = self.inside(x, j, disp, &mut status.fits);
+                    if let Some(slot) = out.get_mut(at) {
+                        *slot = j;
+                    }
+                    at += usize::from(keep);
+                }
+            }
+            count(at);
+        }
+        at
+    }
+
+    /// Compacts chunks `chunks` of `wide` into the front of `out` (which holds at least their
+    /// wide pairs) and writes each of their targets' end, relative to the front, into `ends`;
+    /// returns the number kept and what was wrong. With `splits` > 0 (and at least
+    /// [`MIN_PAIRS_PER_PART`] pairs to each half) the range is halved at its wide-pair midpoint, each half compacted on its own thread
+    /// into its own part of `out`, and the right half's kept pairs moved down next to the
+    /// left's (one copy of half the list, against a second pass over all of it).
+    #[allow(clippy::too_many_arguments)]
+    fn compact_range<D>(
         &self,
         wide: &ChunkedList,
-        disp: D,
+        chunks: core::ops::Range<usize>,
+        disp: &D,
+        out: &mut [u32],
+        ends: &mut [usize],
         par: Par,
-        scratch: &mut RestrictScratch,
-        out: &mut Csr,
-    ) -> bool
+        splits: u32,
+    ) -> (usize, Status)
+    where
+        D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
+    {
+        let pairs: usize = wide.chunks[chunks.clone()].iter().map(|c| c.indices.len()).sum();
+        if splits == 0 || chunks.len() < 2 || pairs < 2 * MIN_PAIRS_PER_PART {
+            let (mut at, mut t, mut status) = (0, 0, Status::default());
+            for c in chunks {
+                at += self.compact(&wide.chunks[c], c, disp, &mut out[at..], &mut status, |k| {
+                    ends[t] = at + k;
+                    t += 1;
+                });
+            }
+            return (at, status);
+        }
+        let (mut mid, mut left) = (chunks.start, 0);
+        while mid + 1 < chunks.end && 2 * (left + wide.chunks[mid].indices.len()) <= pairs {
+            left += wide.chunks[mid].indices.len();
+            mid += 1;
+        }
+        let mid = mid.max(chunks.start + 1);
+        let left: usize = wide.chunks[chunks.start..mid].iter().map(|c| c.indices.len()).sum();
+        // Every chunk but the last is full, and `mid` is before the last.
+        let (out_l, out_r) = out.split_at_mut(left);
+        let (ends_l, ends_r) = ends.split_at_mut((mid - chunks.start) * CHUNK);
+        let ((kl, a), (kr, b)) = par.join(
+            || self.compact_range(wide, chunks.start..mid, disp, out_l, ends_l, par, splits - 1),
+            || self.compact_range(wide, mid..chunks.end, disp, out_r, ends_r, par, splits - 1),
+        );
+        out.copy_within(left..left + kr, kl);
+        for e in ends_r {
+            *e += kl;
+        }
+        (kl + kr, Status { fits: a.fits && b.fits, bad: a.bad.min(b.bad) })
+    }
+
+    /// The restriction (see [`restrict_into`]) with the displacement `disp` (`out` is unusable
+    /// when the status is not clean).
+    fn restrict<D>(&self, wide: &ChunkedList, disp: D, par: Par, out: &mut Csr) -> Status
     where
         D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
     {
         let (offsets, indices) = out.parts_mut();
-        offsets.clear();
-        offsets.push(0);
-        if par.num_threads() == 1 {
-            // Straight into the output, one chunk after the other.
-            indices.clear();
-            let mut fits = true;
-            for (c, chunk) in wide.chunks.iter().enumerate() {
-                let keep = |j, inside| {
-                    if inside {
-                        indices.push(j);
-                    }
-                };
-                fits &= self.test(chunk, c, &disp, keep, |n| offsets.push(offsets[offsets.len() - 1] + n));
+        // Every entry but the first is written by the compaction.
+        offsets.resize(wide.targets + 1, 0);
+        offsets[0] = 0;
+        // Sized for every wide pair (grown, not cleared, so the steady state rewrites only
+        // what it keeps), then cut to the kept pairs. A growth reserves an eighth more, so that
+        // the slightly longer wide list of a later build does not allocate again.
+        let wide_pairs = wide.num_pairs();
+        if indices.len() < wide_pairs {
+            if indices.capacity() < wide_pairs {
+                indices.reserve_exact(wide_pairs + wide_pairs / 8 - indices.len());
             }
-            return fits;
+            indices.resize(wide_pairs, 0);
         }
-        // Pass 1 (parallel): the distance test of every wide pair, as bits, and the counts.
-        let nchunks = wide.chunks.len();
-        scratch.chunks.resize_with(nchunks, Kept::default);
-        let kept = &mut scratch.chunks[..nchunks];
-        par.for_each_mut_grained(kept, 1, |c, out| {
-            out.bits.clear();
-            out.counts.clear();
-            out.total = 0;
-            let (mut word, mut k) = (0u64, 0usize);
-            let (bits, counts, total) = (&mut out.bits, &mut out.counts, &mut out.total);
-            out.fits = self.test(
-                &wide.chunks[c],
-                c,
-                &disp,
-                |_, keep| {
-                    word |= u64::from(keep) << (k % 64);
-                    k += 1;
-                    if k % 64 == 0 {
-                        bits.push(word);
-                        word = 0;
-                    }
-                },
-                |n| {
-                    counts.push(n as u32);
-                    *total += n;
-                },
-            );
-            if k % 64 != 0 {
-                out.bits.push(word);
-            }
-        });
-        let kept = &scratch.chunks[..nchunks];
-        if kept.iter().any(|k| !k.fits) {
-            return false;
-        }
-        // Offsets (serial, one add per target), then pass 2 (parallel): the kept indices,
-        // written straight into each chunk's part of the output.
-        for k in kept {
-            for &n in &k.counts {
-                offsets.push(offsets[offsets.len() - 1] + n as usize);
-            }
-        }
-        indices.resize(offsets[offsets.len() - 1], 0);
-        fill_segments(par, indices, 0..nchunks, &|c| kept[c].total, &|c, out| {
-            let listed = &wide.chunks[c].indices;
-            let mut at = 0;
-            for (w, &bits) in kept[c].bits.iter().enumerate() {
-                let mut bits = bits;
-                while bits != 0 {
-                    out[at] = listed[64 * w + bits.trailing_zeros() as usize];
-                    at += 1;
-                    bits &= bits - 1;
-                }
-            }
-        });
-        true
+        let splits = par.num_threads().next_power_of_two().trailing_zeros();
+        let (kept, status) =
+            self.compact_range(wide, 0..wide.chunks.len(), &disp, indices, &mut offsets[1..], par, splits);
+        indices.truncate(kept);
+        status
+    }
+}
+
+/// What a restriction found wrong: a source index out of range (`fits` false), the lowest
+/// target with wide pairs and a non-finite position (`bad`, `usize::MAX` when none).
+#[derive(Clone, Copy, Debug)]
+struct Status {
+    fits: bool,
+    bad: usize,
+}
+
+impl Default for Status {
+    fn default() -> Self {
+        Self { fits: true, bad: usize::MAX }
     }
 }
 

@@ -5,7 +5,7 @@
 use proptest::prelude::*;
 use sph_core::{Csr, D2, D3, NeighborList, Par, Periodicity, Real, Space, Vector, lattice, real};
 use sph_neighbors::{
-    CellGrid, ChunkedList, NeighborError, RestrictScratch, brute_force_into, max_displacement, restrict_into,
+    CellGrid, ChunkedList, NeighborError, brute_force_into, max_displacement, restrict_into,
 };
 
 fn to_vecs<S: Space>(pts: &[[f64; 3]]) -> Vec<S::Vector> {
@@ -73,25 +73,14 @@ fn check_restrict<S: Space>(
     prop_assert!(max_displacement::<S>(&moved_sources, &sources, &periodic).to_f64() < 0.5 * skin);
     let r = real::<S>(radius);
     let (mut seq, mut brute) = (Csr::new(), Csr::new());
-    let mut scratch = RestrictScratch::default();
-    restrict_into::<S>(&wide, &moved_targets, &moved_sources, r, &periodic, Par::Seq, &mut scratch, &mut seq)
-        .unwrap();
+    restrict_into::<S>(&wide, &moved_targets, &moved_sources, r, &periodic, Par::Seq, &mut seq).unwrap();
     brute_force_into(&moved_sources, &moved_targets, r, &periodic, &mut brute).unwrap();
     prop_assert_eq!(&seq, &brute);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let par = pool.install(|| {
         let mut par = Csr::new();
-        restrict_into::<S>(
-            &wide,
-            &moved_targets,
-            &moved_sources,
-            r,
-            &periodic,
-            Par::Rayon,
-            &mut scratch,
-            &mut par,
-        )
-        .unwrap();
+        restrict_into::<S>(&wide, &moved_targets, &moved_sources, r, &periodic, Par::Rayon, &mut par)
+            .unwrap();
         par
     });
     prop_assert_eq!(&par, &brute);
@@ -345,17 +334,17 @@ fn restriction_of_a_large_set_equals_a_fresh_query() {
     build_grid.rebuild(&pos).unwrap();
     build_grid.query_into(&pos, Par::Seq, &mut at_build).unwrap();
     assert_ne!(at_build, expected);
-    let mut scratch = RestrictScratch::default();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    // Twice each (the reused scratch), on two threads and on one.
-    for par in [Par::Rayon, Par::Seq, Par::Rayon, Par::Seq] {
-        let mut list = Csr::new();
-        let none = Periodicity::none();
-        pool.install(|| {
-            restrict_into::<S>(&wide, &moved, &moved, radius, &none, par, &mut scratch, &mut list)
-        })
-        .unwrap();
-        assert_eq!(list, expected, "{par:?}");
+    // On one thread, two (one split) and three (two levels of splits, four parts), each
+    // twice into the same output, after a longer list was in it (nothing of it may leak).
+    let none = Periodicity::none();
+    let mut list = Csr::new();
+    restrict_into::<S>(&wide, &moved, &moved, 2.0 * radius, &none, Par::Seq, &mut list).unwrap();
+    assert!(list.num_pairs() > expected.num_pairs());
+    for threads in [2, 1, 3, 2, 1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| restrict_into::<S>(&wide, &moved, &moved, radius, &none, Par::Rayon, &mut list))
+            .unwrap();
+        assert_eq!(list, expected, "{threads} threads");
     }
 }
 
@@ -370,22 +359,22 @@ fn restriction_errors_are_typed() {
     grid.rebuild(&pos).unwrap();
     let mut wide = ChunkedList::new();
     grid.query_chunked_into(&pos, Par::Seq, &mut wide).unwrap();
-    let (mut out, mut scratch) = (Csr::new(), RestrictScratch::default());
+    let mut out = Csr::new();
     let none = Periodicity::none();
     assert_eq!(
-        restrict_into::<S>(&wide, &pos[..2], &pos, 1.0, &none, Par::Seq, &mut scratch, &mut out),
+        restrict_into::<S>(&wide, &pos[..2], &pos, 1.0, &none, Par::Seq, &mut out),
         Err(NeighborError::ListMismatch { targets: 2, listed: 3 })
     );
     assert_eq!(
-        restrict_into::<S>(&wide, &pos, &pos[..1], 1.0, &none, Par::Seq, &mut scratch, &mut out),
+        restrict_into::<S>(&wide, &pos, &pos[..1], 1.0, &none, Par::Seq, &mut out),
         Err(NeighborError::ListMismatch { targets: 1, listed: 3 })
     );
     let bad = [DVec2::ZERO, DVec2::new(f64::NAN, 0.0), DVec2::ZERO];
     assert_eq!(
-        restrict_into::<S>(&wide, &bad, &pos, 1.0, &none, Par::Seq, &mut scratch, &mut out),
+        restrict_into::<S>(&wide, &bad, &pos, 1.0, &none, Par::Seq, &mut out),
         Err(NeighborError::NonFinitePosition { set: "target", index: 1 })
     );
-    restrict_into::<S>(&wide, &pos, &pos, 1.0, &none, Par::Seq, &mut scratch, &mut out).unwrap();
+    restrict_into::<S>(&wide, &pos, &pos, 1.0, &none, Par::Seq, &mut out).unwrap();
     assert_eq!(out, Csr::from_lists(&[vec![0, 1], vec![0, 1], vec![2]]));
     assert_eq!(max_displacement::<S>(&pos, &pos[..2], &none), f64::INFINITY);
     assert_eq!(max_displacement::<S>(&bad, &pos, &none), f64::INFINITY);

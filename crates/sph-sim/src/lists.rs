@@ -5,7 +5,7 @@ use sph_boundary::WallTreatment;
 use sph_core::{Real, Space};
 use sph_eos::EquationOfState;
 use sph_kernels::Kernel;
-use sph_neighbors::{ChunkedList, RestrictScratch, max_displacement, restrict_into};
+use sph_neighbors::{ChunkedList, max_displacement, restrict_into};
 use sph_rheology::Rheology;
 use sph_surface_tension::SurfaceTension;
 
@@ -24,7 +24,6 @@ pub(crate) struct Skin<S: Space> {
     valid: bool,
     /// Wide builds so far.
     rebuilds: u64,
-    scratch: RestrictScratch,
 }
 
 /// A wall's wide lists and reference positions (empty when the skin is 0).
@@ -59,7 +58,9 @@ where
             return self.query_lists(all_walls, false);
         }
         if all_walls || !self.skin_covers() {
+            let clock = std::time::Instant::now();
             self.query_lists(all_walls, true)?;
+            self.stage_times.list_builds += clock.elapsed().as_secs_f64();
             let skin = &mut self.skin;
             skin.fluid_ref.clear();
             skin.fluid_ref.extend_from_slice(self.fluid.pos());
@@ -145,41 +146,14 @@ where
         let support = self.kernel.support_radius();
         let fluid = self.fluid.pos();
         let skin = &mut self.skin;
-        restrict_into(
-            &skin.wide,
-            fluid,
-            fluid,
-            support,
-            periodic,
-            par,
-            &mut skin.scratch,
-            &mut self.neighbors,
-        )?;
+        restrict_into(&skin.wide, fluid, fluid, support, periodic, par, &mut self.neighbors)?;
         for w in &mut self.walls {
             let pos = w.particles.pos();
             if w.treatment == WallTreatment::Dynamic && (w.moving || all_walls) {
-                restrict_into(&w.skin.own, pos, pos, support, periodic, par, &mut skin.scratch, &mut w.own)?;
+                restrict_into(&w.skin.own, pos, pos, support, periodic, par, &mut w.own)?;
             }
-            restrict_into(
-                &w.skin.from_fluid,
-                fluid,
-                pos,
-                support,
-                periodic,
-                par,
-                &mut skin.scratch,
-                &mut w.from_fluid,
-            )?;
-            restrict_into(
-                &w.skin.to_fluid,
-                pos,
-                fluid,
-                support,
-                periodic,
-                par,
-                &mut skin.scratch,
-                &mut w.to_fluid,
-            )?;
+            restrict_into(&w.skin.from_fluid, fluid, pos, support, periodic, par, &mut w.from_fluid)?;
+            restrict_into(&w.skin.to_fluid, pos, fluid, support, periodic, par, &mut w.to_fluid)?;
         }
         Ok(())
     }

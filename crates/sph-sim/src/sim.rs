@@ -162,6 +162,22 @@ pub(crate) struct Summary {
     pub fastest: usize,
 }
 
+/// Running maxima of [`Simulation::summarise`] over a range of fluid particles.
+#[derive(Clone, Copy, Debug)]
+struct Extremes {
+    /// Largest speed squared (m^2/s^2) and its first particle.
+    v2: f64,
+    fastest: usize,
+    /// Largest acceleration squared, m^2/s^4.
+    a2: f64,
+    /// Largest sound speed (at least c0), m/s.
+    c: f64,
+    /// Largest |rho/rho0 - 1|.
+    drho: f64,
+    /// The first particle outside the blow-up band and its density over rho0.
+    out_of_band: Option<(usize, f64)>,
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
@@ -612,25 +628,37 @@ where
     pub(crate) fn summarise(&self) -> Summary {
         let rho0 = self.eos.reference_density().to_f64();
         let band = self.params.max_density_error;
-        let (mut v2, mut a2, mut drho) = (0.0f64, 0.0f64, 0.0f64);
-        let mut c = self.eos.reference_sound_speed().to_f64();
-        let mut out_of_band = None;
-        let mut fastest = 0;
-        let f = &self.fluid;
-        for i in 0..f.len() {
-            let s2 = f.vel()[i].length_squared().to_f64();
-            if s2 > v2 {
-                v2 = s2;
-                fastest = i;
+        let c0 = self.eos.reference_sound_speed().to_f64();
+        let (f, eos) = (&self.fluid, &self.eos);
+        let leaf = |range: core::ops::Range<usize>| {
+            let mut m = Extremes { v2: 0.0, fastest: 0, a2: 0.0, c: c0, drho: 0.0, out_of_band: None };
+            for i in range {
+                let s2 = f.vel()[i].length_squared().to_f64();
+                if s2 > m.v2 {
+                    m.v2 = s2;
+                    m.fastest = i;
+                }
+                m.a2 = m.a2.max(f.acc()[i].length_squared().to_f64());
+                m.c = m.c.max(eos.sound_speed(f.density()[i]).to_f64());
+                let ratio = f.density()[i].to_f64() / rho0;
+                m.drho = m.drho.max((ratio - 1.0).abs());
+                if m.out_of_band.is_none() && (ratio - 1.0).abs() > band {
+                    m.out_of_band = Some((i, ratio));
+                }
             }
-            a2 = a2.max(f.acc()[i].length_squared().to_f64());
-            c = c.max(self.eos.sound_speed(f.density()[i]).to_f64());
-            let ratio = f.density()[i].to_f64() / rho0;
-            drho = drho.max((ratio - 1.0).abs());
-            if out_of_band.is_none() && (ratio - 1.0).abs() > band {
-                out_of_band = Some((i, ratio));
-            }
-        }
+            m
+        };
+        // Maxima are exact in any grouping; ties and firsts go to the lower indices.
+        let combine = |a: Extremes, b: Extremes| Extremes {
+            v2: a.v2.max(b.v2),
+            fastest: if b.v2 > a.v2 { b.fastest } else { a.fastest },
+            a2: a.a2.max(b.a2),
+            c: a.c.max(b.c),
+            drho: a.drho.max(b.drho),
+            out_of_band: a.out_of_band.or(b.out_of_band),
+        };
+        let Extremes { v2, fastest, a2, c, drho, out_of_band } =
+            self.params.par.reduce(f.len(), 4096, &leaf, &combine);
         // Implicit viscosity has no viscous limit.
         let nu =
             if self.params.implicit.is_some() { 0.0 } else { self.rheology.max_viscosity().to_f64() / rho0 };
@@ -797,6 +825,9 @@ where
 pub struct StageTimes {
     /// Neighbor search (cell queries at list builds, the Verlet-list cut every evaluation), s.
     pub neighbors: f64,
+    /// Of `neighbors`, the cell queries at the widened radius that build the Verlet lists (0
+    /// when the skin is 0, where every query is counted in `neighbors` alone), s.
+    pub list_builds: f64,
     /// Density (continuity or summation, MLS re-initialisation, dynamic walls), s.
     pub density: f64,
     /// Pressure from the equation of state and the wall extrapolation, s.

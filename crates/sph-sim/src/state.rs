@@ -257,14 +257,14 @@ where
                     cols.pressure,
                     &mut w.visc_vel,
                 );
-                for k in 0..cols.pressure.len() {
-                    if self.params.negative == NegativePressure::ClampToZero {
-                        cols.pressure[k] = cols.pressure[k].max(S::Real::ZERO);
-                    }
-                    let rho = self.eos.density(cols.pressure[k] - background).unwrap_or(rho0);
-                    cols.density[k] = rho;
-                    cols.mass[k] = rho * volume;
+                if self.params.negative == NegativePressure::ClampToZero {
+                    par.for_each_mut(cols.pressure, |_, p| *p = p.max(S::Real::ZERO));
                 }
+                let (eos, pressure) = (&self.eos, &*cols.pressure);
+                par.for_each_mut2(cols.density, cols.mass, |k, rho, mass| {
+                    *rho = eos.density(pressure[k] - background).unwrap_or(rho0);
+                    *mass = *rho * volume;
+                });
             }
         }
     }

@@ -1,6 +1,6 @@
 //! Kick-drift-kick time integration and the step report (physics.md §A.6).
 
-use sph_core::{Pass, Real, Space, Vector};
+use sph_core::{Particles, Pass, Real, Space, Vector};
 use sph_eos::EquationOfState;
 use sph_kernels::{DensityMethod, Kernel};
 use sph_rheology::Rheology;
@@ -221,7 +221,7 @@ where
     /// With `kinematic_only`, only non-finite positions and velocities count (before a
     /// neighbor search, which they would fail).
     fn blown_up(&self, i: usize, kinematic_only: bool) -> Option<(&'static str, f64)> {
-        if let Some(bad) = self.non_finite(i, kinematic_only) {
+        if let Some(bad) = non_finite(&self.fluid, i, kinematic_only) {
             return Some(bad);
         }
         if kinematic_only {
@@ -279,30 +279,14 @@ where
     }
 
     fn check_finite(&self, step: u64) -> Result<(), StepError> {
-        match (0..self.fluid.len()).find_map(|i| self.non_finite(i, false).map(|(q, _)| (i, q))) {
+        let f = &self.fluid;
+        let leaf = |range: core::ops::Range<usize>| {
+            range.into_iter().find_map(|i| non_finite(f, i, false).map(|(q, _)| (i, q)))
+        };
+        match self.params.par.reduce(self.fluid.len(), 4096, &leaf, &|a, b| a.or(b)) {
             Some((particle, quantity)) => Err(StepError::NonFinite { step, particle, quantity }),
             None => Ok(()),
         }
-    }
-
-    /// The first non-finite quantity of fluid particle `i` (position, velocity, then, unless
-    /// `kinematic_only`, acceleration, density, pressure) and its first non-finite value.
-    fn non_finite(&self, i: usize, kinematic_only: bool) -> Option<(&'static str, f64)> {
-        let f = &self.fluid;
-        let first_bad = |v: S::Vector| {
-            v.to_components().into_iter().map(Real::to_f64).find(|c| !c.is_finite()).unwrap_or(f64::NAN)
-        };
-        let vectors = [("position", f.pos()[i]), ("velocity", f.vel()[i]), ("acceleration", f.acc()[i])];
-        let checked = if kinematic_only { &vectors[..2] } else { &vectors[..] };
-        if let Some(&(name, v)) = checked.iter().find(|(_, v)| !v.is_finite()) {
-            return Some((name, first_bad(v)));
-        }
-        if kinematic_only {
-            return None;
-        }
-        [("density", f.density()[i].to_f64()), ("pressure", f.pressure()[i].to_f64())]
-            .into_iter()
-            .find(|(_, v)| !v.is_finite())
     }
 
     fn report(&self, step: u64, dt: f64, limit: Limit, summary: &Summary) -> StepReport {
@@ -395,4 +379,23 @@ fn flush_tiny<S: Space>(v: &mut S::Vector, floor: S::Real) {
             v[k] = S::Real::ZERO;
         }
     }
+}
+
+/// The first non-finite quantity of fluid particle `i` (position, velocity, then, unless
+/// `kinematic_only`, acceleration, density, pressure) and its first non-finite value.
+fn non_finite<S: Space>(f: &Particles<S>, i: usize, kinematic_only: bool) -> Option<(&'static str, f64)> {
+    let first_bad = |v: S::Vector| {
+        v.to_components().into_iter().map(Real::to_f64).find(|c| !c.is_finite()).unwrap_or(f64::NAN)
+    };
+    let vectors = [("position", f.pos()[i]), ("velocity", f.vel()[i]), ("acceleration", f.acc()[i])];
+    let checked = if kinematic_only { &vectors[..2] } else { &vectors[..] };
+    if let Some(&(name, v)) = checked.iter().find(|(_, v)| !v.is_finite()) {
+        return Some((name, first_bad(v)));
+    }
+    if kinematic_only {
+        return None;
+    }
+    [("density", f.density()[i].to_f64()), ("pressure", f.pressure()[i].to_f64())]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
 }

@@ -99,7 +99,6 @@ impl<S: Space> Wall<S> {
             // At support + skin, then cut to the support (the same list when the skin is 0).
             grid.query_chunked_into(particles.pos(), params.par, &mut skin.own)?;
             let pos = particles.pos();
-            let mut scratch = sph_neighbors::RestrictScratch::default();
             sph_neighbors::restrict_into(
                 &skin.own,
                 pos,
@@ -107,7 +106,6 @@ impl<S: Space> Wall<S> {
                 support,
                 &params.periodic,
                 params.par,
-                &mut scratch,
                 &mut own,
             )?;
         }

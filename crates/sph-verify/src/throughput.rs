@@ -66,6 +66,8 @@ impl Default for ThroughputOptions {
 pub struct Stages {
     /// Neighbor search, s.
     pub neighbors_s: f64,
+    /// Of `neighbors_s`, the Verlet-list builds (cell queries at support + skin), s.
+    pub list_builds_s: f64,
     /// Density, s.
     pub density_s: f64,
     /// Pressure and wall extrapolation, s.
@@ -228,6 +230,7 @@ fn dam_break<S: Space>(o: &ThroughputOptions) -> Result<ThroughputResult, Error>
         peak_rss_mib: peak / (1024.0 * 1024.0),
         stages: Stages {
             neighbors_s: t.neighbors,
+            list_builds_s: t.list_builds,
             density_s: t.density,
             walls_s: t.walls,
             forces_s: t.forces,

@@ -273,8 +273,14 @@ fn throughput_main(args: &[String]) -> ExitCode {
             );
             let st = &r.stages;
             println!(
-                "  stages: neighbors {:.2} s ({} list builds), density {:.2} s, walls {:.2} s, forces {:.2} s, other {:.2} s",
-                st.neighbors_s, r.list_builds, st.density_s, st.walls_s, st.forces_s, st.other_s
+                "  stages: neighbors {:.2} s ({} list builds {:.2} s), density {:.2} s, walls {:.2} s, forces {:.2} s, other {:.2} s",
+                st.neighbors_s,
+                r.list_builds,
+                st.list_builds_s,
+                st.density_s,
+                st.walls_s,
+                st.forces_s,
+                st.other_s
             );
         }
     }
