@@ -94,11 +94,6 @@ const STRESS_KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // over 2e4 steps (issue 5's pairwise-cohesion noise).
     ("long-run", "ke_max_over_rho_g_H3_resting_drop_R5d_20000_steps", 7.5e-3),
     ("long-run", "centroid_drift_over_d_resting_drop_R5d_20000_steps", 0.2),
-    // The Newtonian block's front (the spill over the first rib, 95th percentile of x: the
-    // second particle from the front at this size) moves 5.8 % between c = 40 and 80 m/s at
-    // 6 particles across with alpha c and dt shared and the second-order scheme (12 across,
-    // the default: 3.1 %, a pass).
-    ("sound-speed", "front_advance_rel_change_c40_to_c80_tau0", 0.058),
 ];
 
 #[test]

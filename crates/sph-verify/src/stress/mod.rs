@@ -38,7 +38,9 @@ pub(crate) const ALL: &[Case] = &[
         name: "sound-speed",
         description: "C.8: ribbed-wall slag block at c = 20, 40, 80 m/s: retained fraction and front change < 5 % from 40 to 80 m/s",
         run: sensitivity::sound_speed,
-        quick: Some(6),
+        // At 6 across the front's 95th percentile is the second particle from the front of 24
+        // and moves 5.8 % from c = 40 to 80 m/s; 7, 8 and 12 across give 0.06, 1.6 and 3.1 %.
+        quick: Some(8),
     },
     Case {
         name: "resolution",
