@@ -153,10 +153,11 @@ impl<S: Space> Sets<'_, S> {
 
     /// Compacts chunks `chunks` of `wide` into the front of `out` (which holds at least their
     /// wide pairs) and writes each of their targets' end, relative to the front, into `ends`;
-    /// returns the number kept and what was wrong. With `splits` > 0 (and at least
-    /// [`MIN_PAIRS_PER_PART`] pairs to each half) the range is halved at its wide-pair midpoint, each half compacted on its own thread
-    /// into its own part of `out`, and the right half's kept pairs moved down next to the
-    /// left's (one copy of half the list, against a second pass over all of it).
+    /// returns the number kept and what was wrong. With `splits` > 0 (and at least twice
+    /// [`MIN_PAIRS_PER_PART`] pairs in the range) the range is halved at its wide-pair
+    /// midpoint, each half compacted on its own thread into its own part of `out`, and the
+    /// right half's kept pairs moved down next to the left's (one copy of half the list,
+    /// against a second pass over all of it).
     #[allow(clippy::too_many_arguments)]
     fn compact_range<D>(
         &self,
@@ -182,11 +183,12 @@ impl<S: Space> Sets<'_, S> {
             }
             return (at, status);
         }
-        let (mut mid, mut left) = (chunks.start, 0);
-        while mid + 1 < chunks.end && 2 * (left + wide.chunks[mid].indices.len()) <= pairs {
-            left += wide.chunks[mid].indices.len();
+        let (mut mid, mut below) = (chunks.start, 0);
+        while mid + 1 < chunks.end && 2 * (below + wide.chunks[mid].indices.len()) <= pairs {
+            below += wide.chunks[mid].indices.len();
             mid += 1;
         }
+        // At least one chunk to each side.
         let mid = mid.max(chunks.start + 1);
         let left: usize = wide.chunks[chunks.start..mid].iter().map(|c| c.indices.len()).sum();
         // Every chunk but the last is full, and `mid` is before the last.
