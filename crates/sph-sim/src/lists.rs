@@ -2,7 +2,7 @@
 //! restricted every step and rebuilt when a particle has moved half the skin.
 
 use sph_boundary::WallTreatment;
-use sph_core::{Real, Space};
+use sph_core::{Par, Real, Space};
 use sph_eos::EquationOfState;
 use sph_kernels::Kernel;
 use sph_neighbors::{ChunkedList, max_displacement, restrict_into};
@@ -10,6 +10,12 @@ use sph_rheology::Rheology;
 use sph_surface_tension::SurfaceTension;
 
 use crate::{Simulation, StepError};
+
+/// The fewest wide pairs (both directions together) for which a wall set's two fluid lists are
+/// cut on two threads side by side: below it, handing one to another thread costs more than
+/// it saves (and, called from outside a rayon pool, each hand-over is a queue push that
+/// allocates now and then).
+const WALL_JOIN_PAIRS: usize = 1 << 17;
 
 /// Verlet-list state ([`SimulationBuilder::neighbor_skin`](crate::SimulationBuilder::neighbor_skin)).
 #[derive(Debug, Default)]
@@ -152,8 +158,16 @@ where
             if w.treatment == WallTreatment::Dynamic && (w.moving || all_walls) {
                 restrict_into(&w.skin.own, pos, pos, support, periodic, par, &mut w.own)?;
             }
-            restrict_into(&w.skin.from_fluid, fluid, pos, support, periodic, par, &mut w.from_fluid)?;
-            restrict_into(&w.skin.to_fluid, pos, fluid, support, periodic, par, &mut w.to_fluid)?;
+            // Each list stays on one thread (they are short: mostly empty targets), so the two
+            // directions run side by side when they are long enough to pay for it.
+            let (skin, from, to) = (&w.skin, &mut w.from_fluid, &mut w.to_fluid);
+            let side_by_side = skin.from_fluid.num_pairs() + skin.to_fluid.num_pairs() >= WALL_JOIN_PAIRS;
+            let (a, b) = (if side_by_side { par } else { Par::Seq }).join(
+                || restrict_into(&skin.from_fluid, fluid, pos, support, periodic, par, from),
+                || restrict_into(&skin.to_fluid, pos, fluid, support, periodic, par, to),
+            );
+            a?;
+            b?;
         }
         Ok(())
     }
