@@ -4,7 +4,7 @@
 //! the run-time-against-error runner:
 //! `sph-verify pareto [CASE...] [--quick] [--out DIR] [--json] [--from-csv FILE]`,
 //! and the throughput bench:
-//! `sph-verify throughput [--precision f32|f64] [--h-ratio R] [--threads 1,2] [--spacing D] [--steps N] [--json]`.
+//! `sph-verify throughput [--precision f32|f64] [--h-ratio R] [--threads 1,2] [--spacing D] [--steps N] [--repeat K] [--json]`.
 
 use std::process::ExitCode;
 
@@ -80,6 +80,12 @@ struct ThroughputCli {
     /// every step).
     #[arg(long)]
     skin: Option<f64>,
+    /// Rounds: each runs every thread count once, in order, and the summary gives each
+    /// count's best and median rate and the speed-ups between them (the best is the least
+    /// disturbed by other load on a shared machine). Memory figures after a process's first
+    /// run are not that run's own.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
+    repeat: u32,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -221,70 +227,144 @@ fn throughput_main(args: &[String]) -> ExitCode {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
     };
-    let mut first: Option<f64> = None;
-    for &threads in &cli.threads {
-        let options = ThroughputOptions {
-            precision,
-            h_ratio: cli.h_ratio,
-            spacing: cli.spacing,
-            threads,
-            steps: cli.steps,
-            sort_every: cli.sort_every,
-            skin_over_h: cli.skin,
-            ..ThroughputOptions::default()
-        };
-        let r = match throughput(&options) {
-            Ok(r) => r,
-            Err(e) => {
-                eprintln!("error: throughput run ({threads} threads): {e}");
-                return ExitCode::from(1);
-            }
-        };
-        let speedup = first.map(|f| r.particle_steps_per_s / f);
-        first.get_or_insert(r.particle_steps_per_s);
-        if cli.json {
-            let mut v = match serde_json::to_value(&r) {
-                Ok(v) => v,
+    let mut rates: Vec<Vec<f64>> = vec![Vec::new(); cli.threads.len()];
+    let mut pair_rates: Vec<Vec<f64>> = vec![Vec::new(); cli.threads.len()];
+    for round in 1..=cli.repeat {
+        let mut first: Option<f64> = None;
+        for (k, &threads) in cli.threads.iter().enumerate() {
+            let options = ThroughputOptions {
+                precision,
+                h_ratio: cli.h_ratio,
+                spacing: cli.spacing,
+                threads,
+                steps: cli.steps,
+                sort_every: cli.sort_every,
+                skin_over_h: cli.skin,
+                ..ThroughputOptions::default()
+            };
+            let r = match throughput(&options) {
+                Ok(r) => r,
                 Err(e) => {
-                    eprintln!("error: cannot serialise the result: {e}");
+                    eprintln!("error: throughput run ({threads} threads): {e}");
                     return ExitCode::from(1);
                 }
             };
-            if let (Some(s), Some(map)) = (speedup, v.as_object_mut()) {
-                map.insert(format!("speedup_vs_{}_threads", cli.threads[0]), s.into());
+            rates[k].push(r.particle_steps_per_s);
+            pair_rates[k].push(r.pair_evals_per_s);
+            let speedup = first.map(|f| r.particle_steps_per_s / f);
+            first.get_or_insert(r.particle_steps_per_s);
+            if let Err(e) = print_run(&r, speedup, cli.threads[0], round, &cli) {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
             }
-            println!("{v}");
+        }
+    }
+    if cli.repeat > 1 {
+        print_summary(&cli, &rates, &pair_rates);
+    }
+    ExitCode::SUCCESS
+}
+
+/// Prints one throughput run: a JSON line (with `speedup_vs_<n>_threads` over the round's
+/// first run and, with `--repeat`, `round`) or two table lines.
+fn print_run(
+    r: &sph_verify::throughput::ThroughputResult,
+    speedup: Option<f64>,
+    first_threads: usize,
+    round: u32,
+    cli: &ThroughputCli,
+) -> Result<(), String> {
+    if cli.json {
+        let mut v = serde_json::to_value(r).map_err(|e| format!("cannot serialise the result: {e}"))?;
+        if let Some(map) = v.as_object_mut() {
+            if let Some(s) = speedup {
+                map.insert(format!("speedup_vs_{first_threads}_threads"), s.into());
+            }
+            if cli.repeat > 1 {
+                map.insert("round".to_owned(), round.into());
+            }
+        }
+        println!("{v}");
+    } else {
+        println!(
+            "{}{:?} h/d {} threads {}: {} fluid + {} wall particles, {} steps in {:.2} s: {:.3e} particle-steps/s, {:.3e} pair evaluations/s, {:.1} neighbours, {:.0} B/particle (peak {:.0} MiB){}",
+            if cli.repeat > 1 { format!("round {round}: ") } else { String::new() },
+            r.precision,
+            r.h_ratio,
+            r.threads,
+            r.fluid_particles,
+            r.wall_particles,
+            r.steps,
+            r.wall_s,
+            r.particle_steps_per_s,
+            r.pair_evals_per_s,
+            r.neighbours_per_fluid,
+            r.bytes_per_particle,
+            r.peak_rss_mib,
+            speedup.map_or(String::new(), |s| format!(", speed-up {s:.2}"))
+        );
+        let st = &r.stages;
+        println!(
+            "  stages: neighbors {:.2} s ({} list builds {:.2} s), density {:.2} s, walls {:.2} s, forces {:.2} s, other {:.2} s",
+            st.neighbors_s,
+            r.list_builds,
+            st.list_builds_s,
+            st.density_s,
+            st.walls_s,
+            st.forces_s,
+            st.other_s
+        );
+    }
+    Ok(())
+}
+
+/// The median of `v` (the mean of the middle two for an even count; NaN when empty).
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+/// Prints, per thread count, the best and median particle-step and pair-evaluation rates
+/// over the rounds, and the speed-ups of the best over the first count's best and of the
+/// median over its median (a JSON line with `"summary": true` under `--json`).
+fn print_summary(cli: &ThroughputCli, rates: &[Vec<f64>], pair_rates: &[Vec<f64>]) {
+    let best = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+    let (b0, m0) = (best(&rates[0]), median(&rates[0]));
+    for (k, &threads) in cli.threads.iter().enumerate() {
+        let (b, m) = (best(&rates[k]), median(&rates[k]));
+        let (pb, pm) = (best(&pair_rates[k]), median(&pair_rates[k]));
+        if cli.json {
+            println!(
+                "{}",
+                serde_json::json!({
+                    "summary": true,
+                    "threads": threads,
+                    "rounds": cli.repeat,
+                    "best_particle_steps_per_s": b,
+                    "median_particle_steps_per_s": m,
+                    "best_pair_evals_per_s": pb,
+                    "median_pair_evals_per_s": pm,
+                    "best_speedup": b / b0,
+                    "median_speedup": m / m0,
+                })
+            );
         } else {
             println!(
-                "{:?} h/d {} threads {}: {} fluid + {} wall particles, {} steps in {:.2} s: {:.3e} particle-steps/s, {:.3e} pair evaluations/s, {:.1} neighbours, {:.0} B/particle (peak {:.0} MiB){}",
-                r.precision,
-                r.h_ratio,
-                r.threads,
-                r.fluid_particles,
-                r.wall_particles,
-                r.steps,
-                r.wall_s,
-                r.particle_steps_per_s,
-                r.pair_evals_per_s,
-                r.neighbours_per_fluid,
-                r.bytes_per_particle,
-                r.peak_rss_mib,
-                speedup.map_or(String::new(), |s| format!(", speed-up {s:.2}"))
-            );
-            let st = &r.stages;
-            println!(
-                "  stages: neighbors {:.2} s ({} list builds {:.2} s), density {:.2} s, walls {:.2} s, forces {:.2} s, other {:.2} s",
-                st.neighbors_s,
-                r.list_builds,
-                st.list_builds_s,
-                st.density_s,
-                st.walls_s,
-                st.forces_s,
-                st.other_s
+                "summary, {threads} threads over {} rounds: best {b:.3e} / median {m:.3e} particle-steps/s, best {pb:.3e} / median {pm:.3e} pair evaluations/s, speed-up of the best {:.2}, of the median {:.2}",
+                cli.repeat,
+                b / b0,
+                m / m0
             );
         }
     }
-    ExitCode::SUCCESS
 }
 
 fn main() -> ExitCode {
@@ -395,5 +475,17 @@ fn print_result(r: &CaseResult, format: Format) {
             r.steps,
             r.wall_s
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::median;
+
+    #[test]
+    fn median_of_odd_even_and_empty_counts() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(median(&[]).is_nan());
     }
 }
