@@ -26,11 +26,13 @@ use crate::grid::{CHUNK, ChunkScratch, ChunkedList};
 /// within the radius, so it is left out.
 ///
 /// Cost: one pass over `wide` with no branch on the distance test (every source is written
-/// and the cursor advances when it is kept, into an output sized for the wide list and then
-/// cut). On `n` threads the targets are split into `n` parts of equal wide pairs, each
-/// compacted into its own part of the output, and each part's kept pairs are then moved down
-/// next to the previous part's (a copy of `(n - 1) / n` of the list, about a tenth of the
-/// restriction's time). No allocation once the output has grown to the wide list's size.
+/// and the cursor advances when it is kept, into storage sized for the wide list). On `n >= 2`
+/// threads the targets are split into two halves of equal wide pairs: the first half is
+/// compacted backwards, so that its kept pairs end where the second half's begin, and the
+/// second forwards, so the two meet without a copy and the list starts where the first half's
+/// pairs do ([`Csr::parts_mut_at`]). With more threads each half is split again, and within a
+/// half each part's kept pairs are moved next to its neighbour's (a copy of a quarter of the
+/// list on four threads). No allocation once the storage has grown to the wide list's size.
 ///
 /// Errors: [`NeighborError::NonFinitePosition`] (the lowest such target);
 /// [`NeighborError::ListMismatch`] when `wide` has another number of targets than `targets`
@@ -151,6 +153,113 @@ impl<S: Space> Sets<'_, S> {
         at
     }
 
+    /// [`Sets::compact`] backwards: writes the kept sources of chunk `c` of `wide` into `out`
+    /// so that they end at `out`'s end, targets and each target's sources in reverse order
+    /// (so each target's sources end up ascending), and calls `start(at)` with the cursor
+    /// after each target, its start, last target first. Returns the new start of the
+    /// written pairs.
+    #[inline]
+    fn compact_back<D>(
+        &self,
+        chunk: &ChunkScratch,
+        c: usize,
+        disp: &D,
+        out: &mut [u32],
+        status: &mut Status,
+        mut start: impl FnMut(usize),
+    ) -> usize
+    where
+        D: Fn(S::Vector, S::Vector) -> S::Vector,
+    {
+        let mut at = out.len();
+        let mut rest = chunk.indices.as_slice();
+        for k in (0..chunk.counts.len()).rev() {
+            let n = chunk.counts[k] as usize;
+            if n != 0 {
+                let i = c * CHUNK + k;
+                let (head, mine) = rest.split_at(rest.len() - n);
+                rest = head;
+                let x = self.targets[i];
+                if !x.is_finite() {
+                    status.bad = status.bad.min(i);
+                }
+                for &j in mine.iter().rev() {
+                    let keep = self.inside(x, j, disp, &mut status.fits);
+                    // `at` never falls below 0: `out` holds at least the chunk's wide pairs.
+                    if let Some(slot) = out.get_mut(at.wrapping_sub(1)) {
+                        *slot = j;
+                    }
+                    at -= usize::from(keep);
+                }
+            }
+            start(at);
+        }
+        at
+    }
+
+    /// The chunk that halves the wide pairs of `chunks` (at least one chunk each side; every
+    /// chunk but the last is full, and the split is before the last) and the wide pairs
+    /// before it.
+    fn midpoint(wide: &ChunkedList, chunks: &core::ops::Range<usize>, pairs: usize) -> (usize, usize) {
+        let (mut mid, mut below) = (chunks.start, 0);
+        while mid + 1 < chunks.end && 2 * (below + wide.chunks[mid].indices.len()) <= pairs {
+            below += wide.chunks[mid].indices.len();
+            mid += 1;
+        }
+        let mid = mid.max(chunks.start + 1);
+        (mid, wide.chunks[chunks.start..mid].iter().map(|c| c.indices.len()).sum())
+    }
+
+    /// Compacts chunks `chunks` of `wide` into the back of `out` (which holds at least their
+    /// wide pairs) and writes each of their targets' start, relative to the front of `out`,
+    /// into `starts`; returns the number kept and what was wrong. The mirror of
+    /// [`Sets::compact_range`]: with `splits` > 0 the halves run on their own threads and the
+    /// left half's kept pairs are moved up next to the right half's.
+    #[allow(clippy::too_many_arguments)]
+    fn compact_range_back<D>(
+        &self,
+        wide: &ChunkedList,
+        chunks: core::ops::Range<usize>,
+        disp: &D,
+        out: &mut [u32],
+        starts: &mut [usize],
+        par: Par,
+        splits: u32,
+    ) -> (usize, Status)
+    where
+        D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
+    {
+        let pairs: usize = wide.chunks[chunks.clone()].iter().map(|c| c.indices.len()).sum();
+        if splits == 0 || chunks.len() < 2 || pairs < 2 * MIN_PAIRS_PER_PART {
+            let (mut at, mut t, mut status) = (out.len(), starts.len(), Status::default());
+            for c in chunks.rev() {
+                at = self.compact_back(&wide.chunks[c], c, disp, &mut out[..at], &mut status, |s| {
+                    t -= 1;
+                    starts[t] = s;
+                });
+            }
+            return (out.len() - at, status);
+        }
+        let (mid, left) = Self::midpoint(wide, &chunks, pairs);
+        let (out_l, out_r) = out.split_at_mut(left);
+        let (starts_l, starts_r) = starts.split_at_mut((mid - chunks.start) * CHUNK);
+        let ((kl, a), (kr, b)) = par.join(
+            || self.compact_range_back(wide, chunks.start..mid, disp, out_l, starts_l, par, splits - 1),
+            || self.compact_range_back(wide, mid..chunks.end, disp, out_r, starts_r, par, splits - 1),
+        );
+        // The left half's pairs sit at `left - kl..left`; they move up to end where the right
+        // half's begin.
+        let to = out.len() - kr - kl;
+        out.copy_within(left - kl..left, to);
+        for s in starts_l {
+            *s += to - (left - kl);
+        }
+        for s in starts_r {
+            *s += left;
+        }
+        (kl + kr, Status { fits: a.fits && b.fits, bad: a.bad.min(b.bad) })
+    }
+
     /// Compacts chunks `chunks` of `wide` into the front of `out` (which holds at least their
     /// wide pairs) and writes each of their targets' end, relative to the front, into `ends`;
     /// returns the number kept and what was wrong. With `splits` > 0 (and at least twice
@@ -183,15 +292,7 @@ impl<S: Space> Sets<'_, S> {
             }
             return (at, status);
         }
-        let (mut mid, mut below) = (chunks.start, 0);
-        while mid + 1 < chunks.end && 2 * (below + wide.chunks[mid].indices.len()) <= pairs {
-            below += wide.chunks[mid].indices.len();
-            mid += 1;
-        }
-        // At least one chunk to each side.
-        let mid = mid.max(chunks.start + 1);
-        let left: usize = wide.chunks[chunks.start..mid].iter().map(|c| c.indices.len()).sum();
-        // Every chunk but the last is full, and `mid` is before the last.
+        let (mid, left) = Self::midpoint(wide, &chunks, pairs);
         let (out_l, out_r) = out.split_at_mut(left);
         let (ends_l, ends_r) = ends.split_at_mut((mid - chunks.start) * CHUNK);
         let ((kl, a), (kr, b)) = par.join(
@@ -211,13 +312,12 @@ impl<S: Space> Sets<'_, S> {
     where
         D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
     {
-        let (offsets, indices) = out.parts_mut();
-        // Every entry but the first is written by the compaction.
+        let (offsets, indices) = out.parts_mut_at(0);
+        // Every entry is written by the compaction.
         offsets.resize(wide.targets + 1, 0);
-        offsets[0] = 0;
-        // Sized for every wide pair (grown, not cleared, so the steady state rewrites only
-        // what it keeps), then cut to the kept pairs. A growth reserves an eighth more, so that
-        // the slightly longer wide list of a later build does not allocate again.
+        // Storage for every wide pair (grown, never cleared or cut, so the steady state
+        // rewrites only what it keeps). A growth reserves an eighth more, so that the slightly
+        // longer wide list of a later build does not allocate again.
         let wide_pairs = wide.num_pairs();
         if indices.len() < wide_pairs {
             if indices.capacity() < wide_pairs {
@@ -225,11 +325,35 @@ impl<S: Space> Sets<'_, S> {
             }
             indices.resize(wide_pairs, 0);
         }
+        let indices = &mut indices[..wide_pairs];
         let splits = par.num_threads().next_power_of_two().trailing_zeros();
-        let (kept, status) =
-            self.compact_range(wide, 0..wide.chunks.len(), &disp, indices, &mut offsets[1..], par, splits);
-        indices.truncate(kept);
-        status
+        let all = 0..wide.chunks.len();
+        if splits == 0 || all.len() < 2 || wide_pairs < 2 * MIN_PAIRS_PER_PART {
+            offsets[0] = 0;
+            return self.compact_range(wide, all, &disp, indices, &mut offsets[1..], par, 0).1;
+        }
+        // The first half backwards, ending at the second half's start; the second forwards.
+        let (mid, left) = Self::midpoint(wide, &all, wide_pairs);
+        let (out_l, out_r) = indices.split_at_mut(left);
+        let (starts_l, rest) = offsets.split_at_mut(mid * CHUNK);
+        let (boundary, ends_r) = rest.split_at_mut(1);
+        let ((kl, a), (_, b)) = par.join(
+            || {
+                let (kl, a) = self.compact_range_back(wide, 0..mid, &disp, out_l, starts_l, par, splits - 1);
+                // Relative to the list's first pair, at `left - kl`.
+                for s in starts_l.iter_mut() {
+                    *s -= left - kl;
+                }
+                (kl, a)
+            },
+            || self.compact_range(wide, mid..all.end, &disp, out_r, ends_r, par, splits - 1),
+        );
+        boundary[0] = kl;
+        for e in ends_r {
+            *e += kl;
+        }
+        let _ = out.parts_mut_at(left - kl);
+        Status { fits: a.fits && b.fits, bad: a.bad.min(b.bad) }
     }
 }
 

@@ -345,6 +345,8 @@ fn restriction_of_a_large_set_equals_a_fresh_query() {
         pool.install(|| restrict_into::<S>(&wide, &moved, &moved, radius, &none, Par::Rayon, &mut list))
             .unwrap();
         assert_eq!(list, expected, "{threads} threads");
+        assert!(list.check(moved.len()), "{threads} threads");
+        assert!((0..list.num_targets()).all(|i| list.neighbors(i) == expected.neighbors(i)));
     }
 }
 
