@@ -57,6 +57,8 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
     let fluid = &f.sets[0];
     let viscous = f.eta > S::Real::ZERO;
     let artificial = f.alpha_ch > S::Real::ZERO;
+    // The common case (no artificial viscosity, one viscosity, no periodic axes) in blocks.
+    let blocked = !artificial && f.eta_field.is_empty() && !f.periodic.any();
     par.for_each_mut(acc, |i, a_out| {
         let x_i = f.targets[i];
         let m_i = fluid.mass[i];
@@ -70,6 +72,10 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
         let eta_i = if f.eta_field.is_empty() { S::Real::ONE } else { f.eta_field[i] };
         for (set_index, set) in f.sets.iter().enumerate() {
             let use_visc = viscous && set.viscous;
+            if blocked {
+                pair_blocks(f, set, x_i, pv_i, vv_i, v_i, use_visc, i, &mut a_p, &mut a_v);
+                continue;
+            }
             for &j in set.neighbors.neighbors(i) {
                 let j = j as usize;
                 let x_ij = f.periodic.displacement(x_i, set.pos[j]);
@@ -107,6 +113,64 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
         }
         *a_out = a;
     });
+}
+
+/// Neighbours per block of [`pair_blocks`].
+const BLOCK: usize = 32;
+
+/// The pressure and viscous sums of [`accelerations_into`] over the neighbours of `i` in
+/// `set`, without periodic axes, artificial viscosity or a viscosity field: each block of
+/// neighbours first has its pair factors computed in a loop without a sum (which the compiler
+/// can vectorise), then added in neighbour order, so the sums are bitwise those of the plain
+/// loop.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn pair_blocks<S: Space, K: Kernel<S>>(
+    f: &ForceInputs<'_, S, K>,
+    set: &SetView<'_, S>,
+    x_i: S::Vector,
+    pv_i: S::Real,
+    vv_i: S::Real,
+    v_i: S::Vector,
+    use_visc: bool,
+    i: usize,
+    a_p: &mut S::Vector,
+    a_v: &mut S::Vector,
+) {
+    let n = set.pos.len();
+    if n == 0 {
+        return;
+    }
+    let (pos, mass, density, pressure, vel) =
+        (&set.pos[..n], &set.mass[..n], &set.density[..n], &set.pressure[..n], &set.vel[..n]);
+    let mut x = [S::Vector::ZERO; BLOCK];
+    let mut r2s = [S::Real::ZERO; BLOCK];
+    let mut sp = [S::Real::ZERO; BLOCK];
+    let mut kv = [S::Real::ZERO; BLOCK];
+    for block in set.neighbors.neighbors(i).chunks(BLOCK) {
+        for (q, &j) in block.iter().enumerate() {
+            // In range for a valid list; the clamp lets the compiler drop the bounds checks.
+            let j = (j as usize).min(n - 1);
+            let x_ij = x_i - pos[j];
+            let r2 = x_ij.length_squared();
+            let fac = f.kernel.grad_factor(r2.sqrt());
+            let vol_j = mass[j] / density[j];
+            let vv_j = vol_j * vol_j;
+            x[q] = x_ij;
+            r2s[q] = r2;
+            sp[q] = (pv_i + pressure[j] * vv_j) * fac;
+            kv[q] = (vv_i + vv_j) * fac * r2 / (r2 + f.eps);
+        }
+        for (q, &j) in block.iter().enumerate() {
+            if r2s[q] == S::Real::ZERO {
+                continue;
+            }
+            *a_p += x[q] * sp[q];
+            if use_visc {
+                *a_v += (v_i - vel[(j as usize).min(n - 1)]) * kv[q];
+            }
+        }
+    }
 }
 
 /// The pair viscosity of [`ViscosityMean`](crate::ViscosityMean), Pa s.
@@ -147,6 +211,8 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
     par: Par,
     out: &mut [S::Real],
 ) {
+    // Without diffusion or periodic axes, in blocks (see `continuity_blocks`).
+    let blocked = diffusion.is_none() && !periodic.any();
     par.for_each_mut(out, |i, d| {
         let x_i = targets[i];
         // M_i is symmetric (`-sum_j V_j F_ij x_ij x_ij^T`): its upper triangle, row by row.
@@ -154,6 +220,10 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
         let mut g = S::Matrix::ZERO;
         let mut diffuse = S::Real::ZERO;
         for (k, (set, vel)) in sets.iter().enumerate() {
+            if blocked {
+                continuity_blocks(kernel, set, vel, x_i, target_vel[i], i, &mut upper, &mut g);
+                continue;
+            }
             for &j in set.neighbors.neighbors(i) {
                 let j = j as usize;
                 let x_ij = periodic.displacement(x_i, set.pos[j]);
@@ -201,6 +271,53 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
         }
         *d = -target_density[i] * div + diffusion.map_or(S::Real::ZERO, |(dhc, _)| dhc * diffuse);
     });
+}
+
+/// The moment-matrix and velocity-gradient sums of [`continuity_into`] over the neighbours of
+/// `i` in `set` (velocities `vel`), without periodic axes or diffusion: each block of
+/// neighbours first has its products formed in a loop without a sum (which the compiler can
+/// vectorise), then added in neighbour order, so the sums are bitwise those of the plain loop.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn continuity_blocks<S: Space, K: Kernel<S>>(
+    kernel: &K,
+    set: &SetView<'_, S>,
+    vel: &[S::Vector],
+    x_i: S::Vector,
+    v_i: S::Vector,
+    i: usize,
+    upper: &mut [S::Real; 6],
+    g: &mut S::Matrix,
+) {
+    let n = set.pos.len().min(vel.len());
+    if n == 0 {
+        return;
+    }
+    let (pos, mass, density, vel) = (&set.pos[..n], &set.mass[..n], &set.density[..n], &vel[..n]);
+    let mut xs = [S::Vector::ZERO; BLOCK];
+    let mut vgrads = [S::Vector::ZERO; BLOCK];
+    for block in set.neighbors.neighbors(i).chunks(BLOCK) {
+        for (q, &j) in block.iter().enumerate() {
+            // In range for a valid list; the clamp lets the compiler drop the bounds checks.
+            let j = (j as usize).min(n - 1);
+            let x_ij = x_i - pos[j];
+            let r2 = x_ij.length_squared();
+            let vol = mass[j] / density[j];
+            xs[q] = x_ij;
+            vgrads[q] = x_ij * (kernel.grad_factor(r2.sqrt()) * vol);
+        }
+        for (q, &j) in block.iter().enumerate() {
+            let (x_ij, vgrad) = (xs[q], vgrads[q]);
+            let mut e = 0;
+            for a in 0..S::DIM {
+                for b in a..S::DIM {
+                    upper[e] -= vgrad[a] * x_ij[b];
+                    e += 1;
+                }
+            }
+            *g = *g + S::Matrix::outer(vel[(j as usize).min(n - 1)] - v_i, vgrad);
+        }
+    }
 }
 
 /// The symmetric matrix whose upper triangle, row by row, is `upper` (the first
