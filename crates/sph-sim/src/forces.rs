@@ -407,3 +407,149 @@ pub(crate) fn viscous_eigenvalue<S: Space, K: Kernel<S>>(kernel: &K, spacing: f6
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sph_core::{D2, D3};
+    use sph_kernels::WendlandC2;
+
+    /// Particles jittered off a lattice of spacing 1 (h = 1.8, so lists span several blocks), a second set as a wall below them, and
+    /// brute-force lists within the support: the blocked sweeps (no periodic axes) against the
+    /// plain ones (the same displacements through a periodic box far larger than the set),
+    /// which must agree bitwise.
+    #[allow(clippy::too_many_lines)] // one scene, two sweeps, each compared
+    fn blocked_equals_plain<S: Space>() {
+        let h = S::Real::from_f64(1.8);
+        let kernel = WendlandC2::<S>::new(h).unwrap();
+        let support = kernel.support_radius();
+        let mut seed = 12_345u64;
+        let mut jitter = || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            S::Real::from_f64(((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.4)
+        };
+        let side = if S::DIM == 2 { 14 } else { 8 };
+        let mut fluid = lattice::cell_centred_lattice::<S>(S::Vector::ZERO, [side, side, side], S::Real::ONE);
+        for x in &mut fluid {
+            for k in 0..S::DIM {
+                x[k] += jitter();
+            }
+        }
+        let mut wall = lattice::cell_centred_lattice::<S>(S::Vector::ZERO, [side, side, 2], S::Real::ONE);
+        let up = S::DIM - 1;
+        for x in &mut wall {
+            x[up] -= S::Real::from_f64(2.0);
+        }
+        let list = |targets: &[S::Vector], sources: &[S::Vector]| {
+            let lists: Vec<Vec<u32>> = targets
+                .iter()
+                .map(|&x| {
+                    (0..sources.len() as u32)
+                        .filter(|&j| (x - sources[j as usize]).length() < support)
+                        .collect()
+                })
+                .collect();
+            Csr::from_lists(&lists)
+        };
+        let (ff, fw) = (list(&fluid, &fluid), list(&fluid, &wall));
+        assert!((0..fluid.len()).any(|i| ff.neighbors(i).len() > BLOCK), "a list spans blocks");
+        let n = fluid.len();
+        let real = |k: usize, a: f64, b: f64| S::Real::from_f64(a + b * ((k * 7919) % 101) as f64 / 101.0);
+        let vel: Vec<S::Vector> = (0..n)
+            .map(|k| {
+                let mut v = S::Vector::ZERO;
+                for a in 0..S::DIM {
+                    v[a] = real(k + a, -0.5, 1.0);
+                }
+                v
+            })
+            .collect();
+        let (mass, density, pressure): (Vec<_>, Vec<_>, Vec<_>) = (0..n)
+            .map(|k| (real(k, 1.0, 0.01), real(k + 3, 0.99, 0.02), real(k + 5, -10.0, 100.0)))
+            .collect();
+        let m = wall.len();
+        let wall_vel = vec![S::Vector::ZERO; m];
+        let (wall_mass, wall_density, wall_pressure): (Vec<_>, Vec<_>, Vec<_>) =
+            (0..m).map(|k| (real(k, 1.0, 0.01), real(k + 1, 0.99, 0.02), real(k + 2, 0.0, 50.0))).collect();
+        let sets = [
+            SetView {
+                pos: &fluid,
+                vel: &vel,
+                mass: &mass,
+                density: &density,
+                pressure: &pressure,
+                neighbors: &ff,
+                viscous: true,
+            },
+            SetView {
+                pos: &wall,
+                vel: &wall_vel,
+                mass: &wall_mass,
+                density: &wall_density,
+                pressure: &wall_pressure,
+                neighbors: &fw,
+                viscous: true,
+            },
+        ];
+        let huge = Periodicity::<S>::new(
+            S::Vector::splat(S::Real::from_f64(-1e6)),
+            S::Vector::splat(S::Real::from_f64(2e6)),
+            [true; 3],
+        )
+        .unwrap();
+        let accelerations = |periodic: &Periodicity<S>| {
+            let inputs = ForceInputs {
+                kernel: &kernel,
+                periodic,
+                targets: &fluid,
+                sets: &sets,
+                eta: S::Real::from_f64(0.1),
+                eta_field: &[],
+                mean: crate::ViscosityMean::default(),
+                eps: S::Real::from_f64(0.01) * h * h,
+                alpha_ch: S::Real::ZERO,
+                pressure_factor: S::Real::ONE,
+                gravity: S::Vector::ZERO,
+                external: &[],
+            };
+            let mut acc = vec![S::Vector::ZERO; n];
+            accelerations_into(&inputs, Par::Seq, &mut acc);
+            acc
+        };
+        let continuity = |periodic: &Periodicity<S>| {
+            let mut drho = vec![S::Real::ZERO; n];
+            let with_vel = [(sets[0], &vel[..]), (sets[1], &wall_vel[..])];
+            continuity_into(
+                &kernel,
+                periodic,
+                &fluid,
+                &vel,
+                &density,
+                &with_vel,
+                Some(1e6),
+                None,
+                Par::Seq,
+                &mut drho,
+            );
+            drho
+        };
+        let bits = |v: &[S::Vector]| -> Vec<u64> {
+            v.iter().flat_map(|x| (0..S::DIM).map(|k| x[k].to_f64().to_bits()).collect::<Vec<_>>()).collect()
+        };
+        let (blocked, plain) = (accelerations(&Periodicity::none()), accelerations(&huge));
+        assert!(blocked.iter().all(|a| a.is_finite() && a.length() > S::Real::ZERO));
+        let first_difference = |a: &[u64], b: &[u64]| a.iter().zip(b).position(|(x, y)| x != y);
+        assert_eq!(first_difference(&bits(&blocked), &bits(&plain)), None, "accelerations, {}", S::NAME);
+        let (blocked, plain) = (continuity(&Periodicity::none()), continuity(&huge));
+        assert!(blocked.iter().any(|d| *d != S::Real::ZERO));
+        let bits: fn(&[S::Real]) -> Vec<u64> = |v| v.iter().map(|x| x.to_f64().to_bits()).collect();
+        assert_eq!(first_difference(&bits(&blocked), &bits(&plain)), None, "continuity, {}", S::NAME);
+    }
+
+    #[test]
+    fn blocked_pair_sweeps_equal_the_plain_ones_bitwise() {
+        blocked_equals_plain::<D2<f64>>();
+        blocked_equals_plain::<D3<f32>>();
+        blocked_equals_plain::<D3<f64>>();
+    }
+}
