@@ -57,8 +57,8 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
     let fluid = &f.sets[0];
     let viscous = f.eta > S::Real::ZERO;
     let artificial = f.alpha_ch > S::Real::ZERO;
-    // The common case (no artificial viscosity, one viscosity, no periodic axes) in blocks.
-    let blocked = !artificial && f.eta_field.is_empty() && !f.periodic.any();
+    // Without periodic axes in blocks (see `pair_blocks`).
+    let blocked = !f.periodic.any();
     par.for_each_mut(acc, |i, a_out| {
         let x_i = f.targets[i];
         let m_i = fluid.mass[i];
@@ -73,7 +73,11 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
         for (set_index, set) in f.sets.iter().enumerate() {
             let use_visc = viscous && set.viscous;
             if blocked {
-                pair_blocks(f, set, x_i, pv_i, vv_i, v_i, use_visc, i, &mut a_p, &mut a_v);
+                let me =
+                    Receiver { i, x: x_i, v: v_i, pv: pv_i, vv: vv_i, eta: eta_i, density: fluid.density[i] };
+                let mut sums = [a_p, a_v, a_av];
+                pair_blocks(f, set, set_index, &me, use_visc, &mut sums);
+                [a_p, a_v, a_av] = sums;
                 continue;
             }
             for &j in set.neighbors.neighbors(i) {
@@ -118,24 +122,33 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
 /// Neighbours per block of [`pair_blocks`].
 const BLOCK: usize = 32;
 
-/// The pressure and viscous sums of [`accelerations_into`] over the neighbours of `i` in
-/// `set`, without periodic axes, artificial viscosity or a viscosity field: each block of
+/// What the pair sums of [`accelerations_into`] need of the receiving particle `i`.
+struct Receiver<S: Space> {
+    i: usize,
+    x: S::Vector,
+    v: S::Vector,
+    /// `p_i V_i^2`.
+    pv: S::Real,
+    /// `V_i^2`.
+    vv: S::Real,
+    /// Its viscosity (1 without a viscosity field).
+    eta: S::Real,
+    density: S::Real,
+}
+
+/// The pressure, viscous and artificial-viscosity sums of [`accelerations_into`] over the
+/// neighbours of `me` in `set` (index `set_index`), without periodic axes: each block of
 /// neighbours first has its pair factors computed in a loop without a sum (which the compiler
-/// can vectorise), then added in neighbour order, so the sums are bitwise those of the plain
-/// loop.
-#[allow(clippy::too_many_arguments)]
+/// can vectorise), then added in neighbour order with the same operations, so the sums are
+/// bitwise those of the plain loop. `sums` holds the pressure, viscous and artificial sums.
 #[inline]
 fn pair_blocks<S: Space, K: Kernel<S>>(
     f: &ForceInputs<'_, S, K>,
     set: &SetView<'_, S>,
-    x_i: S::Vector,
-    pv_i: S::Real,
-    vv_i: S::Real,
-    v_i: S::Vector,
+    set_index: usize,
+    me: &Receiver<S>,
     use_visc: bool,
-    i: usize,
-    a_p: &mut S::Vector,
-    a_v: &mut S::Vector,
+    sums: &mut [S::Vector; 3],
 ) {
     let n = set.pos.len();
     if n == 0 {
@@ -143,31 +156,53 @@ fn pair_blocks<S: Space, K: Kernel<S>>(
     }
     let (pos, mass, density, pressure, vel) =
         (&set.pos[..n], &set.mass[..n], &set.density[..n], &set.pressure[..n], &set.vel[..n]);
+    let artificial = f.alpha_ch > S::Real::ZERO;
+    let field = !f.eta_field.is_empty();
+    // The fluid's own viscosities (walls take the receiving particle's).
+    let etas = if field && set_index == 0 { &f.eta_field[..n] } else { &[][..] };
     let mut x = [S::Vector::ZERO; BLOCK];
     let mut r2s = [S::Real::ZERO; BLOCK];
     let mut sp = [S::Real::ZERO; BLOCK];
     let mut kv = [S::Real::ZERO; BLOCK];
-    for block in set.neighbors.neighbors(i).chunks(BLOCK) {
+    let mut av = [S::Real::ZERO; BLOCK];
+    let mut approach = [false; BLOCK];
+    for block in set.neighbors.neighbors(me.i).chunks(BLOCK) {
         for (q, &j) in block.iter().enumerate() {
             // In range for a valid list; the clamp lets the compiler drop the bounds checks.
             let j = (j as usize).min(n - 1);
-            let x_ij = x_i - pos[j];
+            let x_ij = me.x - pos[j];
             let r2 = x_ij.length_squared();
             let fac = f.kernel.grad_factor(r2.sqrt());
             let vol_j = mass[j] / density[j];
             let vv_j = vol_j * vol_j;
             x[q] = x_ij;
             r2s[q] = r2;
-            sp[q] = (pv_i + pressure[j] * vv_j) * fac;
-            kv[q] = (vv_i + vv_j) * fac * r2 / (r2 + f.eps);
+            sp[q] = (me.pv + pressure[j] * vv_j) * fac;
+            let mut k = (me.vv + vv_j) * fac * r2 / (r2 + f.eps);
+            if field {
+                let eta_j = if etas.is_empty() { me.eta } else { etas[j.min(etas.len() - 1)] };
+                k *= pair_viscosity(f.mean, me.eta, eta_j);
+            }
+            kv[q] = k;
+            if artificial {
+                let vx = (me.v - vel[j]).dot(x_ij);
+                // Pi_ij = -alpha c h (v_ij . x_ij) / (rho_mean (r^2 + 0.01 h^2)) >= 0.
+                let rho_mean = (me.density + density[j]) * S::Real::HALF;
+                let pi = -(f.alpha_ch * vx) / (rho_mean * (r2 + f.eps));
+                av[q] = mass[j] * pi * fac;
+                approach[q] = vx < S::Real::ZERO;
+            }
         }
         for (q, &j) in block.iter().enumerate() {
             if r2s[q] == S::Real::ZERO {
                 continue;
             }
-            *a_p += x[q] * sp[q];
+            sums[0] += x[q] * sp[q];
             if use_visc {
-                *a_v += (v_i - vel[(j as usize).min(n - 1)]) * kv[q];
+                sums[1] += (me.v - vel[(j as usize).min(n - 1)]) * kv[q];
+            }
+            if artificial && approach[q] {
+                sums[2] += x[q] * av[q];
             }
         }
     }
@@ -497,17 +532,19 @@ mod tests {
             [true; 3],
         )
         .unwrap();
-        let accelerations = |periodic: &Periodicity<S>| {
+        // A viscosity field spanning three decades, as a Bingham fluid's does.
+        let field: Vec<S::Real> = (0..n).map(|k| real(k + 11, 0.1, 100.0)).collect();
+        let accelerations = |periodic: &Periodicity<S>, eta_field: &[S::Real], alpha: f64| {
             let inputs = ForceInputs {
                 kernel: &kernel,
                 periodic,
                 targets: &fluid,
                 sets: &sets,
                 eta: S::Real::from_f64(0.1),
-                eta_field: &[],
+                eta_field,
                 mean: crate::ViscosityMean::default(),
                 eps: S::Real::from_f64(0.01) * h * h,
-                alpha_ch: S::Real::ZERO,
+                alpha_ch: S::Real::from_f64(alpha),
                 pressure_factor: S::Real::ONE,
                 gravity: S::Vector::ZERO,
                 external: &[],
@@ -536,10 +573,19 @@ mod tests {
         let bits = |v: &[S::Vector]| -> Vec<u64> {
             v.iter().flat_map(|x| (0..S::DIM).map(|k| x[k].to_f64().to_bits()).collect::<Vec<_>>()).collect()
         };
-        let (blocked, plain) = (accelerations(&Periodicity::none()), accelerations(&huge));
-        assert!(blocked.iter().all(|a| a.is_finite() && a.length() > S::Real::ZERO));
         let first_difference = |a: &[u64], b: &[u64]| a.iter().zip(b).position(|(x, y)| x != y);
-        assert_eq!(first_difference(&bits(&blocked), &bits(&plain)), None, "accelerations, {}", S::NAME);
+        // One viscosity; a viscosity field with artificial viscosity.
+        for (eta_field, alpha) in [(&[][..], 0.0), (&field[..], 0.5)] {
+            let blocked = accelerations(&Periodicity::none(), eta_field, alpha);
+            let plain = accelerations(&huge, eta_field, alpha);
+            assert!(blocked.iter().all(|a| a.is_finite() && a.length() > S::Real::ZERO));
+            assert_eq!(
+                first_difference(&bits(&blocked), &bits(&plain)),
+                None,
+                "accelerations, {}, alpha {alpha}",
+                S::NAME
+            );
+        }
         let (blocked, plain) = (continuity(&Periodicity::none()), continuity(&huge));
         assert!(blocked.iter().any(|d| *d != S::Real::ZERO));
         let bits: fn(&[S::Real]) -> Vec<u64> = |v| v.iter().map(|x| x.to_f64().to_bits()).collect();
