@@ -76,7 +76,20 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
                 let me =
                     Receiver { i, x: x_i, v: v_i, pv: pv_i, vv: vv_i, eta: eta_i, density: fluid.density[i] };
                 let mut sums = [a_p, a_v, a_av];
-                pair_blocks(f, set, set_index, &me, use_visc, &mut sums);
+                match (f.eta_field.is_empty(), artificial) {
+                    (true, false) => {
+                        pair_blocks::<S, K, false, false>(f, set, set_index, &me, use_visc, &mut sums)
+                    }
+                    (true, true) => {
+                        pair_blocks::<S, K, false, true>(f, set, set_index, &me, use_visc, &mut sums)
+                    }
+                    (false, false) => {
+                        pair_blocks::<S, K, true, false>(f, set, set_index, &me, use_visc, &mut sums)
+                    }
+                    (false, true) => {
+                        pair_blocks::<S, K, true, true>(f, set, set_index, &me, use_visc, &mut sums)
+                    }
+                }
                 [a_p, a_v, a_av] = sums;
                 continue;
             }
@@ -141,8 +154,10 @@ struct Receiver<S: Space> {
 /// neighbours first has its pair factors computed in a loop without a sum (which the compiler
 /// can vectorise), then added in neighbour order with the same operations, so the sums are
 /// bitwise those of the plain loop. `sums` holds the pressure, viscous and artificial sums.
+/// `FIELD`: a viscosity field; `ARTIFICIAL`: artificial viscosity on (compiled apart, so
+/// the common case carries neither).
 #[inline]
-fn pair_blocks<S: Space, K: Kernel<S>>(
+fn pair_blocks<S: Space, K: Kernel<S>, const FIELD: bool, const ARTIFICIAL: bool>(
     f: &ForceInputs<'_, S, K>,
     set: &SetView<'_, S>,
     set_index: usize,
@@ -156,8 +171,7 @@ fn pair_blocks<S: Space, K: Kernel<S>>(
     }
     let (pos, mass, density, pressure, vel) =
         (&set.pos[..n], &set.mass[..n], &set.density[..n], &set.pressure[..n], &set.vel[..n]);
-    let artificial = f.alpha_ch > S::Real::ZERO;
-    let field = !f.eta_field.is_empty();
+    let (artificial, field) = (ARTIFICIAL, FIELD);
     // The fluid's own viscosities (walls take the receiving particle's).
     let etas = if field && set_index == 0 { &f.eta_field[..n] } else { &[][..] };
     let mut x = [S::Vector::ZERO; BLOCK];
