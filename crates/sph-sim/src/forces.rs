@@ -78,16 +78,16 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
                 let mut sums = [a_p, a_v, a_av];
                 match (f.eta_field.is_empty(), artificial) {
                     (true, false) => {
-                        pair_blocks::<S, K, false, false>(f, set, set_index, &me, use_visc, &mut sums)
+                        pair_blocks::<S, K, false, false>(f, set, set_index, &me, use_visc, &mut sums);
                     }
                     (true, true) => {
-                        pair_blocks::<S, K, false, true>(f, set, set_index, &me, use_visc, &mut sums)
+                        pair_blocks::<S, K, false, true>(f, set, set_index, &me, use_visc, &mut sums);
                     }
                     (false, false) => {
-                        pair_blocks::<S, K, true, false>(f, set, set_index, &me, use_visc, &mut sums)
+                        pair_blocks::<S, K, true, false>(f, set, set_index, &me, use_visc, &mut sums);
                     }
                     (false, true) => {
-                        pair_blocks::<S, K, true, true>(f, set, set_index, &me, use_visc, &mut sums)
+                        pair_blocks::<S, K, true, true>(f, set, set_index, &me, use_visc, &mut sums);
                     }
                 }
                 [a_p, a_v, a_av] = sums;
