@@ -54,76 +54,50 @@ pub(crate) fn accelerations_into<S: Space, K: Kernel<S>>(
     par: Par,
     acc: &mut [S::Vector],
 ) {
+    // The displacement's periodic test hoisted out of the pair loop.
+    if f.periodic.any() {
+        accelerations_with(f, par, acc, |a, b| f.periodic.displacement(a, b));
+    } else {
+        accelerations_with(f, par, acc, |a, b| a - b);
+    }
+}
+
+/// [`accelerations_into`] with the displacement `disp` (`x_i - x_j`, minimum image on
+/// periodic axes).
+fn accelerations_with<S, K, D>(f: &ForceInputs<'_, S, K>, par: Par, acc: &mut [S::Vector], disp: D)
+where
+    S: Space,
+    K: Kernel<S>,
+    D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
+{
     let fluid = &f.sets[0];
     let viscous = f.eta > S::Real::ZERO;
     let artificial = f.alpha_ch > S::Real::ZERO;
-    // Without periodic axes in blocks (see `pair_blocks`).
-    let blocked = !f.periodic.any();
     par.for_each_mut(acc, |i, a_out| {
-        let x_i = f.targets[i];
         let m_i = fluid.mass[i];
-        let v_i = fluid.vel[i];
         let vol_i = m_i / fluid.density[i];
-        let pv_i = fluid.pressure[i] * vol_i * vol_i;
-        let vv_i = vol_i * vol_i;
-        let mut a_p = S::Vector::ZERO;
-        let mut a_v = S::Vector::ZERO;
-        let mut a_av = S::Vector::ZERO;
-        let eta_i = if f.eta_field.is_empty() { S::Real::ONE } else { f.eta_field[i] };
+        let me = Receiver {
+            i,
+            x: f.targets[i],
+            v: fluid.vel[i],
+            pv: fluid.pressure[i] * vol_i * vol_i,
+            vv: vol_i * vol_i,
+            eta: if f.eta_field.is_empty() { S::Real::ONE } else { f.eta_field[i] },
+            density: fluid.density[i],
+        };
+        // The pressure, viscous and artificial-viscosity sums.
+        let mut sums = [S::Vector::ZERO; 3];
         for (set_index, set) in f.sets.iter().enumerate() {
             let use_visc = viscous && set.viscous;
-            if blocked {
-                let me =
-                    Receiver { i, x: x_i, v: v_i, pv: pv_i, vv: vv_i, eta: eta_i, density: fluid.density[i] };
-                let mut sums = [a_p, a_v, a_av];
-                match (f.eta_field.is_empty(), artificial) {
-                    (true, false) => {
-                        pair_blocks::<S, K, false, false>(f, set, set_index, &me, use_visc, &mut sums);
-                    }
-                    (true, true) => {
-                        pair_blocks::<S, K, false, true>(f, set, set_index, &me, use_visc, &mut sums);
-                    }
-                    (false, false) => {
-                        pair_blocks::<S, K, true, false>(f, set, set_index, &me, use_visc, &mut sums);
-                    }
-                    (false, true) => {
-                        pair_blocks::<S, K, true, true>(f, set, set_index, &me, use_visc, &mut sums);
-                    }
-                }
-                [a_p, a_v, a_av] = sums;
-                continue;
-            }
-            for &j in set.neighbors.neighbors(i) {
-                let j = j as usize;
-                let x_ij = f.periodic.displacement(x_i, set.pos[j]);
-                let r2 = x_ij.length_squared();
-                if r2 == S::Real::ZERO {
-                    continue;
-                }
-                let fac = f.kernel.grad_factor(r2.sqrt());
-                let vol_j = set.mass[j] / set.density[j];
-                let vv_j = vol_j * vol_j;
-                a_p += x_ij * ((pv_i + set.pressure[j] * vv_j) * fac);
-                if use_visc {
-                    let mut k = (vv_i + vv_j) * fac * r2 / (r2 + f.eps);
-                    if !f.eta_field.is_empty() {
-                        // Walls take the receiving particle's viscosity.
-                        let eta_j = if set_index == 0 { f.eta_field[j] } else { eta_i };
-                        k *= pair_viscosity(f.mean, eta_i, eta_j);
-                    }
-                    a_v += (v_i - set.vel[j]) * k;
-                }
-                if artificial {
-                    let vx = (v_i - set.vel[j]).dot(x_ij);
-                    if vx < S::Real::ZERO {
-                        // Pi_ij = -alpha c h (v_ij . x_ij) / (rho_mean (r^2 + 0.01 h^2)) >= 0.
-                        let rho_mean = (fluid.density[i] + set.density[j]) * S::Real::HALF;
-                        let pi = -(f.alpha_ch * vx) / (rho_mean * (r2 + f.eps));
-                        a_av += x_ij * (set.mass[j] * pi * fac);
-                    }
-                }
+            let args = (set, set_index, &me, use_visc, &disp);
+            match (f.eta_field.is_empty(), artificial) {
+                (true, false) => pair_blocks::<S, K, D, false, false>(f, args, &mut sums),
+                (true, true) => pair_blocks::<S, K, D, false, true>(f, args, &mut sums),
+                (false, false) => pair_blocks::<S, K, D, true, false>(f, args, &mut sums),
+                (false, true) => pair_blocks::<S, K, D, true, true>(f, args, &mut sums),
             }
         }
+        let [a_p, a_v, a_av] = sums;
         let mut a = (a_v * f.eta - a_p * f.pressure_factor) / m_i - a_av + f.gravity;
         if !f.external.is_empty() {
             a += f.external[i] / m_i;
@@ -150,21 +124,23 @@ struct Receiver<S: Space> {
 }
 
 /// The pressure, viscous and artificial-viscosity sums of [`accelerations_into`] over the
-/// neighbours of `me` in `set` (index `set_index`), without periodic axes: each block of
-/// neighbours first has its pair factors computed in a loop without a sum (which the compiler
-/// can vectorise), then added in neighbour order with the same operations, so the sums are
-/// bitwise those of the plain loop. `sums` holds the pressure, viscous and artificial sums.
-/// `FIELD`: a viscosity field; `ARTIFICIAL`: artificial viscosity on (compiled apart, so
-/// the common case carries neither).
+/// neighbours of `me` in `set` (index `set_index`), with the displacement `disp`: each block
+/// of neighbours first has its pair factors computed in a loop without a sum (which the
+/// compiler vectorises where `disp` lets it, i.e. without periodic axes), then added in
+/// neighbour order, so each sum adds the same terms in the same order as a plain pair loop.
+/// `sums` holds the pressure, viscous and artificial sums. `FIELD`: a viscosity field;
+/// `ARTIFICIAL`: artificial viscosity on (compiled apart, so the common case carries
+/// neither). Pairs at zero distance are skipped.
 #[inline]
-fn pair_blocks<S: Space, K: Kernel<S>, const FIELD: bool, const ARTIFICIAL: bool>(
+fn pair_blocks<S, K, D, const FIELD: bool, const ARTIFICIAL: bool>(
     f: &ForceInputs<'_, S, K>,
-    set: &SetView<'_, S>,
-    set_index: usize,
-    me: &Receiver<S>,
-    use_visc: bool,
+    (set, set_index, me, use_visc, disp): (&SetView<'_, S>, usize, &Receiver<S>, bool, &D),
     sums: &mut [S::Vector; 3],
-) {
+) where
+    S: Space,
+    K: Kernel<S>,
+    D: Fn(S::Vector, S::Vector) -> S::Vector,
+{
     let n = set.pos.len();
     if n == 0 {
         return;
@@ -184,7 +160,7 @@ fn pair_blocks<S: Space, K: Kernel<S>, const FIELD: bool, const ARTIFICIAL: bool
         for (q, &j) in block.iter().enumerate() {
             // In range for a valid list; the clamp lets the compiler drop the bounds checks.
             let j = (j as usize).min(n - 1);
-            let x_ij = me.x - pos[j];
+            let x_ij = disp(me.x, pos[j]);
             let r2 = x_ij.length_squared();
             let fac = f.kernel.grad_factor(r2.sqrt());
             let vol_j = mass[j] / density[j];
@@ -463,10 +439,63 @@ mod tests {
     use sph_core::{D2, D3};
     use sph_kernels::WendlandC2;
 
-    /// Particles jittered off a lattice of spacing 1 (h = 1.8, so lists span several blocks), a second set as a wall below them, and
-    /// brute-force lists within the support: the blocked sweeps (no periodic axes) against the
-    /// plain ones (the same displacements through a periodic box far larger than the set),
-    /// which must agree bitwise.
+    /// The accelerations as one plain loop over each particle's neighbours (the form before the
+    /// blocks): the reference the blocked sweep must equal bitwise.
+    fn reference_accelerations<S: Space, K: Kernel<S>>(f: &ForceInputs<'_, S, K>) -> Vec<S::Vector> {
+        let fluid = &f.sets[0];
+        let viscous = f.eta > S::Real::ZERO;
+        let artificial = f.alpha_ch > S::Real::ZERO;
+        (0..f.targets.len())
+            .map(|i| {
+                let x_i = f.targets[i];
+                let m_i = fluid.mass[i];
+                let v_i = fluid.vel[i];
+                let vol_i = m_i / fluid.density[i];
+                let pv_i = fluid.pressure[i] * vol_i * vol_i;
+                let vv_i = vol_i * vol_i;
+                let (mut a_p, mut a_v, mut a_av) = (S::Vector::ZERO, S::Vector::ZERO, S::Vector::ZERO);
+                let eta_i = if f.eta_field.is_empty() { S::Real::ONE } else { f.eta_field[i] };
+                for (set_index, set) in f.sets.iter().enumerate() {
+                    for &j in set.neighbors.neighbors(i) {
+                        let j = j as usize;
+                        let x_ij = f.periodic.displacement(x_i, set.pos[j]);
+                        let r2 = x_ij.length_squared();
+                        if r2 == S::Real::ZERO {
+                            continue;
+                        }
+                        let fac = f.kernel.grad_factor(r2.sqrt());
+                        let vol_j = set.mass[j] / set.density[j];
+                        let vv_j = vol_j * vol_j;
+                        a_p += x_ij * ((pv_i + set.pressure[j] * vv_j) * fac);
+                        if viscous && set.viscous {
+                            let mut k = (vv_i + vv_j) * fac * r2 / (r2 + f.eps);
+                            if !f.eta_field.is_empty() {
+                                let eta_j = if set_index == 0 { f.eta_field[j] } else { eta_i };
+                                k *= pair_viscosity(f.mean, eta_i, eta_j);
+                            }
+                            a_v += (v_i - set.vel[j]) * k;
+                        }
+                        if artificial {
+                            let vx = (v_i - set.vel[j]).dot(x_ij);
+                            if vx < S::Real::ZERO {
+                                let rho_mean = (fluid.density[i] + set.density[j]) * S::Real::HALF;
+                                let pi = -(f.alpha_ch * vx) / (rho_mean * (r2 + f.eps));
+                                a_av += x_ij * (set.mass[j] * pi * fac);
+                            }
+                        }
+                    }
+                }
+                (a_v * f.eta - a_p * f.pressure_factor) / m_i - a_av + f.gravity
+            })
+            .collect()
+    }
+
+    /// Particles jittered off a lattice of spacing 1 (h = 1.8, so lists span several blocks),
+    /// a second set as a wall below them, and brute-force lists within the support: the blocked
+    /// accelerations against the plain reference loop, without periodic axes and through a
+    /// periodic box far larger than the set (the same displacements), and the blocked
+    /// continuity sweep (no periodic axes) against its plain loop (the periodic box); all must
+    /// agree bitwise.
     #[allow(clippy::too_many_lines)] // one scene, two sweeps, each compared
     fn blocked_equals_plain<S: Space>() {
         let h = S::Real::from_f64(1.8);
@@ -565,7 +594,7 @@ mod tests {
             };
             let mut acc = vec![S::Vector::ZERO; n];
             accelerations_into(&inputs, Par::Seq, &mut acc);
-            acc
+            (acc, reference_accelerations(&inputs))
         };
         let continuity = |periodic: &Periodicity<S>| {
             let mut drho = vec![S::Real::ZERO; n];
@@ -590,15 +619,17 @@ mod tests {
         let first_difference = |a: &[u64], b: &[u64]| a.iter().zip(b).position(|(x, y)| x != y);
         // One viscosity; a viscosity field with artificial viscosity.
         for (eta_field, alpha) in [(&[][..], 0.0), (&field[..], 0.5)] {
-            let blocked = accelerations(&Periodicity::none(), eta_field, alpha);
-            let plain = accelerations(&huge, eta_field, alpha);
-            assert!(blocked.iter().all(|a| a.is_finite() && a.length() > S::Real::ZERO));
-            assert_eq!(
-                first_difference(&bits(&blocked), &bits(&plain)),
-                None,
-                "accelerations, {}, alpha {alpha}",
-                S::NAME
-            );
+            for periodic in [&Periodicity::none(), &huge] {
+                let (blocked, plain) = accelerations(periodic, eta_field, alpha);
+                assert!(blocked.iter().all(|a| a.is_finite() && a.length() > S::Real::ZERO));
+                assert_eq!(
+                    first_difference(&bits(&blocked), &bits(&plain)),
+                    None,
+                    "accelerations, {}, alpha {alpha}, periodic {}",
+                    S::NAME,
+                    periodic.any()
+                );
+            }
         }
         let (blocked, plain) = (continuity(&Periodicity::none()), continuity(&huge));
         assert!(blocked.iter().any(|d| *d != S::Real::ZERO));
