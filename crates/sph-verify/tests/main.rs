@@ -176,3 +176,20 @@ fn the_pareto_runner_writes_its_csv_and_plot_and_implicit_viscosity_wins_the_bin
     assert_eq!(&png[1..4], b"PNG");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A runner whose standard output is closed before it writes (piped into `head`) ends with
+/// status 141, as a process stopped by `SIGPIPE`, without a panic message.
+#[test]
+fn a_closed_standard_output_ends_the_runner_quietly() {
+    // A pipe whose reading end is closed before the runner starts: every write fails.
+    let (reader, writer) = std::io::pipe().expect("a pipe");
+    drop(reader);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sph-verify"))
+        .arg("--list")
+        .stdout(writer)
+        .output()
+        .expect("the runner runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(141), "{stderr}");
+}

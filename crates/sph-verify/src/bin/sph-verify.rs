@@ -8,6 +8,22 @@
 
 use std::process::ExitCode;
 
+/// `println!` that ends the process when standard output is closed (the runner piped into
+/// `head`) instead of panicking: exit status 141, as a process stopped by `SIGPIPE`, so that a
+/// truncated run does not read as a passed one; 1 for any other write error.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout().lock(), $($arg)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(141);
+            }
+            eprintln!("error: cannot write the output: {e}");
+            std::process::exit(1);
+        }
+    }};
+}
+
 use clap::Parser;
 use sph_verify::throughput::{Precision, ThroughputOptions, throughput};
 use sph_verify::{Case, CaseResult, RunOptions, registry, run_case, stress_registry};
@@ -148,16 +164,22 @@ fn pareto_main(args: &[String]) -> ExitCode {
         cases.extend(ParetoCase::ALL);
     }
     if !cli.json {
-        println!(
+        out!(
             "{:<20} {:<36} {:>5} {:>9} {:>9} {:>9} {:>10}",
-            "case", "scheme", "res", "particles", "steps", "wall_s", "error"
+            "case",
+            "scheme",
+            "res",
+            "particles",
+            "steps",
+            "wall_s",
+            "error"
         );
     }
     let mut points = Vec::new();
     for case in cases {
         let mut done = run_case(case, cli.quick, |p| {
             if !cli.json {
-                println!(
+                out!(
                     "{:<20} {:<36} {:>5} {:>9} {:>9} {:>9.3} {:>10.3e}{}",
                     p.case.name(),
                     p.scheme,
@@ -173,7 +195,7 @@ fn pareto_main(args: &[String]) -> ExitCode {
         if cli.json {
             for p in &done {
                 match serde_json::to_string(p) {
-                    Ok(line) => println!("{line}"),
+                    Ok(line) => out!("{line}"),
                     Err(e) => eprintln!("error: {e}"),
                 }
             }
@@ -189,9 +211,9 @@ fn write_pareto(out: &std::path::Path, points: &[sph_verify::pareto::ParetoPoint
     match sph_verify::pareto::write_outputs(out, points) {
         Ok(paths) => {
             if front {
-                println!("Pareto front (per case):");
+                out!("Pareto front (per case):");
                 for p in points.iter().filter(|p| p.pareto) {
-                    println!(
+                    out!(
                         "  {:<20} {:<36} res {:>3}: {:.3} s, error {:.3e}",
                         p.case.name(),
                         p.scheme,
@@ -202,7 +224,7 @@ fn write_pareto(out: &std::path::Path, points: &[sph_verify::pareto::ParetoPoint
                 }
             }
             for path in paths {
-                println!("wrote {}", path.display());
+                out!("wrote {}", path.display());
             }
             ExitCode::SUCCESS
         }
@@ -284,9 +306,9 @@ fn print_run(
                 map.insert("round".to_owned(), round.into());
             }
         }
-        println!("{v}");
+        out!("{v}");
     } else {
-        println!(
+        out!(
             "{}{:?} h/d {} threads {}: {} fluid + {} wall particles, {} steps in {:.2} s: {:.3e} particle-steps/s, {:.3e} pair evaluations/s, {:.1} neighbours, {:.0} B/particle (peak {:.0} MiB){}",
             if cli.repeat > 1 { format!("round {round}: ") } else { String::new() },
             r.precision,
@@ -304,7 +326,7 @@ fn print_run(
             speedup.map_or(String::new(), |s| format!(", speed-up {s:.2}"))
         );
         let st = &r.stages;
-        println!(
+        out!(
             "  stages: neighbors {:.2} s ({} list builds {:.2} s), density {:.2} s, walls {:.2} s, forces {:.2} s, other {:.2} s",
             st.neighbors_s,
             r.list_builds,
@@ -342,7 +364,7 @@ fn print_summary(cli: &ThroughputCli, rates: &[Vec<f64>], pair_rates: &[Vec<f64>
         let (b, m) = (best(&rates[k]), median(&rates[k]));
         let (pb, pm) = (best(&pair_rates[k]), median(&pair_rates[k]));
         if cli.json {
-            println!(
+            out!(
                 "{}",
                 serde_json::json!({
                     "summary": true,
@@ -357,7 +379,7 @@ fn print_summary(cli: &ThroughputCli, rates: &[Vec<f64>], pair_rates: &[Vec<f64>
                 })
             );
         } else {
-            println!(
+            out!(
                 "summary, {threads} threads over {} rounds: best {b:.3e} / median {m:.3e} particle-steps/s, best {pb:.3e} / median {pm:.3e} pair evaluations/s, speed-up of the best {:.2}, of the median {:.2}",
                 cli.repeat,
                 b / b0,
@@ -382,7 +404,7 @@ fn main() -> ExitCode {
     };
     if cli.list {
         for c in suite {
-            println!("{:<22} {}", c.name, c.description);
+            out!("{:<22} {}", c.name, c.description);
         }
         return ExitCode::SUCCESS;
     }
@@ -408,13 +430,20 @@ fn main() -> ExitCode {
     let mut failed = 0;
     let mut total = 0;
     match format {
-        Format::Table => println!(
+        Format::Table => out!(
             "{:<22} {:<42} {:>12} {:>10} {:>6} {:>9} {:>6} {:>8}",
-            "case", "metric", "value", "tolerance", "pass", "particles", "steps", "wall_s"
+            "case",
+            "metric",
+            "value",
+            "tolerance",
+            "pass",
+            "particles",
+            "steps",
+            "wall_s"
         ),
         Format::Markdown => {
-            println!("| case | metric | value | tolerance | pass | particles | steps | wall s |");
-            println!("|---|---|---:|---:|---|---:|---:|---:|");
+            out!("| case | metric | value | tolerance | pass | particles | steps | wall s |");
+            out!("|---|---|---:|---:|---|---:|---:|---:|");
         }
         Format::Json => {}
     }
@@ -433,8 +462,8 @@ fn main() -> ExitCode {
         }
     }
     match format {
-        Format::Table => println!("{} passed, {} failed", total - failed, failed),
-        Format::Markdown => println!("\n{} passed, {} failed.", total - failed, failed),
+        Format::Table => out!("{} passed, {} failed", total - failed, failed),
+        Format::Markdown => out!("\n{} passed, {} failed.", total - failed, failed),
         Format::Json => {}
     }
     if failed == 0 { ExitCode::SUCCESS } else { ExitCode::from(1) }
@@ -450,10 +479,10 @@ enum Format {
 fn print_result(r: &CaseResult, format: Format) {
     match format {
         Format::Json => match serde_json::to_string(r) {
-            Ok(line) => println!("{line}"),
+            Ok(line) => out!("{line}"),
             Err(e) => eprintln!("error: cannot serialise result of {}: {e}", r.case),
         },
-        Format::Markdown => println!(
+        Format::Markdown => out!(
             "| {} | {} | {:.3e} | {:.1e} | {} | {} | {} | {:.2} |",
             r.case,
             r.metric,
@@ -464,7 +493,7 @@ fn print_result(r: &CaseResult, format: Format) {
             r.steps,
             r.wall_s
         ),
-        Format::Table => println!(
+        Format::Table => out!(
             "{:<22} {:<42} {:>12.3e} {:>10.1e} {:>6} {:>9} {:>6} {:>8.3}",
             r.case,
             r.metric,
