@@ -197,17 +197,22 @@ impl<S: Space> Sets<'_, S> {
         at
     }
 
-    /// The chunk that halves the wide pairs of `chunks` (at least one chunk each side; every
-    /// chunk but the last is full, and the split is before the last) and the wide pairs
-    /// before it.
-    fn midpoint(wide: &ChunkedList, chunks: &core::ops::Range<usize>, pairs: usize) -> (usize, usize) {
+    /// Where to halve `chunks` of `wide` for two threads: the chunk that halves their wide
+    /// pairs (at least one chunk each side; every chunk but the last is full, and the split is
+    /// before the last) and the wide pairs before it; `None` (one thread) when no `splits` are
+    /// left, the range has one chunk, or it holds under twice [`MIN_PAIRS_PER_PART`] pairs.
+    fn split(wide: &ChunkedList, chunks: &core::ops::Range<usize>, splits: u32) -> Option<(usize, usize)> {
+        let pairs: usize = wide.chunks[chunks.clone()].iter().map(|c| c.indices.len()).sum();
+        if splits == 0 || chunks.len() < 2 || pairs < 2 * MIN_PAIRS_PER_PART {
+            return None;
+        }
         let (mut mid, mut below) = (chunks.start, 0);
         while mid + 1 < chunks.end && 2 * (below + wide.chunks[mid].indices.len()) <= pairs {
             below += wide.chunks[mid].indices.len();
             mid += 1;
         }
         let mid = mid.max(chunks.start + 1);
-        (mid, wide.chunks[chunks.start..mid].iter().map(|c| c.indices.len()).sum())
+        Some((mid, wide.chunks[chunks.start..mid].iter().map(|c| c.indices.len()).sum()))
     }
 
     /// Compacts chunks `chunks` of `wide` into the back of `out` (which holds at least their
@@ -229,8 +234,7 @@ impl<S: Space> Sets<'_, S> {
     where
         D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
     {
-        let pairs: usize = wide.chunks[chunks.clone()].iter().map(|c| c.indices.len()).sum();
-        if splits == 0 || chunks.len() < 2 || pairs < 2 * MIN_PAIRS_PER_PART {
+        let Some((mid, left)) = Self::split(wide, &chunks, splits) else {
             let (mut at, mut t, mut status) = (out.len(), starts.len(), Status::default());
             for c in chunks.rev() {
                 at = self.compact_back(&wide.chunks[c], c, disp, &mut out[..at], &mut status, |s| {
@@ -239,8 +243,7 @@ impl<S: Space> Sets<'_, S> {
                 });
             }
             return (out.len() - at, status);
-        }
-        let (mid, left) = Self::midpoint(wide, &chunks, pairs);
+        };
         let (out_l, out_r) = out.split_at_mut(left);
         let (starts_l, starts_r) = starts.split_at_mut((mid - chunks.start) * CHUNK);
         let ((kl, a), (kr, b)) = par.join(
@@ -281,8 +284,7 @@ impl<S: Space> Sets<'_, S> {
     where
         D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
     {
-        let pairs: usize = wide.chunks[chunks.clone()].iter().map(|c| c.indices.len()).sum();
-        if splits == 0 || chunks.len() < 2 || pairs < 2 * MIN_PAIRS_PER_PART {
+        let Some((mid, left)) = Self::split(wide, &chunks, splits) else {
             let (mut at, mut t, mut status) = (0, 0, Status::default());
             for c in chunks {
                 at += self.compact(&wide.chunks[c], c, disp, &mut out[at..], &mut status, |k| {
@@ -291,8 +293,7 @@ impl<S: Space> Sets<'_, S> {
                 });
             }
             return (at, status);
-        }
-        let (mid, left) = Self::midpoint(wide, &chunks, pairs);
+        };
         let (out_l, out_r) = out.split_at_mut(left);
         let (ends_l, ends_r) = ends.split_at_mut((mid - chunks.start) * CHUNK);
         let ((kl, a), (kr, b)) = par.join(
@@ -328,12 +329,11 @@ impl<S: Space> Sets<'_, S> {
         let indices = &mut indices[..wide_pairs];
         let splits = par.num_threads().next_power_of_two().trailing_zeros();
         let all = 0..wide.chunks.len();
-        if splits == 0 || all.len() < 2 || wide_pairs < 2 * MIN_PAIRS_PER_PART {
+        let Some((mid, left)) = Self::split(wide, &all, splits) else {
             offsets[0] = 0;
             return self.compact_range(wide, all, &disp, indices, &mut offsets[1..], par, 0).1;
-        }
+        };
         // The first half backwards, ending at the second half's start; the second forwards.
-        let (mid, left) = Self::midpoint(wide, &all, wide_pairs);
         let (out_l, out_r) = indices.split_at_mut(left);
         let (starts_l, rest) = offsets.split_at_mut(mid * CHUNK);
         let (boundary, ends_r) = rest.split_at_mut(1);
