@@ -236,41 +236,82 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
     par: Par,
     out: &mut [S::Real],
 ) {
-    // Without diffusion or periodic axes, in blocks (see `continuity_blocks`).
-    let blocked = diffusion.is_none() && !periodic.any();
+    // The displacement's periodic test hoisted out of the pair loop.
+    if periodic.any() {
+        continuity_with(
+            kernel,
+            targets,
+            target_vel,
+            target_density,
+            sets,
+            max_condition,
+            diffusion,
+            par,
+            out,
+            |a, b| periodic.displacement(a, b),
+        );
+    } else {
+        continuity_with(
+            kernel,
+            targets,
+            target_vel,
+            target_density,
+            sets,
+            max_condition,
+            diffusion,
+            par,
+            out,
+            |a, b| a - b,
+        );
+    }
+}
+
+/// [`continuity_into`] with the displacement `disp` (`x_i - x_j`, minimum image on periodic
+/// axes).
+#[allow(clippy::too_many_arguments)]
+fn continuity_with<S, K, D>(
+    kernel: &K,
+    targets: &[S::Vector],
+    target_vel: &[S::Vector],
+    target_density: &[S::Real],
+    sets: &[(SetView<'_, S>, &[S::Vector])],
+    max_condition: Option<f64>,
+    diffusion: Option<(S::Real, S::Real)>,
+    par: Par,
+    out: &mut [S::Real],
+    disp: D,
+) where
+    S: Space,
+    K: Kernel<S>,
+    D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
+{
     par.for_each_mut(out, |i, d| {
-        let x_i = targets[i];
+        let me = (targets[i], target_vel[i], target_density[i]);
         // M_i is symmetric (`-sum_j V_j F_ij x_ij x_ij^T`): its upper triangle, row by row.
-        let mut upper = [S::Real::ZERO; 6];
-        let mut g = S::Matrix::ZERO;
-        let mut diffuse = S::Real::ZERO;
+        let mut sums = ([S::Real::ZERO; 6], S::Matrix::ZERO, S::Real::ZERO);
         for (k, (set, vel)) in sets.iter().enumerate() {
-            if blocked {
-                continuity_blocks(kernel, set, vel, x_i, target_vel[i], i, &mut upper, &mut g);
-                continue;
-            }
-            for &j in set.neighbors.neighbors(i) {
-                let j = j as usize;
-                let x_ij = periodic.displacement(x_i, set.pos[j]);
-                let r2 = x_ij.length_squared();
-                let vol = set.mass[j] / set.density[j];
-                // V_j grad_i W_ij, formed once: M and G take it unscaled.
-                let vgrad = x_ij * (kernel.grad_factor(r2.sqrt()) * vol);
-                let mut e = 0;
-                for a in 0..S::DIM {
-                    for b in a..S::DIM {
-                        upper[e] -= vgrad[a] * x_ij[b];
-                        e += 1;
-                    }
-                }
-                g = g + S::Matrix::outer(vel[j] - target_vel[i], vgrad);
-                if let (0, Some((_, eps))) = (k, diffusion) {
-                    // 2 (rho_j - rho_i) (x_ji . grad_i W) / (r^2 + eps) V_j.
-                    diffuse -=
-                        S::Real::TWO * (set.density[j] - target_density[i]) * x_ij.dot(vgrad) / (r2 + eps);
-                }
+            // Density diffusion over the fluid pairs only.
+            let (x_i, v_i, rho_i) = me;
+            if let Some((_, eps)) = diffusion.filter(|_| k == 0) {
+                continuity_blocks::<S, K, D, true>(
+                    kernel, set, vel, i, x_i, v_i, rho_i, eps, &disp, &mut sums,
+                );
+            } else {
+                continuity_blocks::<S, K, D, false>(
+                    kernel,
+                    set,
+                    vel,
+                    i,
+                    x_i,
+                    v_i,
+                    rho_i,
+                    S::Real::ZERO,
+                    &disp,
+                    &mut sums,
+                );
             }
         }
+        let (upper, g, diffuse) = sums;
         let m = symmetric::<S>(&upper);
         let support = (0..S::DIM).map(|a| m.entry(a, a)).fold(S::Real::ZERO, |acc, x| acc + x)
             / S::Real::from_f64(S::DIM as f64);
@@ -298,22 +339,31 @@ pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
     });
 }
 
-/// The moment-matrix and velocity-gradient sums of [`continuity_into`] over the neighbours of
-/// `i` in `set` (velocities `vel`), without periodic axes or diffusion: each block of
-/// neighbours first has its products formed in a loop without a sum (which the compiler can
-/// vectorise), then added in neighbour order, so the sums are bitwise those of the plain loop.
+/// The moment-matrix, velocity-gradient and (with `DIFFUSE`) density-diffusion sums of
+/// [`continuity_into`] over the neighbours of `i` in `set` (velocities `vel`), with the
+/// displacement `disp`; `x_i`, `v_i`, `rho_i` are the receiving particle's position, velocity
+/// and density, `eps` the diffusion's regulariser (m^2). Each block of neighbours first has its pair factors
+/// formed in a loop without a sum (which the compiler vectorises where `disp` lets it, i.e.
+/// without periodic axes), then added in neighbour order, so each sum adds the same terms in
+/// the same order as a plain pair loop.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn continuity_blocks<S: Space, K: Kernel<S>>(
+fn continuity_blocks<S, K, D, const DIFFUSE: bool>(
     kernel: &K,
     set: &SetView<'_, S>,
     vel: &[S::Vector],
+    i: usize,
     x_i: S::Vector,
     v_i: S::Vector,
-    i: usize,
-    upper: &mut [S::Real; 6],
-    g: &mut S::Matrix,
-) {
+    rho_i: S::Real,
+    eps: S::Real,
+    disp: &D,
+    (upper, g, diffuse): &mut ([S::Real; 6], S::Matrix, S::Real),
+) where
+    S: Space,
+    K: Kernel<S>,
+    D: Fn(S::Vector, S::Vector) -> S::Vector,
+{
     let n = set.pos.len().min(vel.len());
     if n == 0 {
         return;
@@ -321,15 +371,22 @@ fn continuity_blocks<S: Space, K: Kernel<S>>(
     let (pos, mass, density, vel) = (&set.pos[..n], &set.mass[..n], &set.density[..n], &vel[..n]);
     let mut xs = [S::Vector::ZERO; BLOCK];
     let mut vgrads = [S::Vector::ZERO; BLOCK];
+    let mut diffusive = [S::Real::ZERO; BLOCK];
     for block in set.neighbors.neighbors(i).chunks(BLOCK) {
         for (q, &j) in block.iter().enumerate() {
             // In range for a valid list; the clamp lets the compiler drop the bounds checks.
             let j = (j as usize).min(n - 1);
-            let x_ij = x_i - pos[j];
+            let x_ij = disp(x_i, pos[j]);
             let r2 = x_ij.length_squared();
             let vol = mass[j] / density[j];
+            // V_j grad_i W_ij, formed once: M and G take it unscaled.
+            let vgrad = x_ij * (kernel.grad_factor(r2.sqrt()) * vol);
             xs[q] = x_ij;
-            vgrads[q] = x_ij * (kernel.grad_factor(r2.sqrt()) * vol);
+            vgrads[q] = vgrad;
+            if DIFFUSE {
+                // 2 (rho_j - rho_i) (x_ji . grad_i W) / (r^2 + eps) V_j.
+                diffusive[q] = S::Real::TWO * (density[j] - rho_i) * x_ij.dot(vgrad) / (r2 + eps);
+            }
         }
         for (q, &j) in block.iter().enumerate() {
             let (x_ij, vgrad) = (xs[q], vgrads[q]);
@@ -341,6 +398,9 @@ fn continuity_blocks<S: Space, K: Kernel<S>>(
                 }
             }
             *g = *g + S::Matrix::outer(vel[(j as usize).min(n - 1)] - v_i, vgrad);
+            if DIFFUSE {
+                *diffuse -= diffusive[q];
+            }
         }
     }
 }
@@ -490,6 +550,56 @@ mod tests {
             .collect()
     }
 
+    /// The continuity rate as one plain loop over each particle's neighbours (the form before
+    /// the blocks, the moment matrix inverted without a condition limit): the reference the
+    /// blocked sweep must equal bitwise.
+    fn reference_continuity<S: Space, K: Kernel<S>>(
+        kernel: &K,
+        periodic: &Periodicity<S>,
+        targets: &[S::Vector],
+        target_vel: &[S::Vector],
+        target_density: &[S::Real],
+        sets: &[(SetView<'_, S>, &[S::Vector])],
+        diffusion: Option<(S::Real, S::Real)>,
+    ) -> Vec<S::Real> {
+        (0..targets.len())
+            .map(|i| {
+                let x_i = targets[i];
+                let (mut upper, mut g, mut diffuse) = ([S::Real::ZERO; 6], S::Matrix::ZERO, S::Real::ZERO);
+                for (k, (set, vel)) in sets.iter().enumerate() {
+                    for &j in set.neighbors.neighbors(i) {
+                        let j = j as usize;
+                        let x_ij = periodic.displacement(x_i, set.pos[j]);
+                        let r2 = x_ij.length_squared();
+                        let vol = set.mass[j] / set.density[j];
+                        let vgrad = x_ij * (kernel.grad_factor(r2.sqrt()) * vol);
+                        let mut e = 0;
+                        for a in 0..S::DIM {
+                            for b in a..S::DIM {
+                                upper[e] -= vgrad[a] * x_ij[b];
+                                e += 1;
+                            }
+                        }
+                        g = g + S::Matrix::outer(vel[j] - target_vel[i], vgrad);
+                        if let (0, Some((_, eps))) = (k, diffusion) {
+                            diffuse -= S::Real::TWO * (set.density[j] - target_density[i]) * x_ij.dot(vgrad)
+                                / (r2 + eps);
+                        }
+                    }
+                }
+                // The lattice is well conditioned: every particle takes the corrected divergence.
+                let l = symmetric::<S>(&upper).inverse();
+                let mut div = S::Real::ZERO;
+                for a in 0..S::DIM {
+                    for b in 0..S::DIM {
+                        div += l.entry(a, b) * g.entry(a, b);
+                    }
+                }
+                -target_density[i] * div + diffusion.map_or(S::Real::ZERO, |(dhc, _)| dhc * diffuse)
+            })
+            .collect()
+    }
+
     /// Particles jittered off a lattice of spacing 1 (h = 1.8, so lists span several blocks),
     /// a second set as a wall below them, and brute-force lists within the support: the blocked
     /// accelerations against the plain reference loop, without periodic axes and through a
@@ -596,9 +706,9 @@ mod tests {
             accelerations_into(&inputs, Par::Seq, &mut acc);
             (acc, reference_accelerations(&inputs))
         };
-        let continuity = |periodic: &Periodicity<S>| {
+        let with_vel = [(sets[0], &vel[..]), (sets[1], &wall_vel[..])];
+        let continuity = |periodic: &Periodicity<S>, diffusion: Option<(S::Real, S::Real)>| {
             let mut drho = vec![S::Real::ZERO; n];
-            let with_vel = [(sets[0], &vel[..]), (sets[1], &wall_vel[..])];
             continuity_into(
                 &kernel,
                 periodic,
@@ -607,11 +717,13 @@ mod tests {
                 &density,
                 &with_vel,
                 Some(1e6),
-                None,
+                diffusion,
                 Par::Seq,
                 &mut drho,
             );
-            drho
+            let reference =
+                reference_continuity(&kernel, periodic, &fluid, &vel, &density, &with_vel, diffusion);
+            (drho, reference)
         };
         let bits = |v: &[S::Vector]| -> Vec<u64> {
             v.iter().flat_map(|x| (0..S::DIM).map(|k| x[k].to_f64().to_bits()).collect::<Vec<_>>()).collect()
@@ -631,10 +743,23 @@ mod tests {
                 );
             }
         }
-        let (blocked, plain) = (continuity(&Periodicity::none()), continuity(&huge));
-        assert!(blocked.iter().any(|d| *d != S::Real::ZERO));
         let bits: fn(&[S::Real]) -> Vec<u64> = |v| v.iter().map(|x| x.to_f64().to_bits()).collect();
-        assert_eq!(first_difference(&bits(&blocked), &bits(&plain)), None, "continuity, {}", S::NAME);
+        // Without and with density diffusion (0.1 h c0 for c0 = 10, the 0.01 h^2 regulariser).
+        for diffusion in [None, Some((S::Real::from_f64(0.1 * 1.8 * 10.0), S::Real::from_f64(0.01) * h * h))]
+        {
+            for periodic in [&Periodicity::none(), &huge] {
+                let (blocked, plain) = continuity(periodic, diffusion);
+                assert!(blocked.iter().any(|d| *d != S::Real::ZERO));
+                assert_eq!(
+                    first_difference(&bits(&blocked), &bits(&plain)),
+                    None,
+                    "continuity, {}, diffusion {}, periodic {}",
+                    S::NAME,
+                    diffusion.is_some(),
+                    periodic.any()
+                );
+            }
+        }
     }
 
     #[test]
