@@ -522,9 +522,12 @@ where
     /// surface-tension pair forces' virial `(1/(2 D V_i)) sum_j x_ij . F_ij`
     /// ([`SurfaceTension::virial_pressure_into`]). A pairwise cohesion compresses the liquid
     /// under any surface, flat or curved, so the equation-of-state pressure alone carries a
-    /// resolution-dependent offset of order sigma/d; this total does not (zero under a flat
-    /// surface at rest, sigma/R inside a 2D drop). Equals [`Particles::pressure`] without surface
-    /// tension; `None` if the model provides no virial.
+    /// resolution-dependent offset of order sigma/d; this total removes it where the
+    /// particles sit on a lattice. In a disordered arrangement the equation-of-state pressure
+    /// is not what the pressure forces transmit (their virial differs from it by the gradient
+    /// operator's consistency error, about 1 % of the cohesive pressure), and
+    /// [`Simulation::virial_pressure`] is the consistent measure. Equals
+    /// [`Particles::pressure`] without surface tension; `None` if the model provides no virial.
     pub fn mechanical_pressure(&mut self) -> Option<Vec<S::Real>> {
         if !T::ACTIVE {
             return Some(self.fluid.pressure().to_vec());
@@ -532,6 +535,34 @@ where
         let mut v = self.surface_virial()?;
         for (v, p) in v.iter_mut().zip(self.fluid.pressure()) {
             *v += *p;
+        }
+        Some(v)
+    }
+
+    /// Each fluid particle's virial pressure, Pa: the virial of the pair forces that act on
+    /// it, `P_i = (1/(2 D V_i)) sum_j x_ij . F_ij` (`V_i = m_i / rho_i`, `x_ij = x_i - x_j`),
+    /// with `F_ij` the lattice-normalised pressure force
+    /// `-kappa_p (p_i V_i^2 + p_j V_j^2) grad_i W_ij` over fluid and wall neighbours plus the
+    /// surface-tension pair forces ([`SurfaceTension::virial_pressure_into`]); each pair's
+    /// virial is shared equally by its two particles. The viscous and artificial-viscosity
+    /// forces are left out (they vanish at rest). `None` if the surface-tension model provides
+    /// no virial.
+    ///
+    /// This is the mechanical pressure of the particle system, the one its forces transmit:
+    /// for any arrangement `sum_i V_i P_i = (1/D) sum_i x_i . F_i` (the virial theorem),
+    /// so a drop at rest in vacuum has `sum_i V_i P_i = 0` and an interior pressure `sigma/R`
+    /// (2D) or `2 sigma/R` (3D) set by the surface tension its pair forces actually produce.
+    /// [`Simulation::mechanical_pressure`] uses the equation-of-state pressure instead of the
+    /// pressure forces' virial; the two agree on the initial lattice (the lattice
+    /// normalisation `kappa_p` makes them equal there) and differ, in a disordered
+    /// arrangement, by the pressure-gradient operator's consistency error times the pressure,
+    /// which under a pairwise cohesion (pressures of order sigma/d) exceeds sigma/R.
+    pub fn virial_pressure(&mut self) -> Option<Vec<S::Real>> {
+        let mut v = self.pressure_virial();
+        if T::ACTIVE {
+            for (v, c) in v.iter_mut().zip(self.surface_virial()?) {
+                *v += c;
+            }
         }
         Some(v)
     }

@@ -1,7 +1,7 @@
 //! The stages of one state evaluation: density, pressure, wall states, accelerations.
 
 use sph_boundary::{FluidView, WallMotion, WallTreatment, adami_extrapolate_into};
-use sph_core::{Pass, Real, Space, Vector};
+use sph_core::{NeighborList, Pass, Real, Space, Vector};
 use sph_eos::EquationOfState;
 use sph_kernels::{
     DEFAULT_MAX_GRADIENT_CONDITION, Kernel, Neighborhood, SourceSet, gradient_correction_at,
@@ -314,6 +314,45 @@ where
         );
         let mut out = vec![S::Real::ZERO; f.len()];
         self.surface.virial_pressure_into(&self.kernel, &ctx, &mut out).then_some(out)
+    }
+
+    /// The virial of the pressure pair forces on every fluid particle, Pa:
+    /// `P_i = (1/(2 D V_i)) sum_j x_ij . F_ij` with `F_ij` the lattice-normalised pressure force
+    /// of [`accelerations_into`], `-kappa_p (p_i V_i^2 + p_j V_j^2) grad_i W_ij`, over fluid and
+    /// wall neighbours (each pair's virial shared equally by its two particles).
+    pub(crate) fn pressure_virial(&self) -> Vec<S::Real> {
+        let f = &self.fluid;
+        let (pos, mass, density, pressure) = (f.pos(), f.mass(), f.density(), f.pressure());
+        let pf = S::Real::from_f64(self.params.pressure_factor);
+        let half_over_dim = S::Real::from_f64(0.5 / S::DIM as f64);
+        let (kernel, periodic, walls, own) =
+            (&self.kernel, &self.params.periodic, &self.walls, &self.neighbors);
+        let mut out = vec![S::Real::ZERO; f.len()];
+        self.params.par.for_each_mut(&mut out, |i, o| {
+            let vol_i = mass[i] / density[i];
+            let pv_i = pressure[i] * vol_i * vol_i;
+            // sum_j (p_i V_i^2 + p_j V_j^2) (1/r dW/dr) r^2 over one set's neighbours of i.
+            let set_sum =
+                |nb: &sph_core::Csr, sp: &[S::Vector], sm: &[S::Real], sd: &[S::Real], spr: &[S::Real]| {
+                    let mut sum = S::Real::ZERO;
+                    for &j in nb.neighbors(i) {
+                        let j = j as usize;
+                        let r2 = periodic.displacement(pos[i], sp[j]).length_squared();
+                        if r2 > S::Real::ZERO {
+                            let vol_j = sm[j] / sd[j];
+                            sum += (pv_i + spr[j] * vol_j * vol_j) * kernel.grad_factor(r2.sqrt()) * r2;
+                        }
+                    }
+                    sum
+                };
+            let mut sum = set_sum(own, pos, mass, density, pressure);
+            for w in walls {
+                let p = &w.particles;
+                sum += set_sum(&w.from_fluid, p.pos(), p.mass(), p.density(), p.pressure());
+            }
+            *o = -pf * sum * half_over_dim / vol_i;
+        });
+        out
     }
 
     pub(crate) fn update_accelerations(&mut self) {

@@ -95,6 +95,54 @@ fn mechanical_pressure_removes_the_cohesive_compression() {
 }
 
 #[test]
+fn the_virial_pressure_is_the_virial_of_the_forces() {
+    // Virial theorem for central pair forces: sum_i x_i . F_i = sum_pairs x_ij . F_ij
+    // = D sum_i V_i P_i, with F_i = m_i a_i the pressure and cohesion forces (no viscosity,
+    // no gravity). A jittered drop, so that the identity is not the lattice's.
+    let d = 5e-4;
+    let fluid: Vec<DVec2> = drop_positions(d)
+        .into_iter()
+        .enumerate()
+        .map(|(k, x)| {
+            let t = k as f64;
+            x + 0.1 * d * DVec2::new((1.7 * t).sin(), (2.3 * t).cos())
+        })
+        .collect();
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .sound_speed(20.0)
+        .fluid_positions(&fluid)
+        .surface_tension(Kondo::new(1.0).unwrap())
+        .build()
+        .unwrap();
+    sim.step().unwrap();
+    let virial = sim.virial_pressure().unwrap();
+    let f = sim.fluid();
+    let lhs: f64 = f.pos().iter().zip(f.acc()).zip(f.mass()).map(|((x, a), m)| m * x.dot(*a)).sum();
+    let rhs: f64 = virial.iter().zip(f.mass()).zip(f.density()).map(|((p, m), rho)| 2.0 * p * m / rho).sum();
+    let scale: f64 = f.pos().iter().zip(f.acc()).zip(f.mass()).map(|((x, a), m)| (m * x.dot(*a)).abs()).sum();
+    assert!((lhs - rhs).abs() < 1e-10 * scale, "sum x.F = {lhs}, D sum V P = {rhs} (scale {scale})");
+    // The pressure forces' part alone: on the lattice without surface tension, at a uniform
+    // pressure, the interior virial pressure is the pressure (the lattice normalisation).
+    let rho = 1001.0;
+    let particles: Vec<_> = drop_positions(d)
+        .into_iter()
+        .map(|pos| sph_sim::core::ParticleInit { pos, vel: DVec2::ZERO, mass: rho * d * d, density: rho })
+        .collect();
+    let mut plain =
+        SimulationBuilder::<S>::new(d).sound_speed(20.0).fluid_particles(&particles).build().unwrap();
+    let virial = plain.virial_pressure().unwrap();
+    let f = plain.fluid();
+    let mut inner = 0;
+    for ((x, p), p_eos) in f.pos().iter().zip(&virial).zip(f.pressure()) {
+        if x.length() < 10.0 * d - 2.3 * d {
+            assert!((p - p_eos).abs() < 1e-10 * p_eos, "virial {p} Pa, equation of state {p_eos} Pa");
+            inner += 1;
+        }
+    }
+    assert!(inner > 100 && *f.pressure().first().unwrap() > 0.0);
+}
+
+#[test]
 fn wall_adhesion_holds_a_wetting_drop_and_lets_go_of_a_repelling_one() {
     // A drop resting on a floor, zero gravity, pushed away from the floor at 0.1 m/s: full
     // wetting (theta = 0) keeps it, a wall with no adhesion (factor 0) does not. Dynamic

@@ -78,7 +78,8 @@ fn centroid(p: &[DVec2]) -> DVec2 {
 }
 
 /// Runs `sim` to `t_end` (s) and returns the time average, over the second half of the run
-/// (every 10th step), of the mean mechanical pressure (Pa) of the particles `inside` selects.
+/// (every 10th step), of the mean virial pressure (Pa, [`Simulation::virial_pressure`]) of the
+/// particles `inside` selects.
 fn averaged_pressure<T: SurfaceTension<S>>(
     sim: &mut Sim<T>,
     t_end: f64,
@@ -89,7 +90,7 @@ fn averaged_pressure<T: SurfaceTension<S>>(
     while sim.time() < t_end {
         sim.step()?;
         if sim.steps() % 10 == 0 {
-            let p = sim.mechanical_pressure().ok_or("the model provides no virial pressure")?;
+            let p = sim.virial_pressure().ok_or("the model provides no virial pressure")?;
             let f = sim.fluid();
             let c = centroid(f.pos());
             let (mut s, mut n) = (0.0, 0usize);
@@ -120,15 +121,17 @@ const LAPLACE_NU: f64 = 1e-4;
 const LAPLACE_C: f64 = 20.0;
 const LAPLACE_T: f64 = 0.1;
 
-/// Interior mechanical pressure (equation of state plus the cohesion's virial, time-averaged
-/// over the second half of the run) of the relaxed square drop and of a flat periodic film of
-/// the same model and resolution, Pa; the drop's radius R, m.
+/// Interior virial pressure (the virial of the pressure and cohesion pair forces,
+/// [`Simulation::virial_pressure`], time-averaged over the second half of the run) of the
+/// relaxed square drop and of a flat periodic film of the same model and resolution, Pa; the
+/// drop's radius R, m.
 ///
-/// The cohesion of a pairwise potential compresses even a flat liquid: the film's interior
-/// carries an equation-of-state "cohesive pressure" of order sigma/d (about 5 kPa here at
-/// R/d = 10, 30 times sigma/R) that the pairs' virial tension cancels in the mechanical
-/// pressure. The film's residual is subtracted: the Laplace jump is the drop's interior
-/// pressure above the film's.
+/// The virial pressure is the mechanical pressure of the particle system: a drop at rest in
+/// vacuum has `sum_i V_i P_i = 0`, so its interior carries `sigma_eff / R`, with `sigma_eff`
+/// the surface tension its pair forces produce; the jump is the interior value itself (the
+/// outside is empty). The film's interior has no jump to carry: its virial pressure is the
+/// in-plane stress that the periodic box and the particle arrangement leave in the film,
+/// the structural noise of the measure, reported beside the jump.
 fn laplace_one<T: SurfaceTension<S> + Clone>(
     model: T,
     side_particles: usize,
@@ -165,12 +168,19 @@ pub(crate) fn laplace(opts: &RunOptions) -> Vec<CaseResult> {
             let res = (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| laplace_one(m, side)) })();
             match res {
                 Ok((p_drop, p_film, radius, np, ns)) => {
-                    let jump = p_drop - p_film;
                     let want = SIGMA / radius;
                     let metric = format!("pressure_jump_rel_error_{}_R{}d", model.name(), r_over_d);
                     // The issue targets R/d >= 20; R/d = 10 is held to the same 10 %.
                     let tol = 0.10;
-                    out.push(relative(CASE_LAPLACE, &metric, jump, want, tol));
+                    out.push(relative(CASE_LAPLACE, &metric, p_drop, want, tol));
+                    let mut r = CaseResult::new(
+                        CASE_LAPLACE,
+                        &format!("film_virial_over_sigma_R_{}_R{}d_reported", model.name(), r_over_d),
+                        0.0,
+                        f64::INFINITY,
+                    );
+                    r.measured = Some(p_film / want);
+                    out.push(r);
                     particles = particles.max(np);
                     steps += ns;
                 }
