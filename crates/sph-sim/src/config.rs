@@ -23,7 +23,13 @@ pub enum DensityMode {
     /// Each re-initialisation feeds a slow instability next to side walls (a resting 2D
     /// column at H/20 grows spurious currents at ~1.5 /s with every 20 steps, ~0.3 /s with
     /// none), while filtering helps free-surface flows; 100 is the compromise measured in
-    /// docs/verification.md.
+    /// docs/verification.md. Under a pairwise cohesion (surface tension) each
+    /// re-initialisation also jolts the liquid near its surface, where the continuity
+    /// densities carry the cohesive compression that the MLS estimate does not reproduce: a
+    /// sessile drop that settles to 1e-10 rho g R^3 of kinetic energy with
+    /// `reinit_every: u32::MAX` (the continuity equation alone) keeps 1e-2 with 100
+    /// (docs/robustness.md, `long-run`), so resting or slowly moving cohesive liquid is
+    /// better run without re-initialisation.
     Continuity {
         /// Steps between MLS re-initialisations, >= 1.
         reinit_every: u32,

@@ -85,11 +85,13 @@ fn every_case_passes() {
 /// Stress tests that miss their bound at the quick resolution, with the measured value they
 /// must not get worse than (docs/robustness.md explains each).
 const STRESS_KNOWN_MISSES: &[(&str, &str, f64)] = &[
-    // The sessile Kondo drop (R/d = 5, sigma = 1 N/m, gravity) keeps spurious currents of a
-    // few mm/s and creeps: kinetic energy 6.8e-3 rho g R^3 and a centroid drift of 0.18 d
-    // over 2e4 steps (issue 5's pairwise-cohesion noise).
-    ("long-run", "ke_max_over_rho_g_H3_resting_drop_R5d_20000_steps", 7.5e-3),
-    ("long-run", "centroid_drift_over_d_resting_drop_R5d_20000_steps", 0.2),
+    // The sessile Kondo drop (R/d = 5, sigma = 1 N/m, gravity, settled 1 s) with the default
+    // MLS re-initialisation every 100 steps: each re-initialisation moves the drop's densities
+    // by 0.03-0.2 % (against the cohesive balance the continuity densities had reached), and
+    // the jolts keep it stirred: kinetic energy 1.9e-4 rho g R^3, last quarter 1.4 times the
+    // first. With the continuity equation alone (the `_no_reinit` rows) it settles to 1.3e-8.
+    ("long-run", "ke_max_over_rho_g_H3_resting_drop_R5d_20000_steps", 2.2e-4),
+    ("long-run", "ke_last_over_first_quarter_resting_drop_R5d_20000_steps", 1.55),
 ];
 
 #[test]

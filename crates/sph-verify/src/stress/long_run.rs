@@ -1,5 +1,6 @@
 //! Long runs (physics.md §C.4): a hydrostatic tank and a resting drop on a wall.
 
+use sph_sim::DensityMode;
 use sph_sim::core::D2;
 use sph_sim::glam::DVec2;
 use sph_sim::surface_tension::{Kondo, SurfaceTension};
@@ -21,6 +22,16 @@ const DRIFT_BOUND: f64 = 0.1;
 const SETTLE: f64 = 0.2;
 /// Steps between samples.
 const EVERY: u64 = 100;
+/// Time the resting drop settles before its steps are counted, s: four viscous times R^2/nu
+/// of the contact-angle scene (R = 5 mm, nu = 1e-4 m^2/s), so that the window sees the drop
+/// at rest rather than the released block rounding into a cap.
+const DROP_SETTLE: f64 = 1.0;
+
+/// The density schemes each scene runs with, and the suffix of their metrics: the default
+/// (continuity with MLS re-initialisation every 100 steps) and the continuity equation alone.
+fn schemes() -> [(&'static str, DensityMode); 2] {
+    [("", DensityMode::default()), ("_no_reinit", DensityMode::Continuity { reinit_every: u32::MAX })]
+}
 
 /// What one long run measured over its window (the steps after the settling fraction).
 struct Window {
@@ -76,12 +87,12 @@ fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
 /// The `long-run` stress case (physics.md §C.4): the 2D hydrostatic tank of the `hydrostatic`
 /// case (`resolution` particles over the 0.1 m depth, default 20) and a resting drop (the
 /// `contact-angle` scene at 90 degrees, R = 5 mm, R/d = resolution / 2, Kondo sigma = 1 N/m,
-/// with gravity) each run for `steps` steps (default 1e5, 2e4 below 20 particles over the depth;
-/// 1e6 with `--steps 1000000`). Over the
-/// steps after the first 20 % (the settling of the initial state): the kinetic energy stays
-/// below 1e-6 rho g H^3 per unit depth (H the depth or the drop radius), the fluid centroid
-/// moves less than 0.1 d, and the kinetic energy of the last quarter is not above that of the
-/// first (no slow heating).
+/// with gravity, first settled for [`DROP_SETTLE`]) each run for `steps` steps (default 1e5,
+/// 2e4 below 20 particles over the depth; 1e6 with `--steps 1000000`), once with the default
+/// density scheme and once with the continuity equation alone (metrics `..._no_reinit_...`).
+/// Over the steps after the first 20 %: the kinetic energy stays below 1e-6 rho g H^3 per unit
+/// depth (H the depth or the drop radius), the fluid centroid moves less than 0.1 d, and the
+/// kinetic energy of the last quarter is not above that of the first (no slow heating).
 pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(20).clamp(6, 100);
     // The quick tier (resolution below the default) runs 2e4 steps unless told otherwise.
@@ -89,36 +100,45 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
     let steps = opts.steps.unwrap_or(default_steps).max(4 * EVERY);
     let mut out = Vec::new();
     let mut particles = 0;
-    let tank = (|| -> Result<Window, Error> {
-        let (builder, _) = hydrostatic::column::<S>(n, hydrostatic::WIDTH_2D)?;
-        let mut sim = builder.build()?;
-        let h = hydrostatic::DEPTH;
-        watch(&mut sim, steps, hydrostatic::RHO0 * hydrostatic::G * h * h * h)
-    })();
-    match tank {
-        Ok(w) => {
-            out.extend(results(&format!("tank_n{n}"), &w, steps));
-            particles = w.particles;
-        }
-        Err(e) => out.extend(failure(CASE, "tank", &*e)),
-    }
+    let mut total_steps = 0;
     let m = (n / 2).max(4);
-    let drop = (|| -> Result<Window, Error> {
-        let mut sim = surface::cap_scene(m, 90.0)?
-            .gravity(DVec2::new(0.0, -hydrostatic::G))
-            .surface_tension(Kondo::new(surface::SIGMA)?)
-            .build()?;
-        let r = surface::CAP_R;
-        watch(&mut sim, steps, hydrostatic::RHO0 * hydrostatic::G * r * r * r)
-    })();
-    match drop {
-        Ok(w) => {
-            out.extend(results(&format!("resting_drop_R{m}d"), &w, steps));
-            particles = particles.max(w.particles);
+    for (suffix, mode) in schemes() {
+        let tank = (|| -> Result<(Window, u64), Error> {
+            let (builder, _) = hydrostatic::column::<S>(n, hydrostatic::WIDTH_2D)?;
+            let mut sim = builder.density_mode(mode).build()?;
+            let h = hydrostatic::DEPTH;
+            let w = watch(&mut sim, steps, hydrostatic::RHO0 * hydrostatic::G * h * h * h)?;
+            Ok((w, sim.steps()))
+        })();
+        match tank {
+            Ok((w, s)) => {
+                out.extend(results(&format!("tank_n{n}{suffix}"), &w, steps));
+                particles = particles.max(w.particles);
+                total_steps += s;
+            }
+            Err(e) => out.extend(failure(CASE, &format!("tank{suffix}"), &*e)),
         }
-        Err(e) => out.extend(failure(CASE, "resting drop", &*e)),
+        let drop = (|| -> Result<(Window, u64), Error> {
+            let mut sim = surface::cap_scene(m, 90.0)?
+                .gravity(DVec2::new(0.0, -hydrostatic::G))
+                .surface_tension(Kondo::new(surface::SIGMA)?)
+                .density_mode(mode)
+                .build()?;
+            sim.run_until(DROP_SETTLE, |_, _| core::ops::ControlFlow::Continue(()))?;
+            let r = surface::CAP_R;
+            let w = watch(&mut sim, steps, hydrostatic::RHO0 * hydrostatic::G * r * r * r)?;
+            Ok((w, sim.steps()))
+        })();
+        match drop {
+            Ok((w, s)) => {
+                out.extend(results(&format!("resting_drop_R{m}d{suffix}"), &w, steps));
+                particles = particles.max(w.particles);
+                total_steps += s;
+            }
+            Err(e) => out.extend(failure(CASE, &format!("resting drop{suffix}"), &*e)),
+        }
     }
-    stamp(out, particles, 2 * steps)
+    stamp(out, particles, total_steps)
 }
 
 #[cfg(test)]
