@@ -28,8 +28,8 @@ pub enum DensityMode {
     /// densities carry the cohesive compression that the MLS estimate does not reproduce: a
     /// sessile drop that settles to 1e-10 rho g R^3 of kinetic energy with
     /// `reinit_every: u32::MAX` (the continuity equation alone) keeps 1e-2 with 100
-    /// (docs/robustness.md, `long-run`), so resting or slowly moving cohesive liquid is
-    /// better run without re-initialisation.
+    /// (docs/robustness.md, `long-run`), so cohesive liquid that has settled and stays at rest
+    /// is better run without re-initialisation (moving drops are not: docs/robustness.md).
     Continuity {
         /// Steps between MLS re-initialisations, >= 1.
         reinit_every: u32,
