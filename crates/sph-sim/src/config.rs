@@ -24,10 +24,11 @@ pub enum DensityMode {
     /// column at H/20 grows spurious currents at ~1.5 /s with every 20 steps, ~0.3 /s with
     /// none), while filtering helps free-surface flows; 100 is the compromise measured in
     /// docs/verification.md. Under a pairwise cohesion (surface tension) each
-    /// re-initialisation also jolts the liquid near its surface, where the continuity
-    /// densities carry the cohesive compression that the MLS estimate does not reproduce: a
+    /// re-initialisation also jolts the liquid, whose continuity densities carry the cohesive
+    /// compression in a balance that the MLS estimate (a function of positions only) does
+    /// not reproduce: a
     /// sessile drop that settles to 1e-10 rho g R^3 of kinetic energy with
-    /// `reinit_every: u32::MAX` (the continuity equation alone) keeps 1e-2 with 100
+    /// [`DensityMode::CONTINUITY_ALONE`] (the continuity equation alone) keeps 1e-2 with 100
     /// (docs/robustness.md, `long-run`), so cohesive liquid that has settled and stays at rest
     /// is better run without re-initialisation (moving drops are not: docs/robustness.md).
     Continuity {
@@ -40,6 +41,15 @@ impl Default for DensityMode {
     fn default() -> Self {
         DensityMode::Continuity { reinit_every: 100 }
     }
+}
+
+impl DensityMode {
+    /// The continuity equation alone: [`DensityMode::Continuity`] with `reinit_every =
+    /// u32::MAX`, i.e. no MLS re-initialisation within 4.29e9 steps. The scheme for liquid
+    /// that has settled and stays at rest (a sessile cohesive drop keeps 1e-10 rho g R^3 of
+    /// kinetic energy with it against 1e-2 with the default; docs/robustness.md); moving
+    /// free-surface flows need the default's filter.
+    pub const CONTINUITY_ALONE: DensityMode = DensityMode::Continuity { reinit_every: u32::MAX };
 }
 
 /// Largest Frobenius condition number of the moment matrix `M_i` for which the continuity

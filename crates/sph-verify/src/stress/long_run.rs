@@ -30,7 +30,7 @@ const DROP_SETTLE: f64 = 1.0;
 /// The density schemes each scene runs with, and the suffix of their metrics: the default
 /// (continuity with MLS re-initialisation every 100 steps) and the continuity equation alone.
 fn schemes() -> [(&'static str, DensityMode); 2] {
-    [("", DensityMode::default()), ("_no_reinit", DensityMode::Continuity { reinit_every: u32::MAX })]
+    [("", DensityMode::default()), ("_no_reinit", DensityMode::CONTINUITY_ALONE)]
 }
 
 /// What one long run measured over its window (the steps after the settling fraction).
