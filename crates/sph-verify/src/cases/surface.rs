@@ -119,7 +119,10 @@ fn averaged_pressure<T: SurfaceTension<S>>(
 const LAPLACE_SIDE: f64 = 0.01;
 const LAPLACE_NU: f64 = 1e-4;
 const LAPLACE_C: f64 = 20.0;
-const LAPLACE_T: f64 = 0.1;
+/// Run time of the Laplace drop and film, s; the pressure is averaged over its second half.
+/// At R/d = 10 the Kondo drop's interior pressure over 0.05-0.1 s (174 Pa) is not yet the
+/// settled one (214 Pa over 0.15-0.3 s, 213 Pa over 0.3-0.6 s).
+const LAPLACE_T: f64 = 0.3;
 
 /// Interior virial pressure (the virial of the pressure and cohesion pair forces,
 /// [`Simulation::virial_pressure`], time-averaged over the second half of the run) of the
