@@ -99,9 +99,17 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
     let default_steps = if n < 20 { 20_000 } else { 100_000 };
     let steps = opts.steps.unwrap_or(default_steps).max(4 * EVERY);
     let mut out = Vec::new();
-    let mut particles = 0;
-    let mut total_steps = 0;
+    let (mut particles, mut total_steps) = (0, 0);
     let m = (n / 2).max(4);
+    // One scene's rows (or its failure), and its particles and steps into the totals.
+    let mut record = |scene: String, label: String, run: Result<(Window, u64), Error>| match run {
+        Ok((w, s)) => {
+            out.extend(results(&scene, &w, steps));
+            particles = usize::max(particles, w.particles);
+            total_steps += s;
+        }
+        Err(e) => out.extend(failure(CASE, &label, &*e)),
+    };
     for (suffix, mode) in schemes() {
         let tank = (|| -> Result<(Window, u64), Error> {
             let (builder, _) = hydrostatic::column::<S>(n, hydrostatic::WIDTH_2D)?;
@@ -110,14 +118,7 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
             let w = watch(&mut sim, steps, hydrostatic::RHO0 * hydrostatic::G * h * h * h)?;
             Ok((w, sim.steps()))
         })();
-        match tank {
-            Ok((w, s)) => {
-                out.extend(results(&format!("tank_n{n}{suffix}"), &w, steps));
-                particles = particles.max(w.particles);
-                total_steps += s;
-            }
-            Err(e) => out.extend(failure(CASE, &format!("tank{suffix}"), &*e)),
-        }
+        record(format!("tank_n{n}{suffix}"), format!("tank{suffix}"), tank);
         let drop = (|| -> Result<(Window, u64), Error> {
             let mut sim = surface::cap_scene(m, 90.0)?
                 .gravity(DVec2::new(0.0, -hydrostatic::G))
@@ -129,14 +130,7 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
             let w = watch(&mut sim, steps, hydrostatic::RHO0 * hydrostatic::G * r * r * r)?;
             Ok((w, sim.steps()))
         })();
-        match drop {
-            Ok((w, s)) => {
-                out.extend(results(&format!("resting_drop_R{m}d{suffix}"), &w, steps));
-                particles = particles.max(w.particles);
-                total_steps += s;
-            }
-            Err(e) => out.extend(failure(CASE, &format!("resting drop{suffix}"), &*e)),
-        }
+        record(format!("resting_drop_R{m}d{suffix}"), format!("resting drop{suffix}"), drop);
     }
     stamp(out, particles, total_steps)
 }
