@@ -26,8 +26,7 @@ pub enum DensityMode {
     /// docs/verification.md. Under a pairwise cohesion (surface tension) each
     /// re-initialisation also jolts the liquid, whose continuity densities carry the cohesive
     /// compression in a balance that the MLS estimate (a function of positions only) does
-    /// not reproduce: a
-    /// sessile drop that settles to 1e-10 rho g R^3 of kinetic energy with
+    /// not reproduce: a sessile drop that settles to 1e-10 rho g R^3 of kinetic energy with
     /// [`DensityMode::CONTINUITY_ALONE`] (the continuity equation alone) keeps 1e-2 with 100
     /// (docs/robustness.md, `long-run`), so cohesive liquid that has settled and stays at rest
     /// is better run without re-initialisation (moving drops are not: docs/robustness.md).
