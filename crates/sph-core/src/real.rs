@@ -72,6 +72,8 @@ pub trait Real:
     fn exp(self) -> Self;
     /// Natural logarithm.
     fn ln(self) -> Self;
+    /// `exp(self) - 1`, accurate for `self` near zero.
+    fn exp_m1(self) -> Self;
     /// Largest integer not greater than `self`.
     fn floor(self) -> Self;
     /// The larger of two values (NaN-ignoring, as `f64::max`).
@@ -131,6 +133,10 @@ macro_rules! impl_real {
             #[inline]
             fn ln(self) -> Self {
                 $t::ln(self)
+            }
+            #[inline]
+            fn exp_m1(self) -> Self {
+                $t::exp_m1(self)
             }
             #[inline]
             fn floor(self) -> Self {

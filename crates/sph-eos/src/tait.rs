@@ -51,14 +51,16 @@ impl<T: Real> Tait<T> {
     /// Specific internal energy relative to the reference state, J/kg:
     /// `u(rho) = B [(rho^(gamma-1) - rho0^(gamma-1)) / ((gamma-1) rho0^gamma) + 1/rho - 1/rho0]`
     /// (physics.md §A.4), so that `du/drho = p/rho^2`. For gamma = 1 the limit
-    /// `B [ln(rho/rho0)/rho0 + 1/rho - 1/rho0]` is used.
+    /// `B [ln(rho/rho0)/rho0 + 1/rho - 1/rho0]` is used. The first term is evaluated as
+    /// `expm1((gamma-1) ln(rho/rho0)) / ((gamma-1) rho0)`, so that an exponent close to 1 does
+    /// not amplify the round-off of `(rho/rho0)^(gamma-1) - 1` by `1/(gamma-1)`.
     pub fn internal_energy(&self, rho: T) -> T {
         let g = self.gamma;
-        let ratio = rho * self.inv_rho0;
+        let log_ratio = (rho * self.inv_rho0).ln();
         let first = if (g - T::ONE).abs() < T::EPSILON {
-            ratio.ln() * self.inv_rho0
+            log_ratio * self.inv_rho0
         } else {
-            (ratio.powf(g - T::ONE) - T::ONE) / ((g - T::ONE) * self.rho0)
+            ((g - T::ONE) * log_ratio).exp_m1() / ((g - T::ONE) * self.rho0)
         };
         self.b * (first + rho.recip() - self.inv_rho0)
     }

@@ -77,6 +77,20 @@ proptest! {
     }
 }
 
+/// An exponent a hair above 1 must give the gamma = 1 limit `B [ln(rho/rho0)/rho0 + 1/rho -
+/// 1/rho0]` to the physical difference (about 1e-9 relative here). Computing
+/// `(rho/rho0)^(gamma-1) - 1` directly and dividing by `gamma - 1` was 1.3e-3 off.
+#[test]
+fn internal_energy_near_gamma_one_meets_the_logarithmic_limit() {
+    let (rho0, c0, ratio) = (1.0_f64, 0.1_f64, 1.007_738_694_627_9_f64);
+    let rho = ratio * rho0;
+    let limit = c0 * c0 * rho0 * (ratio.ln() / rho0 + rho.recip() - rho0.recip());
+    let near = Tait::with_exponent(rho0, c0, 1.0 + 1e-9).unwrap().internal_energy(rho);
+    assert!((near - limit).abs() <= 1e-6 * limit, "{near} vs {limit}");
+    let one = Tait::with_exponent(rho0, c0, 1.0).unwrap().internal_energy(rho);
+    assert!((one - limit).abs() <= 1e-12 * limit, "{one} vs {limit}");
+}
+
 #[test]
 fn f32_tait_is_usable() {
     let t = Tait::<f32>::new(1000.0, 20.0).unwrap();
