@@ -18,7 +18,7 @@ pub(crate) const ALL: &[Case] = &[
     COHESION_STABILITY,
     Case {
         name: "long-run",
-        description: "C.4: hydrostatic tank and resting drop (settled 1 s) for 1e5 steps (--steps), default density scheme and continuity alone: KE < 1e-6 rho g H^3, centroid drift < 0.1 d, no heating",
+        description: "C.4: hydrostatic tank (settled 50 s) and resting drop (settled 1 s) for 1e5 steps (--steps), default density scheme and continuity alone: KE < 1e-6 rho g H^3, centroid drift < 0.1 d, no heating",
         run: long_run::long_run,
         quick: Some(10),
     },
