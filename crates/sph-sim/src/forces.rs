@@ -223,68 +223,48 @@ pub(crate) fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_
 /// With `diffusion = (delta h c0, 0.01 h^2) ` (m^2/s, m^2) the density diffusion of Molteni &
 /// Colagrossi (2009), `delta h c0 sum_j 2 (rho_j - rho_i) (x_ji . grad_i W_ij) / (r^2 + 0.01 h^2)
 /// V_j`, is added over fluid pairs.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn continuity_into<S: Space, K: Kernel<S>>(
-    kernel: &K,
-    periodic: &Periodicity<S>,
-    targets: &[S::Vector],
-    target_vel: &[S::Vector],
-    target_density: &[S::Real],
-    sets: &[(SetView<'_, S>, &[S::Vector])],
-    max_condition: Option<f64>,
-    diffusion: Option<(S::Real, S::Real)>,
+    c: &ContinuityInputs<'_, S, K>,
     par: Par,
     out: &mut [S::Real],
 ) {
     // The displacement's periodic test hoisted out of the pair loop.
-    if periodic.any() {
-        continuity_with(
-            kernel,
-            targets,
-            target_vel,
-            target_density,
-            sets,
-            max_condition,
-            diffusion,
-            par,
-            out,
-            |a, b| periodic.displacement(a, b),
-        );
+    if c.periodic.any() {
+        continuity_with(c, par, out, |a, b| c.periodic.displacement(a, b));
     } else {
-        continuity_with(
-            kernel,
-            targets,
-            target_vel,
-            target_density,
-            sets,
-            max_condition,
-            diffusion,
-            par,
-            out,
-            |a, b| a - b,
-        );
+        continuity_with(c, par, out, |a, b| a - b);
     }
+}
+
+/// Inputs of the continuity sweep ([`continuity_into`]).
+pub(crate) struct ContinuityInputs<'a, S: Space, K> {
+    pub kernel: &'a K,
+    pub periodic: &'a Periodicity<S>,
+    /// Fluid positions (targets), m.
+    pub targets: &'a [S::Vector],
+    /// Fluid velocities, m/s.
+    pub target_vel: &'a [S::Vector],
+    /// Fluid densities, kg/m^D.
+    pub target_density: &'a [S::Real],
+    /// Each set with its velocities (m/s); index 0 is the fluid, walls follow.
+    pub sets: &'a [(SetView<'a, S>, &'a [S::Vector])],
+    /// Largest condition number of `M_i` for the corrected divergence (`None`: plain).
+    pub max_condition: Option<f64>,
+    /// `(delta h c0, 0.01 h^2)` of the density diffusion (m^2/s, m^2), `None`: off.
+    pub diffusion: Option<(S::Real, S::Real)>,
 }
 
 /// [`continuity_into`] with the displacement `disp` (`x_i - x_j`, minimum image on periodic
 /// axes).
-#[allow(clippy::too_many_arguments)]
-fn continuity_with<S, K, D>(
-    kernel: &K,
-    targets: &[S::Vector],
-    target_vel: &[S::Vector],
-    target_density: &[S::Real],
-    sets: &[(SetView<'_, S>, &[S::Vector])],
-    max_condition: Option<f64>,
-    diffusion: Option<(S::Real, S::Real)>,
-    par: Par,
-    out: &mut [S::Real],
-    disp: D,
-) where
+fn continuity_with<S, K, D>(c: &ContinuityInputs<'_, S, K>, par: Par, out: &mut [S::Real], disp: D)
+where
     S: Space,
     K: Kernel<S>,
     D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
 {
+    let ContinuityInputs {
+        kernel, targets, target_vel, target_density, sets, max_condition, diffusion, ..
+    } = *c;
     par.for_each_mut(out, |i, d| {
         let me = (targets[i], target_vel[i], target_density[i]);
         // M_i is symmetric (`-sum_j V_j F_ij x_ij x_ij^T`): its upper triangle, row by row.
@@ -709,18 +689,17 @@ mod tests {
         let with_vel = [(sets[0], &vel[..]), (sets[1], &wall_vel[..])];
         let continuity = |periodic: &Periodicity<S>, diffusion: Option<(S::Real, S::Real)>| {
             let mut drho = vec![S::Real::ZERO; n];
-            continuity_into(
-                &kernel,
+            let inputs = ContinuityInputs {
+                kernel: &kernel,
                 periodic,
-                &fluid,
-                &vel,
-                &density,
-                &with_vel,
-                Some(1e6),
+                targets: &fluid,
+                target_vel: &vel,
+                target_density: &density,
+                sets: &with_vel,
+                max_condition: Some(1e6),
                 diffusion,
-                Par::Seq,
-                &mut drho,
-            );
+            };
+            continuity_into(&inputs, Par::Seq, &mut drho);
             let reference =
                 reference_continuity(&kernel, periodic, &fluid, &vel, &density, &with_vel, diffusion);
             (drho, reference)

@@ -11,7 +11,7 @@ use sph_rheology::Rheology;
 use sph_rheology::{shear_rate, velocity_gradient_at};
 use sph_surface_tension::{SurfaceContext, SurfaceTension, WallView};
 
-use crate::forces::{ForceInputs, SetView, accelerations_into, continuity_into};
+use crate::forces::{ContinuityInputs, ForceInputs, SetView, accelerations_into, continuity_into};
 use crate::sim::{Params, Simulation};
 use crate::wall::Wall;
 use crate::{DensityMode, NegativePressure, VelocityGradient};
@@ -138,18 +138,17 @@ where
         });
         let (kernel, params, drho) = (&self.kernel, &self.params, &mut self.drho);
         with_slice((fluid_view, fl.vel()), self.walls.iter().map(Wall::continuity_view), |sets| {
-            continuity_into(
+            let inputs = ContinuityInputs {
                 kernel,
-                &params.periodic,
-                fl.pos(),
-                fl.vel(),
-                fl.density(),
+                periodic: &params.periodic,
+                targets: fl.pos(),
+                target_vel: fl.vel(),
+                target_density: fl.density(),
                 sets,
-                correction,
+                max_condition: correction,
                 diffusion,
-                params.par,
-                drho,
-            );
+            };
+            continuity_into(&inputs, params.par, drho);
         });
         let dt = S::Real::from_f64(dt);
         let cols = self.fluid.split_mut();
