@@ -143,6 +143,33 @@ fn the_virial_pressure_is_the_virial_of_the_forces() {
 }
 
 #[test]
+fn each_particle_of_a_pair_carries_half_the_pair_virial() {
+    // Two particles at r = 1.5 d at rest density (zero equation-of-state pressure): the only
+    // force is Kondo's, F_ij = C (r - d)(r - r_e) e_ij = -0.4 C d^2 e_ij (r_e = 2.3 d), so
+    // x_ij . F_ij = -0.6 C d^3 and each particle's virial pressure is
+    // x_ij . F_ij / (2 D V) = -0.15 C d (V = d^2), with C = 2 sigma d / S_E and
+    // S_E = 1.0373 d^3 (2D, h/d = 1.15; physics.md §A.3, 4 digits). Pins the split of a pair's
+    // virial between its particles, which the virial theorem (a sum) does not.
+    let (d, sigma, rho0) = (5e-4, 1.0, 1000.0);
+    let particles: Vec<_> = [DVec2::ZERO, DVec2::new(1.5 * d, 0.0)]
+        .into_iter()
+        .map(|pos| sph_sim::core::ParticleInit { pos, vel: DVec2::ZERO, mass: rho0 * d * d, density: rho0 })
+        .collect();
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .sound_speed(20.0)
+        .fluid_particles(&particles)
+        .surface_tension(Kondo::new(sigma).unwrap())
+        .build()
+        .unwrap();
+    let virial = sim.virial_pressure().unwrap();
+    let c = 2.0 * sigma * d / (1.0373 * d * d * d);
+    let want = -0.15 * c * d;
+    for p in &virial {
+        assert!((p - want).abs() < 1e-4 * want.abs(), "virial {p} Pa, want {want} Pa");
+    }
+}
+
+#[test]
 fn wall_adhesion_holds_a_wetting_drop_and_lets_go_of_a_repelling_one() {
     // A drop resting on a floor, zero gravity, pushed away from the floor at 0.1 m/s: full
     // wetting (theta = 0) keeps it, a wall with no adhesion (factor 0) does not. Dynamic
