@@ -29,7 +29,8 @@ const DROP_SETTLE: f64 = 1.0;
 /// Time the tank settles before its steps are counted, s. The tank starts as a square lattice
 /// in register with the wall lattice, which is not the discrete equilibrium: the layers next
 /// to the walls slide along them (round-off grows at 0.6-1.7 /s, more slowly with more
-/// viscosity: an overdamped rearrangement). Measured at 20 particles over the depth: with the
+/// viscosity: an overdamped rearrangement; with the wall particles shifted d/2 out of register
+/// the energy only decays). Measured at 20 particles over the depth: with the
 /// default scheme the kinetic energy peaks at 2.3e-8 rho g H^3 near 8.5 s, with two smaller
 /// bursts near 30 s and 42 s, and decays steadily after 45 s; with the continuity equation
 /// alone it peaks at 3.2e-10 near 17 s and then decays to round-off. The settling's largest
