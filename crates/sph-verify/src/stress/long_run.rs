@@ -122,6 +122,21 @@ fn watch<T: SurfaceTension<S>>(
     })
 }
 
+/// Settles `sim` until `t_settle` (s), then watches it for `steps` steps, with the kinetic
+/// energy scaled by rho g H^3 for the scene's size `size` (m: the depth or the drop radius);
+/// returns the window and the steps run.
+fn settle_and_watch<T: SurfaceTension<S>>(
+    sim: &mut surface::Sim<T>,
+    t_settle: f64,
+    size: f64,
+    steps: u64,
+) -> Result<(Window, u64), Error> {
+    let scale = hydrostatic::RHO0 * hydrostatic::G * size * size * size;
+    let settled = settle(sim, t_settle, scale)?;
+    let w = watch(sim, steps, scale, settled)?;
+    Ok((w, sim.steps()))
+}
+
 /// The three results of one window, and the settling's largest kinetic energy (reported).
 fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
     // Reported: the value is the figure, with no bound.
@@ -173,11 +188,7 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
         let tank = (|| -> Result<(Window, u64), Error> {
             let (builder, _) = hydrostatic::column::<S>(n, hydrostatic::WIDTH_2D)?;
             let mut sim = builder.density_mode(mode).build()?;
-            let h = hydrostatic::DEPTH;
-            let scale = hydrostatic::RHO0 * hydrostatic::G * h * h * h;
-            let settled = settle(&mut sim, TANK_SETTLE, scale)?;
-            let w = watch(&mut sim, steps, scale, settled)?;
-            Ok((w, sim.steps()))
+            settle_and_watch(&mut sim, TANK_SETTLE, hydrostatic::DEPTH, steps)
         })();
         record(format!("tank_n{n}{suffix}"), format!("tank{suffix}"), tank);
         let drop = (|| -> Result<(Window, u64), Error> {
@@ -186,11 +197,7 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
                 .surface_tension(Kondo::new(surface::SIGMA)?)
                 .density_mode(mode)
                 .build()?;
-            let r = surface::CAP_R;
-            let scale = hydrostatic::RHO0 * hydrostatic::G * r * r * r;
-            let settled = settle(&mut sim, DROP_SETTLE, scale)?;
-            let w = watch(&mut sim, steps, scale, settled)?;
-            Ok((w, sim.steps()))
+            settle_and_watch(&mut sim, DROP_SETTLE, surface::CAP_R, steps)
         })();
         record(format!("resting_drop_R{m}d{suffix}"), format!("resting drop{suffix}"), drop);
     }
