@@ -62,7 +62,13 @@ pub fn shepard_density_at<S: Space, K: Kernel<S>, N: NeighborList>(
 pub struct MlsConfig {
     /// Largest accepted 1-norm condition number of the moment matrix A_i before falling back
     /// to Shepard; dimensionless, default 1e6, range (1, inf). Moments are built from
-    /// `x_ij / h`, so the number does not depend on units.
+    /// `x_ij / h`, so the number does not depend on units; an interior particle of a square
+    /// lattice (Wendland C4, h/d = 1.15) has about 4. Where MLS is the density at every step,
+    /// the ill-conditioned matrices of particles near a free surface make the density there
+    /// a stiff function of positions: a cohesive 2D drop released at rest rings and blows up
+    /// within 0.05 s at 1e6, stays stirred at 1e3 and 100, and rests at 10 (docs/robustness.md);
+    /// the Shepard fallback, however, loses the linear part of a density field, so 10 spoils
+    /// hydrostatic columns.
     pub max_condition: f64,
     /// Fewest contributing neighbors (self included) for MLS; 0 (default) means D + 2.
     pub min_neighbors: usize,

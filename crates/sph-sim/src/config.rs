@@ -30,6 +30,9 @@ pub enum DensityMode {
     /// [`DensityMode::CONTINUITY_ALONE`] (the continuity equation alone) keeps 1e-2 with 100
     /// (docs/robustness.md, `long-run`), so cohesive liquid that has settled and stays at rest
     /// is better run without re-initialisation (moving drops are not: docs/robustness.md).
+    /// `reinit_every = 1` (MLS every step, the paper's estimator) with
+    /// [`MlsConfig::max_condition`](sph_kernels::MlsConfig::max_condition) = 10 also keeps that
+    /// drop at rest (1.2e-9), but not hydrostatic columns or Taylor-Green vortices.
     Continuity {
         /// Steps between MLS re-initialisations, >= 1.
         reinit_every: u32,
