@@ -63,7 +63,7 @@ pub struct MlsConfig {
     /// Largest accepted 1-norm condition number of the moment matrix A_i before falling back
     /// to Shepard; dimensionless, default 1e6, range (1, inf). Moments are built from
     /// `x_ij / h`, so the number does not depend on units; an interior particle of a square
-    /// lattice (Wendland C4, h/d = 1.15) has about 4. Where MLS is the density at every step,
+    /// lattice (Wendland C4, h/d = 1.15) has 4.98. Where MLS is the density at every step,
     /// the ill-conditioned matrices of particles near a free surface make the density there
     /// a stiff function of positions: a cohesive 2D drop released at rest rings and blows up
     /// within 0.05 s at 1e6, stays stirred at 1e3 and 100, and rests at 10 (docs/robustness.md);
