@@ -87,6 +87,7 @@ struct Core<S: Space> {
     sort_every: u32,
     skin: Option<f64>,
     reinit_near_walls: bool,
+    reinit_motion: f64,
     diffusion: f64,
     negative: NegativePressure,
     density: DensityMode,
@@ -102,7 +103,8 @@ struct Core<S: Space> {
 
 impl<S: Space> SimulationBuilder<S> {
     /// A builder for fluid at initial particle spacing `spacing` (d, m), with the defaults:
-    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, continuity density with MLS re-initialisation every 100 steps,
+    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, continuity density with MLS re-initialisation every 100 steps
+    /// (skipped while no particle has moved 0.02 h since the last one),
     /// adaptive dt, no periodic axes, no domain box, [`Par::Rayon`].
     pub fn new(spacing: f64) -> Self {
         Self {
@@ -127,6 +129,7 @@ impl<S: Space> SimulationBuilder<S> {
                 sort_every: 0,
                 skin: None,
                 reinit_near_walls: true,
+                reinit_motion: crate::DEFAULT_REINIT_MOTION,
                 diffusion: 0.0,
                 negative: NegativePressure::default(),
                 density: DensityMode::default(),
@@ -279,6 +282,26 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// (a/40) instead of 9.5 %. Off suits fluid that rests on or creeps along walls.
     pub fn reinit_near_walls(mut self, on: bool) -> Self {
         self.core.reinit_near_walls = on;
+        self
+    }
+    /// Skips the MLS re-initialisation of [`DensityMode::Continuity`] while the liquid is at
+    /// rest: at each re-initialisation step the densities are re-initialised only if some
+    /// fluid particle has moved more than `fraction` h since the last re-initialisation
+    /// (dimensionless; default [`DEFAULT_REINIT_MOTION`](crate::DEFAULT_REINIT_MOTION) = 0.02;
+    /// finite, >= 0; 0 re-initialises at every `reinit_every`-th step whatever moved).
+    ///
+    /// The continuity densities of a cohesive liquid at rest carry its balance with the pair
+    /// forces, which the MLS estimate (a function of positions only) does not reproduce, so each
+    /// re-initialisation of a settled drop jolts it and the next undoes the rearrangement
+    /// (docs/robustness.md). Measured on the `long-run` sessile Kondo drop (R/d = 10, 1e5
+    /// steps after 1 s of settling): kinetic energy 1.5e-12 rho g R^3 and centroid drift
+    /// 8e-5 d with 0.02, against 8.9e-3 and 0.29 d with 0. Moving liquid re-initialises as
+    /// before: the last re-initialisation of that drop fires 0.54 s into its settling. The
+    /// test is global (one particle moving re-initialises all), so that a flow keeps the
+    /// filter everywhere. Smaller fractions let the jolts re-trigger (0.005: 3.2e-4 at
+    /// R/d = 5).
+    pub fn reinit_after_motion(mut self, fraction: f64) -> Self {
+        self.core.reinit_motion = fraction;
         self
     }
     /// Particle shifting (default [`Shifting::Off`]).
@@ -570,6 +593,7 @@ where
                 ViscousIntegration::Explicit => None,
             },
             reinit_near_walls: self.core.reinit_near_walls,
+            reinit_motion: self.core.reinit_motion,
             diffusion: self.core.diffusion,
             volume: self.core.spacing.powi(S::DIM as i32),
         };
@@ -643,6 +667,9 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
             if !positive_or_infinite(speed) {
                 return Err(BuildError::SpeedBoundInvalid { speed });
             }
+        }
+        if !(self.core.reinit_motion.is_finite() && self.core.reinit_motion >= 0.0) {
+            return Err(BuildError::ReinitMotionInvalid { fraction: self.core.reinit_motion });
         }
         if !(self.core.diffusion.is_finite() && self.core.diffusion >= 0.0) {
             return Err(BuildError::DensityDiffusionInvalid { delta: self.core.diffusion });

@@ -4,7 +4,11 @@
 //! the initial dt, the fluid's columns (position, velocity, acceleration, mass, density,
 //! pressure), the external forces, the previous step's continuity rate (kept by
 //! [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder), empty otherwise; format
-//! version 2, version 1 files without it are still read), and every wall's columns. To restart, build the same scene
+//! version 2), the fluid positions at the last MLS re-initialisation (kept for
+//! [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion);
+//! format version 3), and every wall's columns. Version 1 and 2 files, without those
+//! columns, are still read (without positions, the next re-initialisation runs whatever
+//! moved). To restart, build the same scene
 //! again with the same [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings,
 //! the kernel, the rheology and the surface-tension model are code, not data), then call
 //! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
@@ -34,9 +38,10 @@ use sph_surface_tension::SurfaceTension;
 
 use crate::{Limits, Simulation};
 
-/// The checkpoint format version this build writes (2: the continuity rate column after the
-/// external forces). It also reads version 1, which has no rate column.
-pub const CHECKPOINT_VERSION: u32 = 2;
+/// The checkpoint format version this build writes (3: after the external forces, the
+/// continuity rate column (since version 2) and the positions at the last MLS
+/// re-initialisation (since version 3)). It also reads versions 1 and 2.
+pub const CHECKPOINT_VERSION: u32 = 3;
 
 const MAGIC: &[u8; 8] = b"SPHCKPT\0";
 
@@ -183,6 +188,8 @@ where
         out.extend_from_slice(bytemuck::cast_slice(&self.external));
         put64(&mut out, self.drho_prev.len() as u64);
         out.extend_from_slice(bytemuck::cast_slice(&self.drho_prev));
+        put64(&mut out, self.reinit_ref.len() as u64);
+        out.extend_from_slice(bytemuck::cast_slice(&self.reinit_ref));
         put64(&mut out, self.walls.len() as u64);
         for w in &self.walls {
             put64(&mut out, w.particles.len() as u64);
@@ -232,8 +239,22 @@ where
     /// differ), [`CheckpointError::State`].
     pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8]) -> Result<(), CheckpointError> {
         let counts: Vec<usize> = self.walls.iter().map(|w| w.particles.len()).collect();
-        let Parsed { time, steps, initial_dt, fresh, limits, n, fluid, n_ext, external, n_rate, rate, walls } =
-            parse::<S>(bytes, &counts)?;
+        let Parsed {
+            time,
+            steps,
+            initial_dt,
+            fresh,
+            limits,
+            n,
+            fluid,
+            n_ext,
+            external,
+            n_rate,
+            rate,
+            n_ref,
+            reference,
+            walls,
+        } = parse::<S>(bytes, &counts)?;
         // Everything is read and checked: apply.
         let zero = sph_core::ParticleInit {
             pos: S::Vector::ZERO,
@@ -266,6 +287,9 @@ where
         self.drho_prev.clear();
         self.drho_prev.resize(n_rate, S::Real::ZERO);
         fill(&mut self.drho_prev, rate);
+        self.reinit_ref.clear();
+        self.reinit_ref.resize(n_ref, S::Vector::ZERO);
+        fill(&mut self.reinit_ref, reference);
         for (w, cols) in self.walls.iter_mut().zip(&walls) {
             let c = w.particles.split_mut();
             fill(c.pos, cols[0]);
@@ -315,6 +339,8 @@ struct Parsed<'a> {
     external: &'a [u8],
     n_rate: usize,
     rate: &'a [u8],
+    n_ref: usize,
+    reference: &'a [u8],
     walls: Vec<Vec<&'a [u8]>>,
 }
 
@@ -367,6 +393,19 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
     } else {
         (0, &[][..])
     };
+    let (n_ref, reference) = if version >= 3 {
+        let n_ref = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
+        if n_ref != 0 && n_ref != n {
+            return Err(CheckpointError::Mismatch {
+                what: "re-initialisation positions",
+                file: n_ref as u64,
+                scene: n as u64,
+            });
+        }
+        (n_ref, r.column(n_ref, vector)?)
+    } else {
+        (0, &[][..])
+    };
     check("wall sets", r.u64()?, wall_counts.len() as u64)?;
     let mut walls = Vec::new();
     for &count in wall_counts {
@@ -386,7 +425,22 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
             scene: 0,
         });
     }
-    Ok(Parsed { time, steps, initial_dt, fresh, limits, n, fluid, n_ext, external, n_rate, rate, walls })
+    Ok(Parsed {
+        time,
+        steps,
+        initial_dt,
+        fresh,
+        limits,
+        n,
+        fluid,
+        n_ext,
+        external,
+        n_rate,
+        rate,
+        n_ref,
+        reference,
+        walls,
+    })
 }
 
 /// Writes `bytes` to a temporary file next to `path`, runs `before_rename` (a failure there

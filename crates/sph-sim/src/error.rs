@@ -215,6 +215,12 @@ pub enum BuildError {
     /// Neighbor search refused the setup (periodic box too small, too many particles).
     #[error(transparent)]
     Neighbors(#[from] NeighborError),
+    /// The motion fraction of [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion) is negative or not finite.
+    #[error("re-initialisation motion fraction {fraction} (of h) must be finite and >= 0")]
+    ReinitMotionInvalid {
+        /// The offending value.
+        fraction: f64,
+    },
     /// The density diffusion coefficient is negative or not finite.
     #[error("density diffusion delta {delta} must be finite and >= 0")]
     DensityDiffusionInvalid {

@@ -44,6 +44,8 @@ pub(crate) struct Params<S: Space> {
     pub par: Par,
     /// Whether MLS re-initialisation also applies to particles with a wall in their support.
     pub reinit_near_walls: bool,
+    /// Motion, in h, below which the MLS re-initialisation is skipped (0: never skipped).
+    pub reinit_motion: f64,
     /// Molteni-Colagrossi density diffusion coefficient delta (0: off).
     pub diffusion: f64,
     /// Blow-up band on |rho/rho0 - 1|.
@@ -102,6 +104,11 @@ pub struct Simulation<
     pub(crate) sort_grid: Option<CellGrid<S>>,
     pub(crate) method: Vec<DensityMethod>,
     pub(crate) rho_prev: Vec<S::Real>,
+    /// Fluid positions at the last MLS re-initialisation (empty: none since the build, an
+    /// edit or a change of the particle count), for [`Params::reinit_motion`].
+    pub(crate) reinit_ref: Vec<S::Vector>,
+    /// Whether the last density update re-initialised the continuity densities by MLS.
+    pub(crate) reinitialised: bool,
     pub(crate) drho: Vec<S::Real>,
     /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder): the previous step's
     /// continuity rate `D^n` (empty or of another length: none), and scratch for `v^{n+1/2}`.
@@ -198,6 +205,12 @@ pub struct StepReport {
     pub max_density_error: f64,
     /// Fluid particles whose MLS density fell back to Shepard or kept its previous value.
     pub density_fallbacks: usize,
+    /// Whether this step re-initialised the continuity densities by MLS
+    /// ([`DensityMode::Continuity`](crate::DensityMode::Continuity): every `reinit_every`-th
+    /// step, unless skipped at rest by
+    /// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion);
+    /// false under [`DensityMode::Summation`](crate::DensityMode::Summation)).
+    pub density_reinitialised: bool,
     /// Fluid particles removed by this step under [`crate::BlowUp::Quarantine`].
     pub quarantined: usize,
     /// Fluid particles the wall guard moved out of a wall this step
@@ -248,6 +261,8 @@ where
             sort_grid: None,
             method: Vec::new(),
             rho_prev: Vec::new(),
+            reinit_ref: Vec::new(),
+            reinitialised: false,
             drho: Vec::new(),
             drho_prev: Vec::new(),
             vel_half: Vec::new(),
@@ -297,6 +312,8 @@ where
     pub fn fluid_columns_mut(&mut self) -> ParticlesMut<'_, S> {
         self.fresh = false;
         self.drho_prev.clear();
+        // Edited positions count as moved: the next re-initialisation runs.
+        self.reinit_ref.clear();
         self.fluid.split_mut()
     }
 
@@ -348,7 +365,7 @@ where
                 sph_core::retain_column(column, &keep);
             }
         }
-        for column in [&mut self.shift, &mut self.external] {
+        for column in [&mut self.shift, &mut self.external, &mut self.reinit_ref] {
             if column.len() == keep.len() {
                 sph_core::retain_column(column, &keep);
             }
@@ -800,6 +817,9 @@ where
         }
         if self.external.len() == perm.len() {
             sph_core::permute_column(&mut self.external, &perm, &mut scratch.vectors);
+        }
+        if self.reinit_ref.len() == perm.len() {
+            sph_core::permute_column(&mut self.reinit_ref, &perm, &mut scratch.vectors);
         }
         if self.method.len() == perm.len() {
             sph_core::permute_column(&mut self.method, &perm, &mut scratch.methods);

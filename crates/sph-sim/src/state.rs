@@ -68,16 +68,18 @@ where
 
     fn estimate_density(&mut self, dt: Option<f64>) {
         let par = self.params.par;
+        self.reinitialised = false;
         let mls = match self.params.density {
             DensityMode::Summation => false,
             DensityMode::Continuity { reinit_every } => {
                 if let Some(dt) = dt {
                     self.integrate_continuity(dt);
                 }
-                if dt.is_none() || self.steps % u64::from(reinit_every) != 0 {
+                if dt.is_none() || self.steps % u64::from(reinit_every) != 0 || !self.moved_since_reinit() {
                     self.update_dynamic_walls(dt, false);
                     return;
                 }
+                self.reinitialised = true;
                 true
             }
         };
@@ -114,7 +116,28 @@ where
                 let _ = summation_density_into(kernel, &hood, par, cols.density);
             }
         });
+        if mls && self.params.reinit_motion > 0.0 {
+            self.reinit_ref.clear();
+            self.reinit_ref.extend_from_slice(self.fluid.pos());
+        }
         self.update_dynamic_walls(dt, mls);
+    }
+
+    /// Whether some fluid particle has moved more than [`Params::reinit_motion`] h since the
+    /// last MLS re-initialisation (always true when the test is off or no reference is kept).
+    fn moved_since_reinit(&self) -> bool {
+        let pos = self.fluid.pos();
+        if self.params.reinit_motion <= 0.0 || self.reinit_ref.len() != pos.len() {
+            return true;
+        }
+        let limit = S::Real::from_f64(self.params.reinit_motion * self.params.h);
+        let limit2 = limit * limit;
+        let periodic = &self.params.periodic;
+        // A non-finite displacement counts as moved.
+        pos.iter().zip(&self.reinit_ref).any(|(&x, &x0)| {
+            let d2 = periodic.displacement(x, x0).length_squared();
+            d2 > limit2 || !d2.is_finite()
+        })
     }
 
     fn integrate_continuity(&mut self, dt: f64) {

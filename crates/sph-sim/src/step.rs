@@ -300,6 +300,7 @@ where
             max_speed: summary.max_speed,
             max_density_error: summary.max_density_error,
             density_fallbacks,
+            density_reinitialised: self.reinitialised,
             quarantined: 0,
             guarded: 0,
             viscous_iterations: 0,

@@ -212,25 +212,35 @@ fn an_implicit_viscosity_run_restarts_to_the_solver_tolerance() {
 }
 
 #[test]
-fn a_version_1_checkpoint_is_still_read() {
-    // Version 1 had no continuity-rate column: rebuild one from a version 2 file of the
-    // default scheme (whose rate column is empty) by dropping that column's count.
-    let mut sim = collapse_after(5);
-    let v2 = sim.checkpoint_bytes();
+fn version_1_and_2_checkpoints_are_still_read() {
+    // Version 1 had no continuity-rate column and version 2 no re-initialisation positions:
+    // rebuild both from a version 3 file of the default scheme before its first
+    // re-initialisation (both columns empty) by dropping those columns' counts.
+    let sim = collapse_after(5);
+    let v3 = sim.checkpoint_bytes();
     let n = sim.fluid().len();
     // magic, version, dimension, real width; time, steps, initial dt, fresh; five limits; n;
     // the fluid columns (3 vectors, 3 reals); the external-force count (none here).
     let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
     let rate_count_at = 8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8;
-    assert_eq!(&v2[rate_count_at..rate_count_at + 8], &0u64.to_le_bytes(), "the rate column is empty");
-    let mut v1 = [&v2[..rate_count_at], &v2[rate_count_at + 8..v2.len() - 8]].concat();
-    v1[8..12].copy_from_slice(&1u32.to_le_bytes());
-    let sum = sph_sim::core::Fnv1a::hash(&v1);
-    v1.extend_from_slice(&sum.to_le_bytes());
-    let mut restored = collapse();
-    restored.restore_checkpoint_bytes(&v1).unwrap();
-    assert_eq!(restored.state_hash(), sim.state_hash());
-    let (a, b) = (sim.step().unwrap(), restored.step().unwrap());
-    assert_eq!(a.dt.to_bits(), b.dt.to_bits());
-    assert_eq!(restored.state_hash(), sim.state_hash());
+    assert_eq!(&v3[rate_count_at..rate_count_at + 16], &[0u8; 16], "both columns are empty");
+    // Version 2 keeps the rate column's count (8 bytes), version 1 neither count.
+    for (version, counts_kept) in [(1u32, 0), (2, 8)] {
+        let mut old = [
+            &v3[..rate_count_at],
+            &v3[rate_count_at..rate_count_at + counts_kept],
+            &v3[rate_count_at + 16..v3.len() - 8],
+        ]
+        .concat();
+        old[8..12].copy_from_slice(&version.to_le_bytes());
+        let sum = sph_sim::core::Fnv1a::hash(&old);
+        old.extend_from_slice(&sum.to_le_bytes());
+        let mut restored = collapse();
+        restored.restore_checkpoint_bytes(&old).unwrap();
+        assert_eq!(restored.state_hash(), sim.state_hash(), "version {version}");
+        let mut reference = collapse_after(5);
+        let (a, b) = (reference.step().unwrap(), restored.step().unwrap());
+        assert_eq!(a.dt.to_bits(), b.dt.to_bits(), "version {version}");
+        assert_eq!(restored.state_hash(), reference.state_hash(), "version {version}");
+    }
 }

@@ -524,3 +524,83 @@ fn the_second_order_scheme_converges_at_second_order_in_dt() {
     let ratio = convergence_ratio(TimeScheme::KickDriftKick, continuity);
     assert!((1.8..2.2).contains(&ratio), "default: ratio {ratio}, first order is 2");
 }
+
+/// A periodic 8 x 8 block of water (no walls, no gravity) moving uniformly at `u` m/s along x,
+/// re-initialised every 5 steps, with the motion fraction `fraction` (`None`: the default).
+fn periodic_block(u: f64, fraction: Option<f64>) -> sph_sim::Simulation<S> {
+    use sph_sim::core::Periodicity;
+    let n = 8;
+    let periodic = Periodicity::new(
+        DVec2::ZERO,
+        DVec2::new(n as f64 * crate::D, n as f64 * crate::D),
+        [true, true, false],
+    )
+    .unwrap();
+    let fluid: Vec<ParticleInit<S>> = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [n, n, 1], crate::D)
+        .into_iter()
+        .map(|pos| ParticleInit {
+            pos,
+            vel: DVec2::new(u, 0.0),
+            mass: 1000.0 * crate::D * crate::D,
+            density: 1000.0,
+        })
+        .collect();
+    let mut b = SimulationBuilder::<S>::new(crate::D)
+        .reference_density(1000.0)
+        .sound_speed(10.0)
+        .viscosity(1e-3)
+        .periodic(periodic)
+        .density_mode(sph_sim::DensityMode::Continuity { reinit_every: 5 })
+        .fluid_particles(&fluid);
+    if let Some(f) = fraction {
+        b = b.reinit_after_motion(f);
+    }
+    b.build().unwrap()
+}
+
+/// The steps (of the first `steps`) that re-initialised the densities.
+fn reinit_steps(sim: &mut sph_sim::Simulation<S>, steps: u64) -> Vec<u64> {
+    (0..steps).filter_map(|_| sim.step().ok()).filter(|r| r.density_reinitialised).map(|r| r.step).collect()
+}
+
+#[test]
+fn a_resting_liquid_skips_the_re_initialisation_until_it_moves() {
+    // At rest nothing moves 0.02 h: only the first re-initialisation (no reference positions
+    // yet) runs.
+    assert_eq!(reinit_steps(&mut periodic_block(0.0, None), 20), vec![5]);
+    // With the test off every fifth step re-initialises.
+    assert_eq!(reinit_steps(&mut periodic_block(0.0, Some(0.0)), 20), vec![5, 10, 15, 20]);
+    // A uniform drift at 1 m/s moves every particle far more than 0.02 h = 2.3e-4 m in five
+    // steps (dt ~ 1e-4 s at c0 = 10 m/s): every fifth step re-initialises.
+    assert_eq!(reinit_steps(&mut periodic_block(1.0, None), 20), vec![5, 10, 15, 20]);
+    // Editing the particles counts as moving them.
+    let mut sim = periodic_block(0.0, None);
+    assert_eq!(reinit_steps(&mut sim, 12), vec![5]);
+    let _ = sim.fluid_columns_mut();
+    assert_eq!(reinit_steps(&mut sim, 8), vec![15]);
+}
+
+#[test]
+fn the_motion_fraction_is_validated() {
+    for bad in [-0.01, f64::NAN, f64::INFINITY] {
+        let Err(err) = tank_builder().reinit_after_motion(bad).build() else { panic!("{bad} accepted") };
+        assert!(
+            matches!(err, sph_sim::BuildError::ReinitMotionInvalid { fraction } if fraction.to_bits() == bad.to_bits()),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn a_restart_keeps_the_reference_positions_of_the_motion_test() {
+    // Split at step 12 of the resting block: the restored run skips steps 15 and 20 as the
+    // unsplit one does (without the saved positions, step 15 would re-initialise).
+    let mut first = periodic_block(0.0, None);
+    assert_eq!(reinit_steps(&mut first, 12), vec![5]);
+    let bytes = first.checkpoint_bytes();
+    let mut second = periodic_block(0.0, None);
+    second.restore_checkpoint_bytes(&bytes).unwrap();
+    assert_eq!(reinit_steps(&mut second, 8), Vec::<u64>::new());
+    assert_eq!(reinit_steps(&mut first, 8), Vec::<u64>::new());
+    assert_eq!(first.state_hash(), second.state_hash());
+}

@@ -158,7 +158,7 @@ proptest::proptest! {
         gy in wild(9.81),
         alpha in wild(0.02),
         band in wild(0.5),
-        delta in wild(0.1),
+        (delta, motion) in (wild(0.1), wild(0.02)),
         background in wild(10.0),
         dt in wild(1e-4),
         fixed in proptest::prelude::any::<bool>(),
@@ -173,6 +173,7 @@ proptest::proptest! {
             .artificial_viscosity(alpha)
             .max_density_error(band)
             .density_diffusion(delta)
+            .reinit_after_motion(motion)
             .background_pressure(background)
             .fluid_positions(&fluid);
         if fixed {
