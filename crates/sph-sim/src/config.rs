@@ -35,7 +35,8 @@ pub enum DensityMode {
     /// that drop then rests at 1.5e-12, and moving liquid is filtered as before.
     /// `reinit_every = 1` (MLS every step, the paper's estimator) with
     /// [`MlsConfig::max_condition`](sph_kernels::MlsConfig::max_condition) = 10 also keeps that
-    /// drop at rest (1.2e-9), but not hydrostatic columns or Taylor-Green vortices.
+    /// drop at rest (1.2e-9), but not hydrostatic columns (and MLS every step puts the
+    /// Taylor-Green decay 13 % off at 20^2 particles, 2.3 % at 50^2).
     Continuity {
         /// Steps between MLS re-initialisations, >= 1.
         reinit_every: u32,
