@@ -103,8 +103,7 @@ struct Core<S: Space> {
 
 impl<S: Space> SimulationBuilder<S> {
     /// A builder for fluid at initial particle spacing `spacing` (d, m), with the defaults:
-    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, continuity density with MLS re-initialisation every 100 steps
-    /// (skipped while no particle has moved 0.02 h since the last one),
+    /// h/d = 1.15, rho0 = 1000 kg/m^3, c0 = 10 m/s, no viscosity, no gravity, continuity density with MLS re-initialisation every 100 steps,
     /// adaptive dt, no periodic axes, no domain box, [`Par::Rayon`].
     pub fn new(spacing: f64) -> Self {
         Self {
@@ -129,7 +128,7 @@ impl<S: Space> SimulationBuilder<S> {
                 sort_every: 0,
                 skin: None,
                 reinit_near_walls: true,
-                reinit_motion: crate::DEFAULT_REINIT_MOTION,
+                reinit_motion: 0.0,
                 diffusion: 0.0,
                 negative: NegativePressure::default(),
                 density: DensityMode::default(),
@@ -287,19 +286,27 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// Skips the MLS re-initialisation of [`DensityMode::Continuity`] while the liquid is at
     /// rest: at each re-initialisation step the densities are re-initialised only if some
     /// fluid particle has moved more than `fraction` h since the last re-initialisation
-    /// (dimensionless; default [`DEFAULT_REINIT_MOTION`](crate::DEFAULT_REINIT_MOTION) = 0.02;
-    /// finite, >= 0; 0 re-initialises at every `reinit_every`-th step whatever moved).
+    /// (dimensionless; default 0, off: every `reinit_every`-th step re-initialises whatever
+    /// moved; finite, >= 0; 0.02 is the value measured below).
     ///
     /// The continuity densities of a cohesive liquid at rest carry its balance with the pair
     /// forces, which the MLS estimate (a function of positions only) does not reproduce, so each
     /// re-initialisation of a settled drop jolts it and the next undoes the rearrangement
     /// (docs/robustness.md). Measured on the `long-run` sessile Kondo drop (R/d = 10, 1e5
-    /// steps after 1 s of settling): kinetic energy 1.5e-12 rho g R^3 and centroid drift
-    /// 8e-5 d with 0.02, against 8.9e-3 and 0.29 d with 0. Moving liquid re-initialises as
-    /// before: the last re-initialisation of that drop fires 0.54 s into its settling. The
+    /// steps after 1 s of settling): kinetic energy 1.3e-11 rho g R^3 and centroid drift
+    /// 8.8e-6 d with 0.02, against 8.9e-3 and 0.29 d with 0. Moving liquid re-initialises as
+    /// before: the last re-initialisation of that drop fired 0.54 s into its settling. The
     /// test is global (one particle moving re-initialises all), so that a flow keeps the
     /// filter everywhere. Smaller fractions let the jolts re-trigger (0.005: 3.2e-4 at
     /// R/d = 5).
+    ///
+    /// Not the default, because skipping leaves the liquid with whatever arrangement the last
+    /// re-initialisation made, and the continuity equation alone need not hold it: the free
+    /// resting drop of `cohesion-stability` (Kondo, R/d = 10, from its lattice start) decays
+    /// to 4.3e-9 of its surface energy by step 25,000, then grows by a factor of about 16 per
+    /// 5,000 steps with no re-initialisation firing, to 2.0e-2 near step 55,000 (3.1e-5 over
+    /// the second half of 1e5 steps with the re-initialisation every 100 steps). Use it for
+    /// liquid that is meant to settle on walls and stay (docs/robustness.md).
     pub fn reinit_after_motion(mut self, fraction: f64) -> Self {
         self.core.reinit_motion = fraction;
         self

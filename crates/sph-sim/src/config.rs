@@ -28,11 +28,12 @@ pub enum DensityMode {
     /// compression in a balance that the MLS estimate (a function of positions only) does
     /// not reproduce: a sessile drop that settles to 1e-10 rho g R^3 of kinetic energy with
     /// [`DensityMode::CONTINUITY_ALONE`] (the continuity equation alone) keeps 1e-2 when
-    /// re-initialised every 100 steps whatever moved (docs/robustness.md, `long-run`). By
-    /// default the re-initialisation is therefore skipped while no fluid particle has moved
-    /// 0.02 h since the last one
-    /// ([`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion)):
-    /// that drop then rests at 1.5e-12, and moving liquid is filtered as before.
+    /// re-initialised every 100 steps (docs/robustness.md, `long-run`). Skipping the
+    /// re-initialisation while no fluid particle has moved 0.02 h since the last one
+    /// ([`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion),
+    /// off by default) rests that drop at 1.3e-11 and filters moving liquid as before, but
+    /// a free drop left by its last re-initialisation in an arrangement the continuity
+    /// equation alone does not hold then grows a rearrangement (2e-2 of its surface energy).
     /// `reinit_every = 1` (MLS every step, the paper's estimator) with
     /// [`MlsConfig::max_condition`](sph_kernels::MlsConfig::max_condition) = 10 also keeps that
     /// drop at rest (1.2e-9), but not hydrostatic columns (and MLS every step puts the
@@ -52,10 +53,10 @@ impl Default for DensityMode {
 impl DensityMode {
     /// The continuity equation alone: [`DensityMode::Continuity`] with `reinit_every =
     /// u32::MAX`, i.e. no MLS re-initialisation within 4.29e9 steps (a sessile cohesive drop
-    /// keeps 1e-10 rho g R^3 of kinetic energy with it, against 1e-2 when re-initialised every
-    /// 100 steps whatever moved and 1.5e-12 with the default, which skips the
-    /// re-initialisation at rest; docs/robustness.md). Moving free-surface flows need the
-    /// default's filter.
+    /// keeps 1e-10 rho g R^3 of kinetic energy with it, against 1e-2 with the default and
+    /// 1.3e-11 with the default's re-initialisation skipped at rest,
+    /// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion);
+    /// docs/robustness.md). Moving free-surface flows need the default's filter.
     pub const CONTINUITY_ALONE: DensityMode = DensityMode::Continuity { reinit_every: u32::MAX };
 }
 
@@ -69,14 +70,6 @@ impl DensityMode {
 /// particles across; with 100 every run of that sweep stays finite, and the Taylor-Green and
 /// dam-break figures do not change (to 4 digits and 1e-3 respectively).
 pub const CONTINUITY_MAX_CONDITION: f64 = 100.0;
-
-/// Default of [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion):
-/// the MLS re-initialisation of [`DensityMode::Continuity`] is skipped unless some fluid particle
-/// has moved more than 0.02 h since the last one (dimensionless). Measured on the `long-run`
-/// sessile drop (docs/robustness.md): with 0.02 or 0.1 it rests (kinetic energy 1.5e-12 and
-/// 2e-12 rho g R^3 at R/d = 10); with 0.005 the jolts of the re-initialisations keep
-/// re-triggering it at R/d = 5 (3.2e-4).
-pub const DEFAULT_REINIT_MOTION: f64 = 0.02;
 
 /// Fraction of the viscous operator's exact stability bound used as the viscous time-step
 /// limit.

@@ -565,16 +565,18 @@ fn reinit_steps(sim: &mut sph_sim::Simulation<S>, steps: u64) -> Vec<u64> {
 
 #[test]
 fn a_resting_liquid_skips_the_re_initialisation_until_it_moves() {
+    let on = Some(0.02);
     // At rest nothing moves 0.02 h: only the first re-initialisation (no reference positions
     // yet) runs.
-    assert_eq!(reinit_steps(&mut periodic_block(0.0, None), 20), vec![5]);
-    // With the test off every fifth step re-initialises.
+    assert_eq!(reinit_steps(&mut periodic_block(0.0, on), 20), vec![5]);
+    // With the test off (the default) every fifth step re-initialises.
+    assert_eq!(reinit_steps(&mut periodic_block(0.0, None), 20), vec![5, 10, 15, 20]);
     assert_eq!(reinit_steps(&mut periodic_block(0.0, Some(0.0)), 20), vec![5, 10, 15, 20]);
     // A uniform drift at 1 m/s moves every particle far more than 0.02 h = 2.3e-4 m in five
     // steps (dt ~ 1e-4 s at c0 = 10 m/s): every fifth step re-initialises.
-    assert_eq!(reinit_steps(&mut periodic_block(1.0, None), 20), vec![5, 10, 15, 20]);
+    assert_eq!(reinit_steps(&mut periodic_block(1.0, on), 20), vec![5, 10, 15, 20]);
     // Editing the particles counts as moving them.
-    let mut sim = periodic_block(0.0, None);
+    let mut sim = periodic_block(0.0, on);
     assert_eq!(reinit_steps(&mut sim, 12), vec![5]);
     let _ = sim.fluid_columns_mut();
     assert_eq!(reinit_steps(&mut sim, 8), vec![15]);
@@ -595,10 +597,10 @@ fn the_motion_fraction_is_validated() {
 fn a_restart_keeps_the_reference_positions_of_the_motion_test() {
     // Split at step 12 of the resting block: the restored run skips steps 15 and 20 as the
     // unsplit one does (without the saved positions, step 15 would re-initialise).
-    let mut first = periodic_block(0.0, None);
+    let mut first = periodic_block(0.0, Some(0.02));
     assert_eq!(reinit_steps(&mut first, 12), vec![5]);
     let bytes = first.checkpoint_bytes();
-    let mut second = periodic_block(0.0, None);
+    let mut second = periodic_block(0.0, Some(0.02));
     second.restore_checkpoint_bytes(&bytes).unwrap();
     assert_eq!(reinit_steps(&mut second, 8), Vec::<u64>::new());
     assert_eq!(reinit_steps(&mut first, 8), Vec::<u64>::new());

@@ -22,6 +22,10 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // The plug edge (gdot = 0.01 tau_B / eta_B, eta0 = 1e4 eta_B) sits 1.5 d inside
     // tau_B / G at every resolution: the shear-rate stencil spreads the yield surface.
     ("bingham-poiseuille", "plug_half_width_error_over_d_n8_r10000_implicit", 1.65),
+    // The relaxed Kondo drop at R/d = 10 holds 214 Pa against sigma/R = 177 Pa (virial
+    // pressure over 0.15-0.3 s; 174 Pa over 0.05-0.1 s, before a late rearrangement): the
+    // arrangement's residual stress, which its film shows too (docs/verification.md).
+    ("laplace", "pressure_jump_rel_error_kondo_R10d", 0.23),
     // The Akinci-type model's calibration (cohesion energy only) leaves its surface tension
     // about 3x too strong at R/d = 10 (virial pressure 524 Pa: 1.96).
     ("laplace", "pressure_jump_rel_error_akinci_R10d", 2.15),
@@ -29,13 +33,11 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // state: no swing back through zero at R/d = 10 (infinite: no period to measure).
     ("oscillating-drop", "period_rel_error_kondo_R10d", f64::INFINITY),
     ("oscillating-drop", "period_rel_error_akinci_R10d", f64::INFINITY),
-    // Static angles at R/d = 8 from a square start: 117, 122, 130, 163, 180 deg (Kondo) and 120,
+    // Static angles at R/d = 8 from a square start: 104, 120, 130, 162, 180 deg (Kondo) and 119,
     // 128, 158, 180, 180 deg (Akinci) for 60, 90, 120, 150, 160 requested; contact lines pin.
-    // The pinned angles move by a few degrees with round-off and with the re-initialisation
-    // schedule (the continuity sweep's reordered products moved Akinci's 120 deg case from 153
-    // to 158 deg; skipping the re-initialisation at rest moved Kondo's 60 deg case from 104 to
-    // 117 deg).
-    ("contact-angle", "angle_error_deg_kondo_theta60_R8d", 58.5),
+    // The pinned angles move by a few degrees with round-off (the continuity sweep's reordered
+    // products moved Akinci's 120 deg case from 153 to 158 deg).
+    ("contact-angle", "angle_error_deg_kondo_theta60_R8d", 48.6),
     ("contact-angle", "angle_error_deg_kondo_theta90_R8d", 32.9),
     ("contact-angle", "angle_error_deg_kondo_theta120_R8d", 11.0),
     ("contact-angle", "angle_error_deg_kondo_theta150_R8d", 13.8),
@@ -87,9 +89,14 @@ fn every_case_passes() {
 /// Stress tests that miss their bound at the quick resolution, with the measured value they
 /// must not get worse than (docs/robustness.md explains each).
 const STRESS_KNOWN_MISSES: &[(&str, &str, f64)] = &[
-    // None. (The sessile drop of `long-run` missed here until the MLS re-initialisation was
-    // skipped at rest, `SimulationBuilder::reinit_after_motion`: kinetic energy 1.9e-4
-    // rho g R^3 before, 2.4e-11 now.)
+    // The sessile Kondo drop (R/d = 5, sigma = 1 N/m, gravity, settled 1 s) with the default
+    // MLS re-initialisation every 100 steps: each re-initialisation moves the drop's densities
+    // by 0.03-0.2 % (against the cohesive balance the continuity densities had reached), and
+    // the jolts keep it stirred: kinetic energy 1.9e-4 rho g R^3, last quarter 1.4 times the
+    // first. With the continuity equation alone (the `_no_reinit` rows) it settles to 1.3e-8,
+    // and with the re-initialisation skipped at rest (the `_after_motion` rows) to 2.4e-11.
+    ("long-run", "ke_max_over_rho_g_H3_resting_drop_R5d_20000_steps", 2.2e-4),
+    ("long-run", "ke_last_over_first_quarter_resting_drop_R5d_20000_steps", 1.55),
 ];
 
 #[test]

@@ -42,9 +42,12 @@ const TANK_SETTLE: f64 = 50.0;
 /// round-off means is noise, not heating.
 const HEATING_FLOOR: f64 = 1e-20;
 
+/// Motion fraction of the `_after_motion` drop rows
+/// ([`sph_sim::SimulationBuilder::reinit_after_motion`]), in h.
+const AFTER_MOTION: f64 = 0.02;
+
 /// The density schemes each scene runs with, and the suffix of their metrics: the default
-/// (continuity with MLS re-initialisation every 100 steps, skipped while no particle has
-/// moved 0.02 h since the last) and the continuity equation alone.
+/// (continuity with MLS re-initialisation every 100 steps) and the continuity equation alone.
 fn schemes() -> [(&'static str, DensityMode); 2] {
     [("", DensityMode::default()), ("_no_reinit", DensityMode::CONTINUITY_ALONE)]
 }
@@ -167,9 +170,9 @@ fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
 /// depth (H the depth or the drop radius), the fluid centroid moves less than 0.1 d, and the
 /// kinetic energy of the last quarter is not above that of the first (no slow heating; means
 /// below [`HEATING_FLOOR`] count as the floor). The largest kinetic energy while settling is
-/// reported beside them, and so are the largest kinetic energy and drift of the drop
-/// re-initialised every 100 steps whatever moved (`..._reinit_whatever_moved_..._reported`,
-/// the control of [`sph_sim::SimulationBuilder::reinit_after_motion`]).
+/// reported beside them. The drop runs a third time with the default's re-initialisation
+/// skipped while no particle has moved 0.02 h since the last one (metrics
+/// `..._after_motion_...`).
 pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(20).clamp(6, 100);
     // The quick tier (resolution below the default) runs 2e4 steps unless told otherwise.
@@ -204,36 +207,17 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
         })();
         record(format!("resting_drop_R{m}d{suffix}"), format!("resting drop{suffix}"), drop);
     }
-    // The control: the default scheme re-initialising every 100 steps whatever moved
-    // (`reinit_after_motion(0)`), reported, not bounded: the re-initialisations keep the drop
-    // stirred.
-    let control = (|| -> Result<(Window, u64), Error> {
+    // The drop again with the default's re-initialisation skipped while no particle has moved
+    // 0.02 h since the last one (`reinit_after_motion`, off by default).
+    let after_motion = (|| -> Result<(Window, u64), Error> {
         let mut sim = surface::cap_scene(m, 90.0)?
             .gravity(DVec2::new(0.0, -hydrostatic::G))
             .surface_tension(Kondo::new(surface::SIGMA)?)
-            .reinit_after_motion(0.0)
+            .reinit_after_motion(AFTER_MOTION)
             .build()?;
         settle_and_watch(&mut sim, DROP_SETTLE, surface::CAP_R, steps)
     })();
-    match control {
-        Ok((w, s)) => {
-            let scene = format!("resting_drop_R{m}d_reinit_whatever_moved");
-            out.push(CaseResult::new(
-                CASE,
-                &format!("ke_max_over_rho_g_H3_{scene}_{steps}_steps_reported"),
-                w.ke_max,
-                f64::INFINITY,
-            ));
-            out.push(CaseResult::new(
-                CASE,
-                &format!("centroid_drift_over_d_{scene}_{steps}_steps_reported"),
-                w.drift,
-                f64::INFINITY,
-            ));
-            total_steps += s;
-        }
-        Err(e) => out.extend(failure(CASE, "resting drop re-initialised whatever moved", &*e)),
-    }
+    record(format!("resting_drop_R{m}d_after_motion"), "resting drop after motion".into(), after_motion);
     stamp(out, particles, total_steps)
 }
 
