@@ -141,6 +141,18 @@ fn settle_and_watch<T: SurfaceTension<S>>(
     Ok((w, sim.steps()))
 }
 
+/// The resting drop (the `contact-angle` scene at 90 degrees, R/d = `m`, Kondo, gravity) with
+/// `mode` and the motion fraction `motion` of `reinit_after_motion`, settled and watched.
+fn resting_drop(m: usize, steps: u64, mode: DensityMode, motion: f64) -> Result<(Window, u64), Error> {
+    let mut sim = surface::cap_scene(m, 90.0)?
+        .gravity(DVec2::new(0.0, -hydrostatic::G))
+        .surface_tension(Kondo::new(surface::SIGMA)?)
+        .density_mode(mode)
+        .reinit_after_motion(motion)
+        .build()?;
+    settle_and_watch(&mut sim, DROP_SETTLE, surface::CAP_R, steps)
+}
+
 /// The three results of one window, and the settling's largest kinetic energy (reported).
 fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
     // Reported: the value is the figure, with no bound.
@@ -197,26 +209,15 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
             settle_and_watch(&mut sim, TANK_SETTLE, hydrostatic::DEPTH, steps)
         })();
         record(format!("tank_n{n}{suffix}"), format!("tank{suffix}"), tank);
-        let drop = (|| -> Result<(Window, u64), Error> {
-            let mut sim = surface::cap_scene(m, 90.0)?
-                .gravity(DVec2::new(0.0, -hydrostatic::G))
-                .surface_tension(Kondo::new(surface::SIGMA)?)
-                .density_mode(mode)
-                .build()?;
-            settle_and_watch(&mut sim, DROP_SETTLE, surface::CAP_R, steps)
-        })();
-        record(format!("resting_drop_R{m}d{suffix}"), format!("resting drop{suffix}"), drop);
+        record(
+            format!("resting_drop_R{m}d{suffix}"),
+            format!("resting drop{suffix}"),
+            resting_drop(m, steps, mode, 0.0),
+        );
     }
     // The drop again with the default's re-initialisation skipped while no particle has moved
     // 0.02 h since the last one (`reinit_after_motion`, off by default).
-    let after_motion = (|| -> Result<(Window, u64), Error> {
-        let mut sim = surface::cap_scene(m, 90.0)?
-            .gravity(DVec2::new(0.0, -hydrostatic::G))
-            .surface_tension(Kondo::new(surface::SIGMA)?)
-            .reinit_after_motion(AFTER_MOTION)
-            .build()?;
-        settle_and_watch(&mut sim, DROP_SETTLE, surface::CAP_R, steps)
-    })();
+    let after_motion = resting_drop(m, steps, DensityMode::default(), AFTER_MOTION);
     record(format!("resting_drop_R{m}d_after_motion"), "resting drop after motion".into(), after_motion);
     stamp(out, particles, total_steps)
 }
