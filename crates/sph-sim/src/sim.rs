@@ -328,6 +328,8 @@ where
         self.check_not_in_walls(&positions, base, 0..self.walls.len())?;
         push_fluid(&mut self.fluid, particles)?;
         self.implicit.forget();
+        // New particles count as moved: the next re-initialisation runs.
+        self.reinit_ref.clear();
         let n = self.fluid.len();
         self.method.resize(n, DensityMethod::Mls);
         if !self.external.is_empty() {
