@@ -144,6 +144,13 @@ fn check(what: &'static str, file: u64, scene: u64) -> Result<(), CheckpointErro
 
 /// Copies little-endian column bytes over a column (the host's byte order is little-endian on
 /// every supported target; a big-endian host is refused at compile time below).
+/// Replaces `dst` by the `src.len() / size_of::<T>()` values of `src` (checked bytes).
+fn load<T: bytemuck::Pod>(dst: &mut Vec<T>, src: &[u8]) {
+    dst.clear();
+    dst.resize(src.len() / size_of::<T>(), T::zeroed());
+    fill(dst, src);
+}
+
 fn fill<T: bytemuck::Pod>(dst: &mut [T], src: &[u8]) {
     bytemuck::cast_slice_mut::<T, u8>(dst).copy_from_slice(src);
 }
@@ -239,22 +246,8 @@ where
     /// differ), [`CheckpointError::State`].
     pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8]) -> Result<(), CheckpointError> {
         let counts: Vec<usize> = self.walls.iter().map(|w| w.particles.len()).collect();
-        let Parsed {
-            time,
-            steps,
-            initial_dt,
-            fresh,
-            limits,
-            n,
-            fluid,
-            n_ext,
-            external,
-            n_rate,
-            rate,
-            n_ref,
-            reference,
-            walls,
-        } = parse::<S>(bytes, &counts)?;
+        let p = parse::<S>(bytes, &counts)?;
+        let n = p.n;
         // Everything is read and checked: apply.
         let zero = sph_core::ParticleInit {
             pos: S::Vector::ZERO,
@@ -274,23 +267,17 @@ where
         }
         {
             let c = self.fluid.split_mut();
-            fill(c.pos, fluid[0]);
-            fill(c.vel, fluid[1]);
-            fill(c.acc, fluid[2]);
-            fill(c.mass, fluid[3]);
-            fill(c.density, fluid[4]);
-            fill(c.pressure, fluid[5]);
+            fill(c.pos, p.fluid[0]);
+            fill(c.vel, p.fluid[1]);
+            fill(c.acc, p.fluid[2]);
+            fill(c.mass, p.fluid[3]);
+            fill(c.density, p.fluid[4]);
+            fill(c.pressure, p.fluid[5]);
         }
-        self.external.clear();
-        self.external.resize(n_ext, S::Vector::ZERO);
-        fill(&mut self.external, external);
-        self.drho_prev.clear();
-        self.drho_prev.resize(n_rate, S::Real::ZERO);
-        fill(&mut self.drho_prev, rate);
-        self.reinit_ref.clear();
-        self.reinit_ref.resize(n_ref, S::Vector::ZERO);
-        fill(&mut self.reinit_ref, reference);
-        for (w, cols) in self.walls.iter_mut().zip(&walls) {
+        load(&mut self.external, p.external);
+        load(&mut self.drho_prev, p.rate);
+        load(&mut self.reinit_ref, p.reference);
+        for (w, cols) in self.walls.iter_mut().zip(&p.walls) {
             let c = w.particles.split_mut();
             fill(c.pos, cols[0]);
             fill(c.vel, cols[1]);
@@ -298,11 +285,11 @@ where
             fill(c.density, cols[3]);
             fill(c.pressure, cols[4]);
         }
-        self.time = time;
-        self.steps = steps;
-        self.initial_dt = initial_dt;
-        self.limits = limits;
-        self.fresh = fresh;
+        self.time = p.time;
+        self.steps = p.steps;
+        self.initial_dt = p.initial_dt;
+        self.limits = p.limits;
+        self.fresh = p.fresh;
         for column in [&mut self.rho_prev, &mut self.drho] {
             column.clear();
             column.resize(n, S::Real::ZERO);
@@ -335,11 +322,10 @@ struct Parsed<'a> {
     limits: Limits,
     n: usize,
     fluid: Vec<&'a [u8]>,
-    n_ext: usize,
+    /// The column bytes of the external forces, the continuity rate and the
+    /// re-initialisation positions (each empty or one entry per fluid particle).
     external: &'a [u8],
-    n_rate: usize,
     rate: &'a [u8],
-    n_ref: usize,
     reference: &'a [u8],
     walls: Vec<Vec<&'a [u8]>>,
 }
@@ -387,13 +373,13 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
     }
     let n_ext = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
     let external = r.column(n_ext, vector)?;
-    let (n_rate, rate) = if version >= 2 {
+    let rate = if version >= 2 {
         let n_rate = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
-        (n_rate, r.column(n_rate, real)?)
+        r.column(n_rate, real)?
     } else {
-        (0, &[][..])
+        &[][..]
     };
-    let (n_ref, reference) = if version >= 3 {
+    let reference = if version >= 3 {
         let n_ref = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
         if n_ref != 0 && n_ref != n {
             return Err(CheckpointError::Mismatch {
@@ -402,9 +388,9 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
                 scene: n as u64,
             });
         }
-        (n_ref, r.column(n_ref, vector)?)
+        r.column(n_ref, vector)?
     } else {
-        (0, &[][..])
+        &[][..]
     };
     check("wall sets", r.u64()?, wall_counts.len() as u64)?;
     let mut walls = Vec::new();
@@ -425,22 +411,7 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
             scene: 0,
         });
     }
-    Ok(Parsed {
-        time,
-        steps,
-        initial_dt,
-        fresh,
-        limits,
-        n,
-        fluid,
-        n_ext,
-        external,
-        n_rate,
-        rate,
-        n_ref,
-        reference,
-        walls,
-    })
+    Ok(Parsed { time, steps, initial_dt, fresh, limits, n, fluid, external, rate, reference, walls })
 }
 
 /// Writes `bytes` to a temporary file next to `path`, runs `before_rename` (a failure there
