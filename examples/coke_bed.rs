@@ -161,10 +161,15 @@ fn main() -> ExitCode {
         println!("tau_B = {tau} Pa: writing to {}", out.display());
         let report = |p: &Progress| {
             let rate = if p.wall > 0.0 { p.steps as f64 / p.wall } else { 0.0 };
-            let eta = if p.time > 0.0 { p.wall * (p.end_time - p.time) / p.time } else { f64::NAN };
+            // No estimate before the first simulated time has passed.
+            let eta = if p.time > 0.0 {
+                format!("{:.0} s", (p.wall * (p.end_time - p.time) / p.time).max(0.0))
+            } else {
+                "-".to_owned()
+            };
             println!(
-                "  t = {:.3} / {:.3} s  steps {}  {:.0} steps/s  ETA {:.0} s  fluid {}  holdup {:.4}",
-                p.time, p.end_time, p.steps, rate, eta, p.fluid, p.holdup
+                "  t = {:.3} / {:.3} s  steps {}  {:.0} steps/s  ETA {eta}  fluid {}  holdup {:.4}",
+                p.time, p.end_time, p.steps, rate, p.fluid, p.holdup
             );
         };
         match run(&cfg, report) {
