@@ -305,8 +305,11 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// resting drop of `cohesion-stability` (Kondo, R/d = 10, from its lattice start) decays
     /// to 4.3e-9 of its surface energy by step 25,000, then grows by a factor of about 16 per
     /// 5,000 steps with no re-initialisation firing, to 2.0e-2 near step 55,000 (3.1e-5 over
-    /// the second half of 1e5 steps with the re-initialisation every 100 steps). Use it for
-    /// liquid that is meant to settle on walls and stay (docs/robustness.md).
+    /// the second half of 1e5 steps with the re-initialisation every 100 steps). The growing
+    /// motion is an acoustic mode fed by the gradient-corrected continuity divergence, which
+    /// is not the adjoint of the pressure force under the cohesion's background pressure
+    /// (the plain divergence makes the same state decay, but spoils disordered flows; see
+    /// docs/robustness.md). Use it for liquid that is meant to settle on walls and stay.
     pub fn reinit_after_motion(mut self, fraction: f64) -> Self {
         self.core.reinit_motion = fraction;
         self
