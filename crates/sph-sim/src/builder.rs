@@ -287,7 +287,11 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// rest: at each re-initialisation step the densities are re-initialised only if some
     /// fluid particle has moved more than `fraction` h since the last re-initialisation
     /// (dimensionless; default 0, off: every `reinit_every`-th step re-initialises whatever
-    /// moved; finite, >= 0; 0.02 is the value measured below).
+    /// moved; finite, >= 0; 0.02 is the value measured below). A step that finds no such
+    /// motion puts the liquid at rest ([`Simulation::resting`](crate::Simulation::resting)):
+    /// until a later re-initialisation step finds motion (or the particles are edited or
+    /// added), the continuity equation takes the plain divergence instead of the
+    /// gradient-corrected one.
     ///
     /// The continuity densities of a cohesive liquid at rest carry its balance with the pair
     /// forces, which the MLS estimate (a function of positions only) does not reproduce, so each
@@ -300,16 +304,27 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// filter everywhere. Smaller fractions let the jolts re-trigger (0.005: 3.2e-4 at
     /// R/d = 5).
     ///
-    /// Not the default, because skipping leaves the liquid with whatever arrangement the last
-    /// re-initialisation made, and the continuity equation alone need not hold it: the free
-    /// resting drop of `cohesion-stability` (Kondo, R/d = 10, from its lattice start) decays
-    /// to 4.3e-9 of its surface energy by step 25,000, then grows by a factor of about 16 per
-    /// 5,000 steps with no re-initialisation firing, to 2.0e-2 near step 55,000 (3.1e-5 over
-    /// the second half of 1e5 steps with the re-initialisation every 100 steps). The growing
-    /// motion is an acoustic mode fed by the gradient-corrected continuity divergence, which
-    /// is not the adjoint of the pressure force under the cohesion's background pressure
-    /// (the plain divergence makes the same state decay, but spoils disordered flows; see
-    /// docs/robustness.md). Use it for liquid that is meant to settle on walls and stay.
+    /// Why the plain divergence at rest: the gradient-corrected divergence is not the adjoint
+    /// of the pressure force, so under a background pressure (a cohesive drop's compression,
+    /// about 3 kPa here) it can feed an acoustic mode. Skipping the re-initialisation alone
+    /// let the free resting drop of `cohesion-stability` (Kondo, R/d = 10, from its lattice
+    /// start) decay to 4.3e-9 of its surface energy by step 25,000 and then grow by a factor
+    /// of about 16 per 5,000 steps to 2.0e-2 (over the second half of 1e5 steps: 2.1e-2,
+    /// against 3.1e-5 with the re-initialisation every 100 steps); with the plain divergence
+    /// at rest it keeps 1.4e-10 (Akinci-type: 3.3e-5, against 9.85e-5), the
+    /// `_after_motion` rows of that case. The corrected divergence is what moving disordered
+    /// liquid needs (Taylor-Green, docs/verification.md), and moving liquid keeps it.
+    ///
+    /// Not the default: measured as the default (0.02) in every quick case, it leaves the dam
+    /// break, the Taylor-Green vortex and Couette start-up bit for bit as they were, but it
+    /// moves the flows that start slowly, come to rest or creep: the Bingham slot at H/8 from
+    /// 3.33 to 3.56 % (profile) and 1.92 to 2.19 % (plug velocity), the quick yield-stress sweep loses one particle of 24 at tau_B = 0.2 Pa
+    /// (retained 0.875 -> 0.833, below the Newtonian 0.875: a miss of its monotonicity
+    /// check), the Kondo contact angles move further off (60 deg: error 44 -> 57 deg; 150
+    /// deg: 12.5 -> 16.3 deg) while the Laplace jump at R/d = 10 comes closer (20.7 -> 4.4 %),
+    /// and creeping viscoplastic liquid (a coke bed's retained slag) would run on the
+    /// continuity equation alone between rare re-initialisations, which no reference case
+    /// covers. Use it for liquid that is meant to settle and stay (docs/robustness.md).
     pub fn reinit_after_motion(mut self, fraction: f64) -> Self {
         self.core.reinit_motion = fraction;
         self

@@ -6,9 +6,10 @@
 //! [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder), empty otherwise; format
 //! version 2), the fluid positions at the last MLS re-initialisation (kept for
 //! [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion);
-//! format version 3), and every wall's columns. Version 1 and 2 files, without those
+//! format version 3), whether the liquid was found at rest by that test ([`Simulation::resting`];
+//! format version 4), and every wall's columns. Version 1 to 3 files, without those
 //! columns, are still read (without positions, the next re-initialisation runs whatever
-//! moved). To restart, build the same scene
+//! moved; without the flag, the liquid is not at rest until the next check finds it so). To restart, build the same scene
 //! again with the same [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings,
 //! the kernel, the rheology and the surface-tension model are code, not data), then call
 //! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
@@ -38,10 +39,11 @@ use sph_surface_tension::SurfaceTension;
 
 use crate::{Limits, Simulation};
 
-/// The checkpoint format version this build writes (3: after the external forces, the
-/// continuity rate column (since version 2) and the positions at the last MLS
-/// re-initialisation (since version 3)). It also reads versions 1 and 2.
-pub const CHECKPOINT_VERSION: u32 = 3;
+/// The checkpoint format version this build writes (4: after the external forces, the
+/// continuity rate column (since version 2), the positions at the last MLS
+/// re-initialisation (since version 3) and the at-rest flag (since version 4, a u64 0 or 1)).
+/// It also reads versions 1 to 3.
+pub const CHECKPOINT_VERSION: u32 = 4;
 
 const MAGIC: &[u8; 8] = b"SPHCKPT\0";
 
@@ -197,6 +199,7 @@ where
         out.extend_from_slice(bytemuck::cast_slice(&self.drho_prev));
         put64(&mut out, self.reinit_ref.len() as u64);
         out.extend_from_slice(bytemuck::cast_slice(&self.reinit_ref));
+        put64(&mut out, u64::from(self.resting));
         put64(&mut out, self.walls.len() as u64);
         for w in &self.walls {
             put64(&mut out, w.particles.len() as u64);
@@ -277,6 +280,7 @@ where
         load(&mut self.external, p.external);
         load(&mut self.drho_prev, p.rate);
         load(&mut self.reinit_ref, p.reference);
+        self.resting = p.resting;
         for (w, cols) in self.walls.iter_mut().zip(&p.walls) {
             let c = w.particles.split_mut();
             fill(c.pos, cols[0]);
@@ -327,6 +331,8 @@ struct Parsed<'a> {
     external: &'a [u8],
     rate: &'a [u8],
     reference: &'a [u8],
+    /// The at-rest flag (false before version 4).
+    resting: bool,
     walls: Vec<Vec<&'a [u8]>>,
 }
 
@@ -392,6 +398,21 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
     } else {
         &[][..]
     };
+    let resting = if version >= 4 {
+        match r.u64()? {
+            0 => false,
+            1 => true,
+            other => {
+                return Err(CheckpointError::Mismatch {
+                    what: "at-rest flag (at most 1)",
+                    file: other,
+                    scene: 1,
+                });
+            }
+        }
+    } else {
+        false
+    };
     check("wall sets", r.u64()?, wall_counts.len() as u64)?;
     let mut walls = Vec::new();
     for &count in wall_counts {
@@ -411,7 +432,7 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
             scene: 0,
         });
     }
-    Ok(Parsed { time, steps, initial_dt, fresh, limits, n, fluid, external, rate, reference, walls })
+    Ok(Parsed { time, steps, initial_dt, fresh, limits, n, fluid, external, rate, reference, resting, walls })
 }
 
 /// Writes `bytes` to a temporary file next to `path`, runs `before_rename` (a failure there

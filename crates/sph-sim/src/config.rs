@@ -31,9 +31,9 @@ pub enum DensityMode {
     /// re-initialised every 100 steps (docs/robustness.md, `long-run`). Skipping the
     /// re-initialisation while no fluid particle has moved 0.02 h since the last one
     /// ([`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion),
-    /// off by default) rests that drop at 1.3e-11 and filters moving liquid as before, but
-    /// a free drop left by its last re-initialisation in an arrangement the continuity
-    /// equation alone does not hold then grows a rearrangement (2e-2 of its surface energy).
+    /// off by default; the continuity equation then takes the plain divergence while the
+    /// liquid rests) rests that drop at 5.5e-12 and filters moving liquid as before; a free
+    /// resting drop keeps 1.4e-10 of its surface energy with it.
     /// `reinit_every = 1` (MLS every step, the paper's estimator) with
     /// [`MlsConfig::max_condition`](sph_kernels::MlsConfig::max_condition) = 10 also keeps that
     /// drop at rest (1.2e-9), but not hydrostatic columns (and MLS every step puts the
@@ -54,7 +54,7 @@ impl DensityMode {
     /// The continuity equation alone: [`DensityMode::Continuity`] with `reinit_every =
     /// u32::MAX`, i.e. no MLS re-initialisation within 4.29e9 steps (a sessile cohesive drop
     /// keeps 1e-10 rho g R^3 of kinetic energy with it, against 1e-2 with the default and
-    /// 1.3e-11 with the default's re-initialisation skipped at rest,
+    /// 5.5e-12 with the default's re-initialisation skipped at rest,
     /// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion);
     /// docs/robustness.md). Moving free-surface flows need the default's filter.
     pub const CONTINUITY_ALONE: DensityMode = DensityMode::Continuity { reinit_every: u32::MAX };

@@ -109,6 +109,10 @@ pub struct Simulation<
     pub(crate) reinit_ref: Vec<S::Vector>,
     /// Whether the last density update re-initialised the continuity densities by MLS.
     pub(crate) reinitialised: bool,
+    /// Whether the last re-initialisation check of [`Params::reinit_motion`] found the liquid
+    /// at rest (the re-initialisation skipped; the continuity equation then takes the plain
+    /// divergence until the next check finds motion). Saved in checkpoints.
+    pub(crate) resting: bool,
     pub(crate) drho: Vec<S::Real>,
     /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder): the previous step's
     /// continuity rate `D^n` (empty or of another length: none), and scratch for `v^{n+1/2}`.
@@ -263,6 +267,7 @@ where
             rho_prev: Vec::new(),
             reinit_ref: Vec::new(),
             reinitialised: false,
+            resting: false,
             drho: Vec::new(),
             drho_prev: Vec::new(),
             vel_half: Vec::new(),
@@ -314,6 +319,7 @@ where
         self.drho_prev.clear();
         // Edited positions count as moved: the next re-initialisation runs.
         self.reinit_ref.clear();
+        self.resting = false;
         self.fluid.split_mut()
     }
 
@@ -330,6 +336,7 @@ where
         self.implicit.forget();
         // New particles count as moved: the next re-initialisation runs.
         self.reinit_ref.clear();
+        self.resting = false;
         let n = self.fluid.len();
         self.method.resize(n, DensityMethod::Mls);
         if !self.external.is_empty() {
@@ -510,6 +517,17 @@ where
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// Whether the liquid is at rest by the test of
+    /// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion):
+    /// the last re-initialisation step found no fluid particle moved more than the set
+    /// fraction of h since the last MLS re-initialisation. While it is, the densities are not
+    /// re-initialised and the continuity equation takes the plain divergence; the next
+    /// re-initialisation step that finds motion (or an edit, or added particles) ends it.
+    /// Always false with the test off (the default).
+    pub fn resting(&self) -> bool {
+        self.resting
     }
 
     /// A 64-bit FNV-1a hash of the state: time, steps, and the bytes (native byte order) of

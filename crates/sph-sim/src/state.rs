@@ -75,10 +75,18 @@ where
                 if let Some(dt) = dt {
                     self.integrate_continuity(dt);
                 }
-                if dt.is_none() || self.steps % u64::from(reinit_every) != 0 || !self.moved_since_reinit() {
+                if dt.is_none() || self.steps % u64::from(reinit_every) != 0 {
                     self.update_dynamic_walls(dt, false);
                     return;
                 }
+                if !self.moved_since_reinit() {
+                    // At rest (SimulationBuilder::reinit_after_motion): no re-initialisation,
+                    // and the plain divergence until motion is found (integrate_continuity).
+                    self.resting = true;
+                    self.update_dynamic_walls(dt, false);
+                    return;
+                }
+                self.resting = false;
                 self.reinitialised = true;
                 true
             }
@@ -153,7 +161,10 @@ where
             neighbors: &self.neighbors,
             viscous: true,
         };
-        let correction = Some(crate::CONTINUITY_MAX_CONDITION);
+        // The gradient-corrected divergence is not the adjoint of the pressure force, so under
+        // a background pressure (a cohesive drop's) it can feed an acoustic mode; liquid found
+        // at rest takes the plain, energy-consistent divergence (docs/robustness.md).
+        let correction = (!self.resting).then_some(crate::CONTINUITY_MAX_CONDITION);
         let diffusion = (self.params.diffusion > 0.0).then(|| {
             let h = self.params.h;
             let dhc = self.params.diffusion * h * self.eos.reference_sound_speed().to_f64();

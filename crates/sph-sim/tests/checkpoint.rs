@@ -212,24 +212,26 @@ fn an_implicit_viscosity_run_restarts_to_the_solver_tolerance() {
 }
 
 #[test]
-fn version_1_and_2_checkpoints_are_still_read() {
-    // Version 1 had no continuity-rate column and version 2 no re-initialisation positions:
-    // rebuild both from a version 3 file of the default scheme before its first
-    // re-initialisation (both columns empty) by dropping those columns' counts.
+fn version_1_to_3_checkpoints_are_still_read() {
+    // Version 1 had no continuity-rate column, version 2 no re-initialisation positions and
+    // version 3 no at-rest flag: rebuild each from a version 4 file of the default scheme
+    // before its first re-initialisation (both columns empty, the flag 0) by dropping those
+    // columns' counts and the flag.
     let sim = collapse_after(5);
-    let v3 = sim.checkpoint_bytes();
+    let v4 = sim.checkpoint_bytes();
     let n = sim.fluid().len();
     // magic, version, dimension, real width; time, steps, initial dt, fresh; five limits; n;
     // the fluid columns (3 vectors, 3 reals); the external-force count (none here).
     let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
     let rate_count_at = 8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8;
-    assert_eq!(&v3[rate_count_at..rate_count_at + 16], &[0u8; 16], "both columns are empty");
-    // Version 2 keeps the rate column's count (8 bytes), version 1 neither count.
-    for (version, counts_kept) in [(1u32, 0), (2, 8)] {
+    assert_eq!(&v4[rate_count_at..rate_count_at + 24], &[0u8; 24], "both columns empty, not at rest");
+    // Version 3 keeps both counts (16 bytes), version 2 the rate column's (8), version 1
+    // neither; none has the flag.
+    for (version, counts_kept) in [(1u32, 0), (2, 8), (3, 16)] {
         let mut old = [
-            &v3[..rate_count_at],
-            &v3[rate_count_at..rate_count_at + counts_kept],
-            &v3[rate_count_at + 16..v3.len() - 8],
+            &v4[..rate_count_at],
+            &v4[rate_count_at..rate_count_at + counts_kept],
+            &v4[rate_count_at + 24..v4.len() - 8],
         ]
         .concat();
         old[8..12].copy_from_slice(&version.to_le_bytes());

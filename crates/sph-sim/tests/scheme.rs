@@ -578,8 +578,75 @@ fn a_resting_liquid_skips_the_re_initialisation_until_it_moves() {
     // Editing the particles counts as moving them.
     let mut sim = periodic_block(0.0, on);
     assert_eq!(reinit_steps(&mut sim, 12), vec![5]);
+    assert!(sim.resting(), "the check at step 10 found no motion");
     let _ = sim.fluid_columns_mut();
+    assert!(!sim.resting(), "an edit ends the rest");
     assert_eq!(reinit_steps(&mut sim, 8), vec![15]);
+    // The moving block and the default never rest.
+    for (u, fraction) in [(1.0, on), (0.0, None)] {
+        let mut sim = periodic_block(u, fraction);
+        let _ = reinit_steps(&mut sim, 20);
+        assert!(!sim.resting(), "u = {u}, fraction {fraction:?}");
+    }
+}
+
+/// The resting block of [`periodic_block`] with a small compressional velocity field
+/// `u = 1e-4 sin(2 pi x / L)` m/s: its particles move about 1e-8 m in 20 steps, far below
+/// 0.02 h, but its densities change.
+fn breathing_block() -> sph_sim::Simulation<S> {
+    let mut sim = periodic_block(0.0, Some(0.02));
+    let length = 8.0 * crate::D;
+    let cols = sim.fluid_columns_mut();
+    for (v, x) in cols.vel.iter_mut().zip(cols.pos.iter()) {
+        *v = DVec2::new(1e-4 * (2.0 * std::f64::consts::PI * x.x / length).sin(), 0.0);
+    }
+    sim
+}
+
+#[test]
+fn a_restart_keeps_the_at_rest_flag_and_resting_liquid_takes_the_plain_divergence() {
+    // Split at step 12, after the check at step 10 found the block at rest.
+    let mut first = breathing_block();
+    assert_eq!(reinit_steps(&mut first, 12), vec![5]);
+    assert!(first.resting());
+    let bytes = first.checkpoint_bytes();
+    let mut second = breathing_block();
+    second.restore_checkpoint_bytes(&bytes).unwrap();
+    assert!(second.resting(), "the flag is restored");
+    let _ = reinit_steps(&mut first, 8);
+    let _ = reinit_steps(&mut second, 8);
+    assert_eq!(first.state_hash(), second.state_hash(), "split and unsplit runs agree");
+    // The same bytes as a version 3 file (no flag: not at rest until the check at step 15):
+    // steps 13-15 then take the gradient-corrected divergence, so the densities differ. On
+    // the lattice the corrected divergence is the plain one over the lattice's gradient
+    // consistency (0.968), so the density changes of those steps differ by about 3 %.
+    let n = 64;
+    let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
+    let flag_at = 8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 3 * 8 + n * vector;
+    assert_eq!(&bytes[flag_at..flag_at + 8], &1u64.to_le_bytes(), "the flag sits after the positions");
+    let mut v3 = [&bytes[..flag_at], &bytes[flag_at + 8..bytes.len() - 8]].concat();
+    v3[8..12].copy_from_slice(&3u32.to_le_bytes());
+    let sum = sph_sim::core::Fnv1a::hash(&v3);
+    v3.extend_from_slice(&sum.to_le_bytes());
+    let mut third = breathing_block();
+    third.restore_checkpoint_bytes(&v3).unwrap();
+    assert!(!third.resting(), "a version 3 file carries no flag");
+    let rho_before: Vec<f64> = third.fluid().density().to_vec();
+    let _ = reinit_steps(&mut third, 1);
+    let mut fourth = breathing_block();
+    fourth.restore_checkpoint_bytes(&bytes).unwrap();
+    let _ = reinit_steps(&mut fourth, 1);
+    let (mut corrected, mut plain) = (0.0f64, 0.0f64);
+    for ((a, b), r0) in third.fluid().density().iter().zip(fourth.fluid().density()).zip(&rho_before) {
+        corrected += (a - r0).abs();
+        plain += (b - r0).abs();
+    }
+    let ratio = corrected / plain;
+    assert!(plain > 0.0, "the densities change");
+    assert!(
+        (1.02..1.05).contains(&ratio),
+        "corrected over plain density change {ratio}, lattice 1/0.968 = 1.033"
+    );
 }
 
 #[test]

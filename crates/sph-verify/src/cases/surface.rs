@@ -442,14 +442,26 @@ fn strong_one<T: SurfaceTension<S>>(model: T, n: usize) -> Result<(f64, f64, usi
     Ok((min / d, crowded, sim.fluid().len(), sim.steps()))
 }
 
-/// A circular drop (sigma = 1 N/m, R/d = n) at rest for `steps` steps: the largest kinetic
-/// energy over the second half, over the surface energy `2 pi R sigma` (J/m in 2D).
-fn resting_one<T: SurfaceTension<S>>(model: T, n: usize, steps: u64) -> Result<(f64, usize), Error> {
+/// The motion fraction of the `_after_motion` rows of the resting drop
+/// ([`SimulationBuilder::reinit_after_motion`]; the value of the `long-run` rows).
+const AFTER_MOTION: f64 = 0.02;
+
+/// A circular drop (sigma = 1 N/m, R/d = n) at rest for `steps` steps, with the
+/// re-initialisation skipped at rest by the motion fraction `motion` (0: the default): the
+/// largest kinetic energy over the second half, over the surface energy `2 pi R sigma` (J/m
+/// in 2D).
+fn resting_one<T: SurfaceTension<S>>(
+    model: T,
+    n: usize,
+    steps: u64,
+    motion: f64,
+) -> Result<(f64, usize), Error> {
     let d = DROP_R / n as f64;
     let m = n + 1;
     let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
     let fluid: Vec<DVec2> = block.into_iter().filter(|x| x.length() < DROP_R).collect();
-    let mut sim = scene(d, DROP_C, 1e-4 * RHO0, &fluid).surface_tension(model).build()?;
+    let mut sim =
+        scene(d, DROP_C, 1e-4 * RHO0, &fluid).surface_tension(model).reinit_after_motion(motion).build()?;
     let mut worst = 0.0f64;
     for k in 0..steps {
         sim.step()?;
@@ -470,7 +482,8 @@ const RESTING_KE_BOUND: f64 = 1e-4;
 /// smallest pair distance stays above 0.5 d and under 1 % of the particles have a neighbour
 /// closer than 0.8 d (no pairing); a resting drop's kinetic energy stays below 1e-4 of its
 /// surface energy over the second half of 1e5 steps (below 2e-3 over the second half of 2e4
-/// steps at the quick resolution, R/d < 10).
+/// steps at the quick resolution, R/d < 10), with the default scheme and (the `_after_motion`
+/// rows) with the re-initialisation skipped at rest.
 pub(crate) fn stability(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(10).clamp(5, 40);
     // The quick tier checks that the start-up transient has decayed by 2e4 steps.
@@ -501,18 +514,29 @@ pub(crate) fn stability(opts: &RunOptions) -> Vec<CaseResult> {
             }
             Err(e) => out.extend(failure(CASE_STABILITY, &format!("{} strong cohesion", model.name()), &*e)),
         }
-        let rest = (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| resting_one(m, n, steps)) })();
-        match rest {
-            Ok((ke, _)) => {
-                out.push(CaseResult::new(
+        for (motion, suffix) in [(0.0, ""), (AFTER_MOTION, "_after_motion")] {
+            let rest =
+                (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| resting_one(m, n, steps, motion)) })(
+                );
+            match rest {
+                Ok((ke, _)) => {
+                    out.push(CaseResult::new(
+                        CASE_STABILITY,
+                        &format!(
+                            "resting_ke_over_surface_energy_{}_R{n}d_{steps}_steps{suffix}",
+                            model.name()
+                        ),
+                        ke,
+                        bound,
+                    ));
+                    total += steps;
+                }
+                Err(e) => out.extend(failure(
                     CASE_STABILITY,
-                    &format!("resting_ke_over_surface_energy_{}_R{n}d_{steps}_steps", model.name()),
-                    ke,
-                    bound,
-                ));
-                total += steps;
+                    &format!("{} resting drop{suffix}", model.name()),
+                    &*e,
+                )),
             }
-            Err(e) => out.extend(failure(CASE_STABILITY, &format!("{} resting drop", model.name()), &*e)),
         }
     }
     stamp(out, particles, total)
