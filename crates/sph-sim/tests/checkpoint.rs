@@ -246,3 +246,27 @@ fn version_1_to_3_checkpoints_are_still_read() {
         assert_eq!(restored.state_hash(), reference.state_hash(), "version {version}");
     }
 }
+
+#[test]
+fn an_at_rest_flag_other_than_0_or_1_is_refused() {
+    let sim = collapse_after(5);
+    let bytes = sim.checkpoint_bytes();
+    let n = sim.fluid().len();
+    let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
+    // After the rate and reference counts (both columns empty before the first
+    // re-initialisation) comes the flag.
+    let flag_at = 8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8 + 16;
+    assert_eq!(&bytes[flag_at..flag_at + 8], &[0u8; 8], "not at rest");
+    let mut bad = bytes[..bytes.len() - 8].to_vec();
+    bad[flag_at..flag_at + 8].copy_from_slice(&2u64.to_le_bytes());
+    let sum = sph_sim::core::Fnv1a::hash(&bad);
+    bad.extend_from_slice(&sum.to_le_bytes());
+    let mut target = collapse();
+    let before = target.state_hash();
+    let err = target.restore_checkpoint_bytes(&bad).unwrap_err();
+    assert!(
+        matches!(err, CheckpointError::Mismatch { what, file: 2, .. } if what.contains("at-rest flag")),
+        "{err}"
+    );
+    assert_eq!(target.state_hash(), before, "a refused file changes nothing");
+}
