@@ -318,9 +318,10 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     /// Not the default: measured as the default (0.02) in every quick case, it leaves the dam
     /// break, the Taylor-Green vortex and Couette start-up bit for bit as they were, but it
     /// moves the flows that start slowly, come to rest or creep: the Bingham slot at H/8 from
-    /// 3.33 to 3.56 % (profile) and 1.92 to 2.19 % (plug velocity), the quick yield-stress sweep loses one particle of 24 at tau_B = 0.2 Pa
-    /// (retained 0.875 -> 0.833, below the Newtonian 0.875: a miss of its monotonicity
-    /// check), the Kondo contact angles move further off (60 deg: error 44 -> 57 deg; 150
+    /// 3.33 to 3.56 % (profile) and 1.92 to 2.19 % (plug velocity), the quick yield-stress
+    /// sweep loses one particle of 24 at tau_B = 0.2 Pa (retained 0.875 -> 0.833, below the
+    /// Newtonian 0.875: a miss of its monotonicity check; a slow start from rest reads as
+    /// rest to a displacement test), the Kondo contact angles move further off (60 deg: error 44 -> 57 deg; 150
     /// deg: 12.5 -> 16.3 deg) while the Laplace jump at R/d = 10 comes closer (20.7 -> 4.4 %),
     /// and creeping viscoplastic liquid (a coke bed's retained slag) would run on the
     /// continuity equation alone between rare re-initialisations, which no reference case

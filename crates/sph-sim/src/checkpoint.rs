@@ -6,11 +6,11 @@
 //! [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder), empty otherwise; format
 //! version 2), the fluid positions at the last MLS re-initialisation (kept for
 //! [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion);
-//! format version 3), whether the liquid was found at rest by that test ([`Simulation::resting`];
-//! format version 4), and every wall's columns. Version 1 to 3 files, without those
-//! columns, are still read (without positions, the next re-initialisation runs whatever
-//! moved; without the flag, the liquid is not at rest until the next check finds it so). To restart, build the same scene
-//! again with the same [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings,
+//! format version 3), whether the liquid was found at rest by that test
+//! ([`Simulation::resting`]; format version 4), and every wall's columns. Version 1 to 3
+//! files, without those columns, are still read (without positions, the next
+//! re-initialisation runs whatever moved; without the flag, the liquid is not at rest until
+//! the next check finds it so). To restart, build the same scene again with the same [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings,
 //! the kernel, the rheology and the surface-tension model are code, not data), then call
 //! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
 //! (test: a split run and an unsplit one end with the same
