@@ -10,8 +10,9 @@
 //! ([`Simulation::resting`]; format version 4), and every wall's columns. Version 1 to 3
 //! files, without those columns, are still read (without positions, the next
 //! re-initialisation runs whatever moved; without the flag, the liquid is not at rest until
-//! the next check finds it so). To restart, build the same scene again with the same [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings,
-//! the kernel, the rheology and the surface-tension model are code, not data), then call
+//! the next check finds it so). To restart, build the same scene again with the same
+//! [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings, the kernel, the
+//! rheology and the surface-tension model are code, not data), then call
 //! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
 //! (test: a split run and an unsplit one end with the same
 //! [`Simulation::state_hash`]). Extra passes' own state, if they keep any, is not saved.
