@@ -211,6 +211,16 @@ fn an_implicit_viscosity_run_restarts_to_the_solver_tolerance() {
     assert!(whole.fluid().vel().iter().any(|v| v.length() > 0.01), "the block really moved");
 }
 
+/// The byte offset of the continuity-rate count in a checkpoint of `n` fluid particles of this
+/// 2D f64 scene without external forces: magic, version, dimension, real width; time, steps,
+/// initial dt, fresh; five limits; n; the fluid columns (3 vectors, 3 reals); the
+/// external-force count. The re-initialisation positions' count follows, then (both columns
+/// empty) the at-rest flag.
+fn rate_count_at(n: usize) -> usize {
+    let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
+    8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8
+}
+
 #[test]
 fn version_1_to_3_checkpoints_are_still_read() {
     // Version 1 had no continuity-rate column, version 2 no re-initialisation positions and
@@ -219,11 +229,7 @@ fn version_1_to_3_checkpoints_are_still_read() {
     // columns' counts and the flag.
     let sim = collapse_after(5);
     let v4 = sim.checkpoint_bytes();
-    let n = sim.fluid().len();
-    // magic, version, dimension, real width; time, steps, initial dt, fresh; five limits; n;
-    // the fluid columns (3 vectors, 3 reals); the external-force count (none here).
-    let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
-    let rate_count_at = 8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8;
+    let rate_count_at = rate_count_at(sim.fluid().len());
     assert_eq!(&v4[rate_count_at..rate_count_at + 24], &[0u8; 24], "both columns empty, not at rest");
     // Version 3 keeps both counts (16 bytes), version 2 the rate column's (8), version 1
     // neither; none has the flag.
@@ -251,11 +257,9 @@ fn version_1_to_3_checkpoints_are_still_read() {
 fn an_at_rest_flag_other_than_0_or_1_is_refused() {
     let sim = collapse_after(5);
     let bytes = sim.checkpoint_bytes();
-    let n = sim.fluid().len();
-    let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
     // After the rate and reference counts (both columns empty before the first
     // re-initialisation) comes the flag.
-    let flag_at = 8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8 + 16;
+    let flag_at = rate_count_at(sim.fluid().len()) + 16;
     assert_eq!(&bytes[flag_at..flag_at + 8], &[0u8; 8], "not at rest");
     let mut bad = bytes[..bytes.len() - 8].to_vec();
     bad[flag_at..flag_at + 8].copy_from_slice(&2u64.to_le_bytes());
