@@ -216,7 +216,7 @@ fn an_implicit_viscosity_run_restarts_to_the_solver_tolerance() {
 /// initial dt, fresh; five limits; n; the fluid columns (3 vectors, 3 reals); the
 /// external-force count. The re-initialisation positions' count follows, then (both columns
 /// empty) the at-rest flag.
-fn rate_count_at(n: usize) -> usize {
+pub(crate) fn rate_count_at(n: usize) -> usize {
     let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
     8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8
 }

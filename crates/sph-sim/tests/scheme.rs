@@ -620,9 +620,9 @@ fn a_restart_keeps_the_at_rest_flag_and_resting_liquid_takes_the_plain_divergenc
     // steps 13-15 then take the gradient-corrected divergence, so the densities differ. On
     // the lattice the corrected divergence is the plain one over the lattice's gradient
     // consistency (0.968), so the density changes of those steps differ by about 3 %.
+    // After the rate count (empty column), the positions' count and the 64 positions.
     let n = 64;
-    let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
-    let flag_at = 8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 3 * 8 + n * vector;
+    let flag_at = crate::checkpoint::rate_count_at(n) + 16 + n * std::mem::size_of::<DVec2>();
     assert_eq!(&bytes[flag_at..flag_at + 8], &1u64.to_le_bytes(), "the flag sits after the positions");
     let mut v3 = [&bytes[..flag_at], &bytes[flag_at + 8..bytes.len() - 8]].concat();
     v3[8..12].copy_from_slice(&3u32.to_le_bytes());

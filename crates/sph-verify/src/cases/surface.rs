@@ -11,6 +11,7 @@ use sph_sim::surface_tension::{Akinci, Kondo, SurfaceTension};
 use sph_sim::{Simulation, SimulationBuilder};
 
 use super::flow::{failure, stamp};
+use crate::stress::AFTER_MOTION;
 use crate::{CaseResult, RunOptions};
 
 pub(crate) type S = D2<f64>;
@@ -441,10 +442,6 @@ fn strong_one<T: SurfaceTension<S>>(model: T, n: usize) -> Result<(f64, f64, usi
     crate::note_state(sim.state_hash());
     Ok((min / d, crowded, sim.fluid().len(), sim.steps()))
 }
-
-/// The motion fraction of the `_after_motion` rows of the resting drop
-/// ([`SimulationBuilder::reinit_after_motion`]; the value of the `long-run` rows).
-const AFTER_MOTION: f64 = 0.02;
 
 /// A circular drop (sigma = 1 N/m, R/d = n) at rest for `steps` steps, with the
 /// re-initialisation skipped at rest by the motion fraction `motion` (0: the default): the

@@ -43,8 +43,9 @@ const TANK_SETTLE: f64 = 50.0;
 const HEATING_FLOOR: f64 = 1e-20;
 
 /// Motion fraction of the `_after_motion` drop rows
-/// ([`sph_sim::SimulationBuilder::reinit_after_motion`]), in h.
-const AFTER_MOTION: f64 = 0.02;
+/// ([`sph_sim::SimulationBuilder::reinit_after_motion`]), in h; also those of
+/// `cohesion-stability`.
+pub(crate) const AFTER_MOTION: f64 = 0.02;
 
 /// The density schemes each scene runs with, and the suffix of their metrics: the default
 /// (continuity with MLS re-initialisation every 100 steps) and the continuity equation alone.
