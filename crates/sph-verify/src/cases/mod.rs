@@ -103,7 +103,7 @@ pub(crate) const ALL: &[Case] = &[
     },
     Case {
         name: "bingham-poiseuille",
-        description: "B.4: Bingham slot (Cross m = 1, eta0 = 100 eta_B): profile and plug velocity against the exact regularised solution, plug width",
+        description: "B.4: Bingham slot (Cross m = 1, eta0 = 100 eta_B): profile and plug velocity against the exact regularised solution, plug width; no-flow repeat at tau_B = 2 G H (creep profile)",
         run: viscoplastic::bingham,
         quick: Some(8),
     },

@@ -76,16 +76,17 @@ fn run_slot<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
     Ok((rows, particles, sim.steps()))
 }
 
-/// [`run_slot`] of the Bingham slot (Cross m = 1, eta0 = `ratio` eta_B, matched K) in the
-/// scheme's precision.
+/// [`run_slot`] of the Bingham slot (Cross m = 1, eta0 = `ratio` eta_B, matched K, yield
+/// stress `tau_b`, Pa) in the scheme's precision.
 fn run_bingham<S: Space, K: FromSmoothingLength<S>>(
     n: usize,
     ratio: f64,
+    tau_b: f64,
     t_end: f64,
     scheme: &Scheme,
 ) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
     let real = S::Real::from_f64;
-    let model = Cross::bingham_with(real(ETA_B), real(TAU_B), real(ratio), CrossMapping::Matched)?;
+    let model = Cross::bingham_with(real(ETA_B), real(tau_b), real(ratio), CrossMapping::Matched)?;
     run_slot::<S, K, _>(model, n, t_end, scheme)
 }
 
@@ -106,7 +107,8 @@ const WIDTH_RATIO: f64 = 1e4;
 /// eta0 = [`WIDTH_RATIO`] eta_B with implicit viscosity (a few seconds) at the same resolution.
 /// The full tier (no `--resolution`, explicit) also runs H/36 with implicit viscosity (about
 /// 40 s; explicit, by the step and particle counts, about 15 minutes) for the profile and
-/// plug-velocity metrics.
+/// plug-velocity metrics. Every tier also runs the no-flow repeat ([`no_flow_metric`]) at the
+/// case's resolution, ratio and scheme.
 pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "bingham-poiseuille";
     let n = opts.resolution.unwrap_or(12).clamp(6, 80);
@@ -131,6 +133,14 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
         main.width
     };
     let mut out = vec![main.profile, main.plug, width];
+    match no_flow_metric(n, ratio, &scheme) {
+        Ok((m, p, s)) => {
+            out.push(m);
+            particles = particles.max(p);
+            steps += s;
+        }
+        Err(e) => return failure(CASE, "no-flow simulation", &*e),
+    }
     if opts.resolution.is_none() && !opts.implicit_viscosity {
         match bingham_metrics(CONVERGED_N, ratio, &implicit) {
             Ok((m, p, s)) => {
@@ -174,7 +184,7 @@ fn bingham_metrics(
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let plug_exact = slot_profile(0.0, gdot);
     // Steady by t = 0.05 s: at H/10 the profile at 0.08 s and 0.16 s agree to 2e-4 of u_p.
-    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, 0.05, scheme))?;
+    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, TAU_B, 0.05, scheme))?;
     let d = H / n as f64;
     let e_inf =
         rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / plug_exact;
@@ -193,6 +203,50 @@ fn bingham_metrics(
     width.measured = Some(edge);
     width.reference = Some(y0);
     Ok((BinghamMetrics { profile, plug: plug_r, width }, particles, steps))
+}
+
+/// Yield stress of the no-flow repeat of `bingham-poiseuille`, Pa: twice the wall stress G H
+/// (physics.md §B.4: "repeat with tau_B >= G H", which must not flow).
+const NO_FLOW_TAU_B: f64 = 2.0 * G * H;
+
+/// Run time of the no-flow repeat, s: 30 times the slowest viscous decay time
+/// `4 H^2 / (pi^2 nu)` of the start-up, with nu the largest viscosity eta0 / rho (1.0e-4 s at
+/// eta0 = 100 eta_B; the run stays at least 5 ms, the creep's own viscosity being below eta0).
+fn no_flow_time(ratio: f64) -> f64 {
+    let nu0 = ratio * ETA_B / RHO0;
+    (30.0 * 4.0 * H * H / (core::f64::consts::PI.powi(2) * nu0)).max(5e-3)
+}
+
+/// The no-flow repeat of `bingham-poiseuille` (physics.md §B.4): yield stress
+/// [`NO_FLOW_TAU_B`] = 2 G H, so the stress `G |y|` stays below tau_B across the slot and a
+/// Bingham plastic does not flow; the regularised model creeps, with the centre velocity of
+/// order `G H^2 / (2 eta0)`. The metric: e_inf of the SPH profile against the exact creep
+/// profile of the regularised model (the quadrature of the main case), over the exact creep
+/// centre velocity, within 2 % (the main case's profile target); the exact centre velocity and
+/// the measured one are recorded as `reference` and `measured`. Also (particles, steps).
+fn no_flow_metric(
+    n: usize,
+    ratio: f64,
+    scheme: &Scheme,
+) -> Result<(CaseResult, usize, u64), Box<dyn std::error::Error>> {
+    const CASE: &str = "bingham-poiseuille";
+    let tag = format!(
+        "n{n}{}{}",
+        if ratio == RATIO { String::new() } else { format!("_r{ratio}") },
+        if scheme.implicit_viscosity { "_implicit" } else { "" }
+    );
+    let model = Cross::bingham_with(ETA_B, NO_FLOW_TAU_B, ratio, CrossMapping::Matched)?;
+    let (eta0, eta_inf, k) = (model.eta0(), model.eta_inf(), model.k());
+    let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
+    let centre = slot_profile(0.0, gdot);
+    let (rows, particles, steps) =
+        dispatch_2d!(scheme, run_bingham(n, ratio, NO_FLOW_TAU_B, no_flow_time(ratio), scheme))?;
+    let e_inf = rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / centre;
+    let u_max = rows.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
+    let mut r = CaseResult::new(CASE, &format!("no_flow_tau2GH_profile_e_inf_over_creep_{tag}"), e_inf, 0.02);
+    r.reference = Some(centre);
+    r.measured = Some(u_max);
+    Ok((r, particles, steps))
 }
 
 /// The `power-law-poiseuille` case (physics.md §B.5), n = 0.5 and 1.5, k for u_max = 0.05 m/s.
@@ -310,7 +364,7 @@ pub(crate) fn pareto_error(
     let (eta0, eta_inf, k) = (exact.eta0(), exact.eta_inf(), exact.k());
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let plug = slot_profile(0.0, gdot);
-    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, 0.05, scheme))?;
+    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, TAU_B, 0.05, scheme))?;
     let e = rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / plug;
     Ok((e, particles, steps))
 }
