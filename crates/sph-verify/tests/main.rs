@@ -113,7 +113,7 @@ fn the_stress_suite_passes_at_its_quick_tier() {
         assert!(!results.is_empty(), "{} produced no result", case.name);
         check(results, STRESS_KNOWN_MISSES);
     }
-    assert_eq!(sph_verify::stress_registry().len(), 9);
+    assert_eq!(sph_verify::stress_registry().len(), 10);
     assert!(sph_verify::find_stress("penetration").is_some() && sph_verify::find_stress("nope").is_none());
 }
 

@@ -8,7 +8,7 @@ use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
 use sph_sim::kernels::{FromSmoothingLength, WendlandC4};
 use sph_sim::rheology::{Cross, CrossMapping, PowerLaw, Rheology};
-use sph_sim::{Simulation, SimulationBuilder, TimeStep, ViscousIntegration};
+use sph_sim::{Simulation, SimulationBuilder, TimeStep, ViscosityMean, ViscousIntegration};
 
 use super::flow::{failure, stamp};
 use crate::scheme::{Scheme, comp, dispatch_2d, vec2};
@@ -290,6 +290,9 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
 /// A slot scene in space `S2` with kernel `K` and rheology `R`.
 type SlotOf<S2, K, R> = Simulation<S2, K, Tait<<S2 as Space>::Real>, (), R>;
 
+/// The builder of a [`SlotOf`] scene.
+type SlotBuilder<S2, K, R> = SimulationBuilder<S2, K, Tait<<S2 as Space>::Real>, (), R>;
+
 /// A slot scene with rheology `R` (f64, Wendland C4).
 type Slot<R> = SlotOf<S, WendlandC4<S>, R>;
 
@@ -327,11 +330,37 @@ fn slot_scheme<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
     ts: TimeStep,
     scheme: &Scheme,
 ) -> Result<SlotOf<S, K, R>, Box<dyn std::error::Error>> {
+    Ok(slot_builder::<S, K, R>(n, nx, model, ts, scheme, 0.0)?.build()?)
+}
+
+/// The builder of [`slot_scheme`], for settings the scheme does not carry, with each fluid
+/// particle moved off its lattice site by up to `jitter` d along each axis (a fixed
+/// pseudo-random sequence, the same every run; 0 keeps the lattice).
+fn slot_builder<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
+    n: usize,
+    nx: usize,
+    model: R,
+    ts: TimeStep,
+    scheme: &Scheme,
+    jitter: f64,
+) -> Result<SlotBuilder<S, K, R>, Box<dyn std::error::Error>> {
     let d = H / n as f64;
     let lx = nx as f64 * d;
     let zero = vec2::<S>(0.0, 0.0);
     let dr = S::Real::from_f64(d);
-    let fluid = lattice::cell_centred_lattice::<S>(zero, [nx, 2 * n, 1], dr);
+    let mut fluid = lattice::cell_centred_lattice::<S>(zero, [nx, 2 * n, 1], dr);
+    if jitter != 0.0 {
+        // A linear congruential sequence (Knuth's MMIX constants), uniform in [-1, 1).
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+        };
+        for x in &mut fluid {
+            let (jx, jy) = (next(), next());
+            *x += vec2::<S>(jitter * d * jx, jitter * d * jy);
+        }
+    }
     let layers = scheme.wall_layers(d)?;
     let faces = Faces { closed: [[false, false], [true, true], [false, false]] };
     let walls = box_walls::<S>(zero, vec2::<S>(lx, 2.0 * H), dr, layers, faces)?;
@@ -348,8 +377,7 @@ fn slot_scheme<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
         .time_step(ts)
         .viscous_integration(scheme.viscous_integration())
         .fluid_positions(&fluid)
-        .wall(WallSet::new(walls)?)
-        .build()?)
+        .wall(WallSet::new(walls)?))
 }
 
 /// The `bingham-poiseuille` error of `scheme` at `n` particles across the half-width, with
@@ -713,4 +741,169 @@ pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error:
         positions: f.pos().to_vec(),
         spacing: d,
     })
+}
+
+/// The pair-viscosity means of the `viscosity-contrast` stress case and their metric names.
+const MEANS: [(ViscosityMean, &str); 4] = [
+    (ViscosityMean::Own, "own"),
+    (ViscosityMean::Arithmetic, "arithmetic"),
+    (ViscosityMean::Harmonic, "harmonic"),
+    (ViscosityMean::Geometric, "geometric"),
+];
+
+/// eta0 / eta_B of `viscosity-contrast`: the paper's regularisation (physics.md §D.2), a
+/// contrast of 1e3 between the plug and the yielded fluid.
+const CONTRAST_RATIO: f64 = 1e3;
+
+/// Largest accepted zig-zag of the row profiles of `viscosity-contrast`: log10 eta, decades
+/// (0.01: a 2.3 % alternation), and the velocity, over the exact plug velocity (1 %, the plug
+/// target of `bingham-poiseuille`).
+const ZIGZAG_BOUND: f64 = 0.01;
+
+/// Off-lattice amplitude of the disordered start of `viscosity-contrast`, in d per axis.
+const CONTRAST_JITTER: f64 = 0.1;
+
+/// The largest zig-zag of a row profile `(row, value)` (rows in ascending `y`): on each side of
+/// the centre line, a row whose value is a local extremum along the rows contributes the
+/// smaller of its two steps; a profile monotone on each side gives 0, a checkerboard across
+/// rows its amplitude.
+fn zigzag(profile: &[(i64, f64)]) -> f64 {
+    let mut z = 0.0f64;
+    for upper in [false, true] {
+        let side: Vec<f64> = profile.iter().filter(|p| (p.0 >= 0) == upper).map(|p| p.1).collect();
+        for w in side.windows(3) {
+            let (a, b) = (w[1] - w[0], w[2] - w[1]);
+            if a * b < 0.0 {
+                z = z.max(a.abs().min(b.abs()));
+            }
+        }
+    }
+    z
+}
+
+/// Row means of `value` over the particles of `rows` `(y, u, eta)`, by row `floor(y / d)`.
+fn row_means(rows: &[(f64, f64, f64)], d: f64, value: impl Fn(&(f64, f64, f64)) -> f64) -> Vec<(i64, f64)> {
+    let mut by_row: std::collections::BTreeMap<i64, (f64, usize)> = std::collections::BTreeMap::new();
+    for r in rows {
+        let e = by_row.entry((r.0 / d).floor() as i64).or_insert((0.0, 0));
+        e.0 += value(r);
+        e.1 += 1;
+    }
+    by_row.into_iter().map(|(k, (s, c))| (k, s / c as f64)).collect()
+}
+
+/// The `viscosity-contrast` stress case (physics.md §C.7): a plug at eta0 next to yielded
+/// fluid at eta_B, in the Bingham slot of `bingham-poiseuille` (tau_B = 25 Pa,
+/// eta0 = [`CONTRAST_RATIO`] eta_B, matched K, implicit viscosity, `resolution` particles
+/// across the half-width, default 12, steady at 0.05 s), once for each pair-viscosity mean
+/// ([`ViscosityMean`]: the paper's own-particle eta_i, arithmetic, harmonic, geometric), each
+/// from the lattice and from a disordered start (each particle off its site by up to
+/// [`CONTRAST_JITTER`] d per axis; metrics `..._disordered`). Each run: eta stays within
+/// [eta_B, eta0] (count outside, 0 accepted); no checkerboard across the rows: the zig-zag
+/// ([`zigzag`]) of the row means of log10 eta (decades) and of the velocity (over the exact
+/// plug velocity) below [`ZIGZAG_BOUND`]. Reported beside them: the plug velocity over the
+/// exact regularised one, less 1 (signed), and the largest deviation of one particle's log10
+/// eta from its row's mean (decades), the particle-scale roughness of the viscosity field.
+pub(crate) fn contrast(opts: &RunOptions) -> Vec<CaseResult> {
+    const CASE: &str = "viscosity-contrast";
+    let n = opts.resolution.unwrap_or(12).clamp(6, 48);
+    let scheme = Scheme { implicit_viscosity: true, ..Scheme::default() };
+    let model = match Cross::bingham_with(ETA_B, TAU_B, CONTRAST_RATIO, CrossMapping::Matched) {
+        Ok(m) => m,
+        Err(e) => return failure(CASE, "model", &e),
+    };
+    let (eta0, eta_inf, k) = (model.eta0(), model.eta_inf(), model.k());
+    let plug_exact = slot_profile(0.0, |tau| cross_shear_rate(tau, eta0, eta_inf, k));
+    let d = H / n as f64;
+    let y0 = TAU_B / G;
+    let mut out = Vec::new();
+    let (mut particles, mut steps) = (0, 0);
+    for (jitter, start) in [(0.0, ""), (CONTRAST_JITTER, "_disordered")] {
+        for (mean, name) in MEANS {
+            let tag = format!("{name}{start}");
+            let run = (|| -> Result<_, Box<dyn std::error::Error>> {
+                let mut sim =
+                    slot_builder::<S, WendlandC4<S>, _>(n, 8, model, TimeStep::default(), &scheme, jitter)?
+                        .viscosity_mean(mean)
+                        .build()?;
+                sim.run_until(0.05, |_, _| core::ops::ControlFlow::Continue(()))?;
+                crate::note_state(sim.state_hash());
+                let f = sim.fluid();
+                let rows: Vec<(f64, f64, f64)> = f
+                    .pos()
+                    .iter()
+                    .zip(f.vel())
+                    .zip(sim.viscosities())
+                    .map(|((x, v), e)| (x.y - H, v.x, *e))
+                    .collect();
+                let count = f.len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len);
+                Ok((rows, count, sim.steps()))
+            })();
+            let (rows, np, ns) = match run {
+                Ok(r) => r,
+                Err(e) => {
+                    out.extend(failure(CASE, &tag, &*e));
+                    continue;
+                }
+            };
+            particles = particles.max(np);
+            steps += ns;
+            // A relative margin of 1e-12 for the round-off of the model's own bounds.
+            let inside = |e: f64| e >= eta_inf * (1.0 - 1e-12) && e <= eta0 * (1.0 + 1e-12);
+            let outside = rows.iter().filter(|r| !inside(r.2)).count();
+            let log_eta = row_means(&rows, d, |r| r.2.log10());
+            let speed = row_means(&rows, d, |r| r.1 / plug_exact);
+            let core: Vec<f64> = rows.iter().filter(|r| r.0.abs() < 0.5 * y0).map(|r| r.1).collect();
+            let plug = core.iter().sum::<f64>() / core.len().max(1) as f64;
+            let roughness = rows
+                .iter()
+                .map(|r| {
+                    let row = (r.0 / d).floor() as i64;
+                    let m = log_eta.iter().find(|m| m.0 == row).map_or(f64::NAN, |m| m.1);
+                    (r.2.log10() - m).abs()
+                })
+                .fold(0.0, f64::max);
+            out.push(CaseResult::new(CASE, &format!("eta_outside_bounds_{tag}"), outside as f64, 0.0));
+            out.push(CaseResult::new(
+                CASE,
+                &format!("eta_row_zigzag_decades_{tag}"),
+                zigzag(&log_eta),
+                ZIGZAG_BOUND,
+            ));
+            out.push(CaseResult::new(
+                CASE,
+                &format!("velocity_row_zigzag_over_plug_{tag}"),
+                zigzag(&speed),
+                ZIGZAG_BOUND,
+            ));
+            let mut r =
+                CaseResult::new(CASE, &format!("plug_velocity_rel_{tag}_reported"), 0.0, f64::INFINITY);
+            r.measured = Some(plug / plug_exact - 1.0);
+            out.push(r);
+            let mut r = CaseResult::new(
+                CASE,
+                &format!("eta_particle_roughness_decades_{tag}_reported"),
+                0.0,
+                f64::INFINITY,
+            );
+            r.measured = Some(roughness);
+            out.push(r);
+        }
+    }
+    stamp(out, particles, steps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::zigzag;
+
+    #[test]
+    fn the_zigzag_is_zero_for_monotone_sides_and_the_amplitude_for_a_checkerboard() {
+        // A profile peaked at the centre line (rows -3..=2), monotone on each side: 0.
+        let peaked: Vec<(i64, f64)> = (-3..=2).map(|k| (k, -((k as f64) + 0.5).abs())).collect();
+        assert_eq!(zigzag(&peaked), 0.0);
+        // A checkerboard across the rows, +-0.05: every step 0.1, reversing at every row.
+        let checker: Vec<(i64, f64)> = (-4..=3).map(|k| (k, if k % 2 == 0 { 0.05 } else { -0.05 })).collect();
+        assert!((zigzag(&checker) - 0.1).abs() < 1e-12, "{}", zigzag(&checker));
+    }
 }

@@ -36,6 +36,12 @@ pub(crate) const ALL: &[Case] = &[
         quick: Some(200),
     },
     Case {
+        name: "viscosity-contrast",
+        description: "C.7: plug (eta0) next to yielded (eta_B) fluid in the Bingham slot, each pair-viscosity mean: eta in bounds, no checkerboard",
+        run: crate::cases::viscoplastic::contrast,
+        quick: Some(8),
+    },
+    Case {
         name: "sound-speed",
         description: "C.8: ribbed-wall slag block at c = 20, 40, 80 m/s: retained fraction and front change < 5 % from 40 to 80 m/s",
         run: sensitivity::sound_speed,
