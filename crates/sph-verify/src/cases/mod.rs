@@ -109,7 +109,7 @@ pub(crate) const ALL: &[Case] = &[
     },
     Case {
         name: "power-law-poiseuille",
-        description: "B.5: power-law slot, n = 0.5 and 1.5: profile within 2 % of the closed form",
+        description: "B.5: power-law slot, n = 0.5 and 1.5, and Cross slots, m = 1 and 0.5: profile within 2 % of the closed form / exact quadrature",
         run: viscoplastic::power_law,
         quick: Some(10),
     },

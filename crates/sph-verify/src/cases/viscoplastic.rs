@@ -249,7 +249,8 @@ fn no_flow_metric(
     Ok((r, particles, steps))
 }
 
-/// The `power-law-poiseuille` case (physics.md §B.5), n = 0.5 and 1.5, k for u_max = 0.05 m/s.
+/// The `power-law-poiseuille` case (physics.md §B.5), n = 0.5 and 1.5, k for u_max = 0.05 m/s,
+/// and the Cross slots [`CROSS_SLOTS`] (run for [`CROSS_T`]) against the exact quadrature.
 pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "power-law-poiseuille";
     let res = opts.resolution.unwrap_or(16).clamp(6, 80);
@@ -284,7 +285,60 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
         particles = p;
         steps += s;
     }
+    // The Cross slots of physics.md §B.5 (general exponent m, not a Bingham regularisation).
+    for (eta0, eta_inf, k, m) in CROSS_SLOTS {
+        let model = match Cross::new(eta0, eta_inf, k, m) {
+            Ok(c) => c,
+            Err(e) => return failure(CASE, "Cross model", &e),
+        };
+        let (rows, p, s) = match run_slot::<S, WendlandC4<S>, _>(model, res, CROSS_T, &Scheme::default()) {
+            Ok(r) => r,
+            Err(e) => return failure(CASE, "Cross simulation", &*e),
+        };
+        let gdot = |tau: f64| cross_shear_rate_general(tau, eta0, eta_inf, k, m);
+        let u_max = slot_profile(0.0, gdot);
+        let e_inf =
+            rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / u_max;
+        let mut r = CaseResult::new(CASE, &format!("profile_e_inf_cross_m{m}_res{res}"), e_inf, 0.02);
+        r.reference = Some(u_max);
+        out.push(r);
+        particles = particles.max(p);
+        steps += s;
+    }
     stamp(out, particles, steps)
+}
+
+/// The Cross slots of `power-law-poiseuille` (physics.md §B.5): `(eta0, eta_inf, K, m)` in
+/// Pa s, Pa s, s, 1. Each is shear-thinning from eta0 = 5 Pa s at the centre line to about a
+/// tenth of it at the walls (0.61 Pa s for m = 1, 0.50 Pa s for m = 0.5), centre velocity
+/// 0.175 and 0.187 m/s.
+const CROSS_SLOTS: [(f64, f64, f64, f64); 2] = [(5.0, 0.5, 0.5, 1.0), (5.0, 0.05, 1.0, 0.5)];
+
+/// Run time of the Cross slots, s: ten times the slowest viscous decay time
+/// `4 H^2 / (pi^2 nu)` with the walls' viscosity (0.017 and 0.020 s for nu = 0.61e-3 and
+/// 0.50e-3 m^2/s), which the start-up from rest is bound by (at 0.02 s the H/8 profiles are
+/// still 36 % and 40 % off; at 0.05 s, 7.5 % and 12 % at H/16).
+const CROSS_T: f64 = 0.2;
+
+/// Shear rate of the Cross fluid `eta = eta_inf + (eta0 - eta_inf) / (1 + (K gdot)^m)` at
+/// shear stress `tau` (Pa), 1/s: the root of `tau = gdot eta(gdot)` by bisection (the stress
+/// increases with gdot for `0 < m <= 1`), to 1e-14 relative.
+fn cross_shear_rate_general(tau: f64, eta0: f64, eta_inf: f64, k: f64, m: f64) -> f64 {
+    let stress = |g: f64| g * (eta_inf + (eta0 - eta_inf) / (1.0 + (k * g).powf(m)));
+    if tau <= 0.0 {
+        return 0.0;
+    }
+    // The root lies between the Newtonian eta0 and eta_inf rates.
+    let (mut lo, mut hi) = (tau / eta0, tau / eta_inf);
+    while hi - lo > 1e-14 * hi {
+        let mid = 0.5 * (lo + hi);
+        if stress(mid) < tau {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// A slot scene in space `S2` with kernel `K` and rheology `R`.
@@ -895,7 +949,22 @@ pub(crate) fn contrast(opts: &RunOptions) -> Vec<CaseResult> {
 
 #[cfg(test)]
 mod tests {
-    use super::zigzag;
+    use super::{cross_shear_rate, cross_shear_rate_general, zigzag};
+
+    #[test]
+    fn the_general_cross_inversion_matches_the_m1_closed_form_and_inverts_the_stress() {
+        for tau in [1e-3, 0.5, 25.0, 50.0, 1e4] {
+            let closed = cross_shear_rate(tau, 5.0, 0.5, 0.5);
+            let general = cross_shear_rate_general(tau, 5.0, 0.5, 0.5, 1.0);
+            // The closed form loses digits to cancellation at small tau (its `b = K tau - eta0`
+            // is near -eta0 and the root adds sqrt(b^2 + ...) to it): 1e-13 relative at 1e-3 Pa.
+            assert!((general - closed).abs() <= 1e-9 * closed, "{tau}: {general} vs {closed}");
+            let g = cross_shear_rate_general(tau, 5.0, 0.05, 1.0, 0.5);
+            let back = g * (0.05 + (5.0 - 0.05) / (1.0 + g.sqrt()));
+            assert!((back - tau).abs() <= 1e-12 * tau, "{tau}: {back}");
+        }
+        assert_eq!(cross_shear_rate_general(0.0, 5.0, 0.05, 1.0, 0.5), 0.0);
+    }
 
     #[test]
     fn the_zigzag_is_zero_for_monotone_sides_and_the_amplitude_for_a_checkerboard() {
