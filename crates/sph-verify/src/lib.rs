@@ -9,7 +9,9 @@
 //!
 //! With `--json` every result is one JSON object per line with the keys `case`, `metric`,
 //! `value`, `tolerance`, `passed`, `particles`, `steps`, `wall_s` (plus `reference` and
-//! `measured` where the metric compares a quantity with a reference value).
+//! `measured` where the metric compares a quantity with a reference value). In the plain and
+//! Markdown tables a reported row (a metric ending in `_reported`, with no bound) shows its
+//! measured figure in the value column and `reported` as its tolerance.
 //!
 //! The cases: the kernel and operator checks of §B.1 (no time stepping), and the flow cases
 //! of the WCSPH solver: `poiseuille`, `couette` (§B.3), `taylor-green` (§B.6), `hydrostatic`

@@ -476,29 +476,39 @@ enum Format {
     Markdown,
 }
 
+/// The value and tolerance columns of a result line: a reported row (no bound, with a
+/// measured figure) shows that figure and `reported`; any other row its error and tolerance.
+fn columns(r: &CaseResult) -> (f64, String) {
+    match r.measured {
+        Some(m) if r.tolerance.is_infinite() => (m, "reported".to_string()),
+        _ => (r.value, format!("{:.1e}", r.tolerance)),
+    }
+}
+
 fn print_result(r: &CaseResult, format: Format) {
+    let (value, tolerance) = columns(r);
     match format {
         Format::Json => match serde_json::to_string(r) {
             Ok(line) => out!("{line}"),
             Err(e) => eprintln!("error: cannot serialise result of {}: {e}", r.case),
         },
         Format::Markdown => out!(
-            "| {} | {} | {:.3e} | {:.1e} | {} | {} | {} | {:.2} |",
+            "| {} | {} | {:.3e} | {} | {} | {} | {} | {:.2} |",
             r.case,
             r.metric,
-            r.value,
-            r.tolerance,
+            value,
+            tolerance,
             if r.passed { "ok" } else { "**FAIL**" },
             r.particles,
             r.steps,
             r.wall_s
         ),
         Format::Table => out!(
-            "{:<22} {:<42} {:>12.3e} {:>10.1e} {:>6} {:>9} {:>6} {:>8.3}",
+            "{:<22} {:<42} {:>12.3e} {:>10} {:>6} {:>9} {:>6} {:>8.3}",
             r.case,
             r.metric,
-            r.value,
-            r.tolerance,
+            value,
+            tolerance,
             if r.passed { "ok" } else { "FAIL" },
             r.particles,
             r.steps,
@@ -509,7 +519,21 @@ fn print_result(r: &CaseResult, format: Format) {
 
 #[cfg(test)]
 mod tests {
-    use super::median;
+    use super::{columns, median};
+    use sph_verify::CaseResult;
+
+    #[test]
+    fn a_reported_row_shows_its_measured_figure_and_a_bounded_row_its_error() {
+        let mut reported = CaseResult::new("c", "x_reported", 0.0, f64::INFINITY);
+        reported.measured = Some(-0.25);
+        assert_eq!(columns(&reported), (-0.25, "reported".to_string()));
+        let mut bounded = CaseResult::new("c", "y", 0.03, 0.02);
+        bounded.measured = Some(0.97);
+        assert_eq!(columns(&bounded), (0.03, "2.0e-2".to_string()));
+        // A reported row without a figure keeps its value and infinite tolerance.
+        let bare = CaseResult::new("c", "z_reported", 0.0, f64::INFINITY);
+        assert_eq!(columns(&bare), (0.0, "inf".to_string()));
+    }
 
     #[test]
     fn median_of_odd_even_and_empty_counts() {

@@ -1,4 +1,5 @@
-//! Linear momentum of a free droplet (physics.md §B.10), with and without surface tension.
+//! Linear momentum of a free droplet (physics.md §B.10), with and without surface tension, and
+//! the drift of its angular momentum (reported).
 
 use sph_sim::core::{D2, ParticleInit, lattice};
 use sph_sim::eos::Tait;
@@ -36,8 +37,9 @@ enum Viscous {
 }
 
 /// Largest per-step change of total momentum, relative to `M U_ref`, over `STEPS` steps of a
-/// rotating, translating droplet with pressure, viscous and artificial-viscosity forces.
-fn drift(n: usize, viscous: Viscous) -> Result<(f64, usize), Box<dyn std::error::Error>> {
+/// rotating, translating droplet with pressure, viscous and artificial-viscosity forces; the
+/// largest change of its angular momentum from the start ([`worst_change`]); particles.
+fn drift(n: usize, viscous: Viscous) -> Result<(f64, f64, usize), Box<dyn std::error::Error>> {
     let d = 2.0 * RADIUS / n as f64;
     let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-RADIUS), [n, n, 1], d);
     let fluid: Vec<ParticleInit<S>> = block
@@ -72,25 +74,36 @@ fn drift(n: usize, viscous: Viscous) -> Result<(f64, usize), Box<dyn std::error:
     }
 }
 
+/// The largest per-step change of the total momentum over `M U_ref`, and the largest change of
+/// the total angular momentum about the origin, `L = sum m (x v_y - y v_x)`, from its start
+/// over `M U_ref R` (the pressure and cohesion pair forces are central and keep it; the Morris
+/// viscous term and the artificial viscosity act along `v_ij`, not `x_ij`, and do not).
 fn worst_change<R: Rheology<f64>, T: SurfaceTension<S>>(
     sim: &mut Simulation<S, WendlandC4<S>, Tait<f64>, (), R, T>,
-) -> Result<(f64, usize), Box<dyn std::error::Error>> {
+) -> Result<(f64, f64, usize), Box<dyn std::error::Error>> {
     let momentum = |s: &Simulation<S, WendlandC4<S>, Tait<f64>, (), R, T>| {
         let f = s.fluid();
         f.vel().iter().zip(f.mass()).fold(DVec2::ZERO, |p, (v, m)| p + *v * *m)
     };
+    let angular = |s: &Simulation<S, WendlandC4<S>, Tait<f64>, (), R, T>| {
+        let f = s.fluid();
+        f.pos().iter().zip(f.vel()).zip(f.mass()).map(|((x, v), m)| m * x.perp_dot(*v)).sum::<f64>()
+    };
     let total_mass: f64 = sim.fluid().mass().iter().sum();
     let scale = total_mass * U_REF;
     let mut previous = momentum(sim);
+    let l0 = angular(sim);
     let mut worst = 0.0f64;
+    let mut l_drift = 0.0f64;
     for _ in 0..STEPS {
         sim.step()?;
         let p = momentum(sim);
         worst = worst.max((p - previous).length() / scale);
         previous = p;
+        l_drift = l_drift.max((angular(sim) - l0).abs() / (scale * RADIUS));
     }
     crate::note_state(sim.state_hash());
-    Ok((worst, sim.fluid().len()))
+    Ok((worst, l_drift, sim.fluid().len()))
 }
 
 /// The case: per-step momentum change below 1e-12 of `M U_ref`, Newtonian and with the
@@ -111,8 +124,17 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     let mut particles = 0;
     for (name, viscous) in runs {
         match drift(n, viscous) {
-            Ok((worst, p)) => {
+            Ok((worst, l_drift, p)) => {
                 particles = p;
+                // Reported: the angular momentum drift (physics.md §B.10: "report drift").
+                let mut r = CaseResult::new(
+                    CASE,
+                    &format!("angular_momentum_drift_over_MUR_{name}_n{n}_reported"),
+                    0.0,
+                    f64::INFINITY,
+                );
+                r.measured = Some(l_drift);
+                let angular = r;
                 let metric = format!("max_step_momentum_change_over_MU_{name}_n{n}");
                 out.push(match viscous {
                     // Not antisymmetric: the drift must be far above round-off.
@@ -128,9 +150,10 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
                     }
                     _ => CaseResult::new(CASE, &metric, worst, 1e-12),
                 });
+                out.push(angular);
             }
             Err(e) => return failure(CASE, name, &*e),
         }
     }
-    stamp(out, particles, 3 * STEPS as u64)
+    stamp(out, particles, (runs.len() * STEPS) as u64)
 }
