@@ -209,12 +209,12 @@ fn bingham_metrics(
 /// (physics.md §B.4: "repeat with tau_B >= G H", which must not flow).
 const NO_FLOW_TAU_B: f64 = 2.0 * G * H;
 
-/// Run time of the no-flow repeat, s: 30 times the slowest viscous decay time
-/// `4 H^2 / (pi^2 nu)` of the start-up, with nu the largest viscosity eta0 / rho (1.0e-4 s at
-/// eta0 = 100 eta_B; the run stays at least 5 ms, the creep's own viscosity being below eta0).
-fn no_flow_time(ratio: f64) -> f64 {
-    let nu0 = ratio * ETA_B / RHO0;
-    (30.0 * 4.0 * H * H / (core::f64::consts::PI.powi(2) * nu0)).max(5e-3)
+/// Run time of the no-flow repeat, s, for a creeping fluid whose lowest viscosity (at the
+/// walls) is `eta_wall` (Pa s): 25 times the slowest viscous decay time of the start-up,
+/// `4 H^2 rho / (pi^2 eta_wall)` (the lowest viscosity decays slowest), and at least 5 ms.
+/// At eta0 = 100 eta_B, eta_wall = 0.51 eta0 and the decay time is 2.0e-4 s: 5 ms.
+fn no_flow_time(eta_wall: f64) -> f64 {
+    (25.0 * 4.0 * H * H * RHO0 / (core::f64::consts::PI.powi(2) * eta_wall)).max(5e-3)
 }
 
 /// The no-flow repeat of `bingham-poiseuille` (physics.md §B.4): yield stress
@@ -239,8 +239,8 @@ fn no_flow_metric(
     let (eta0, eta_inf, k) = (model.eta0(), model.eta_inf(), model.k());
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let centre = slot_profile(0.0, gdot);
-    let (rows, particles, steps) =
-        dispatch_2d!(scheme, run_bingham(n, ratio, NO_FLOW_TAU_B, no_flow_time(ratio), scheme))?;
+    let t_end = no_flow_time(G * H / gdot(G * H));
+    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, NO_FLOW_TAU_B, t_end, scheme))?;
     let e_inf = rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / centre;
     let u_max = rows.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
     let mut r = CaseResult::new(CASE, &format!("no_flow_tau2GH_profile_e_inf_over_creep_{tag}"), e_inf, 0.02);
