@@ -91,6 +91,14 @@ impl CaseResult {
         r
     }
 
+    /// A reported figure with no bound (`value` 0, tolerance infinite, always passing):
+    /// `measured` is the figure; metric names end in `_reported` by convention.
+    pub fn reported(case: &str, metric: &str, measured: f64) -> Self {
+        let mut r = Self::new(case, metric, 0.0, f64::INFINITY);
+        r.measured = Some(measured);
+        r
+    }
+
     /// Sets the particle count.
     pub fn with_particles(mut self, particles: usize) -> Self {
         self.particles = particles;

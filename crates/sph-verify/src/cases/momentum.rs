@@ -127,14 +127,11 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
             Ok((worst, l_drift, p)) => {
                 particles = p;
                 // Reported: the angular momentum drift (physics.md §B.10: "report drift").
-                let mut r = CaseResult::new(
+                let angular = CaseResult::reported(
                     CASE,
                     &format!("angular_momentum_drift_over_MUR_{name}_n{n}_reported"),
-                    0.0,
-                    f64::INFINITY,
+                    l_drift,
                 );
-                r.measured = Some(l_drift);
-                let angular = r;
                 let metric = format!("max_step_momentum_change_over_MU_{name}_n{n}");
                 out.push(match viscous {
                     // Not antisymmetric: the drift must be far above round-off.

@@ -177,14 +177,11 @@ pub(crate) fn laplace(opts: &RunOptions) -> Vec<CaseResult> {
                     // The issue targets R/d >= 20; R/d = 10 is held to the same 10 %.
                     let tol = 0.10;
                     out.push(relative(CASE_LAPLACE, &metric, p_drop, want, tol));
-                    let mut r = CaseResult::new(
+                    out.push(CaseResult::reported(
                         CASE_LAPLACE,
                         &format!("film_virial_over_sigma_R_{}_R{}d_reported", model.name(), r_over_d),
-                        0.0,
-                        f64::INFINITY,
-                    );
-                    r.measured = Some(p_film / want);
-                    out.push(r);
+                        p_film / want,
+                    ));
                     particles = particles.max(np);
                     steps += ns;
                 }
@@ -284,23 +281,17 @@ pub(crate) fn oscillating_drop(opts: &RunOptions) -> Vec<CaseResult> {
                 r.measured = period;
                 out.push(r);
                 if let Some(period) = period {
-                    let mut r = CaseResult::new(
+                    out.push(CaseResult::reported(
                         CASE_OSCILLATION,
                         &format!("sigma_eff_over_sigma_{}_R{n}d_reported", model.name()),
-                        0.0,
-                        f64::INFINITY,
-                    );
-                    r.measured = Some((t_theory / period).powi(2));
-                    out.push(r);
+                        (t_theory / period).powi(2),
+                    ));
                 }
-                let mut r = CaseResult::new(
+                out.push(CaseResult::reported(
                     CASE_OSCILLATION,
                     &format!("mode2_moment_retained_{}_R{n}d_reported", model.name()),
-                    0.0,
-                    f64::INFINITY,
-                );
-                r.measured = Some(retained);
-                out.push(r);
+                    retained,
+                ));
                 particles = particles.max(np);
                 steps += ns;
             }

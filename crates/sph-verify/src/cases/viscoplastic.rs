@@ -156,6 +156,16 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     stamp(out, particles, steps)
 }
 
+/// The suffix of a `bingham-poiseuille` metric: `n{n}`, then `_r{ratio}` off the default
+/// ratio and `_implicit` with implicit viscosity.
+fn slot_tag(n: usize, ratio: f64, scheme: &Scheme) -> String {
+    format!(
+        "n{n}{}{}",
+        if ratio == RATIO { String::new() } else { format!("_r{ratio}") },
+        if scheme.implicit_viscosity { "_implicit" } else { "" }
+    )
+}
+
 /// The three `bingham-poiseuille` metrics of one run.
 struct BinghamMetrics {
     /// Profile e_inf over the exact plug velocity.
@@ -174,11 +184,7 @@ fn bingham_metrics(
     scheme: &Scheme,
 ) -> Result<(BinghamMetrics, usize, u64), Box<dyn std::error::Error>> {
     const CASE: &str = "bingham-poiseuille";
-    let tag = format!(
-        "n{n}{}{}",
-        if ratio == RATIO { String::new() } else { format!("_r{ratio}") },
-        if scheme.implicit_viscosity { "_implicit" } else { "" }
-    );
+    let tag = slot_tag(n, ratio, scheme);
     let model = Cross::bingham_with(ETA_B, TAU_B, ratio, CrossMapping::Matched)?;
     let (eta0, eta_inf, k) = (model.eta0(), model.eta_inf(), model.k());
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
@@ -230,11 +236,7 @@ fn no_flow_metric(
     scheme: &Scheme,
 ) -> Result<(CaseResult, usize, u64), Box<dyn std::error::Error>> {
     const CASE: &str = "bingham-poiseuille";
-    let tag = format!(
-        "n{n}{}{}",
-        if ratio == RATIO { String::new() } else { format!("_r{ratio}") },
-        if scheme.implicit_viscosity { "_implicit" } else { "" }
-    );
+    let tag = slot_tag(n, ratio, scheme);
     let model = Cross::bingham_with(ETA_B, NO_FLOW_TAU_B, ratio, CrossMapping::Matched)?;
     let (eta0, eta_inf, k) = (model.eta0(), model.eta_inf(), model.k());
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
@@ -930,18 +932,16 @@ pub(crate) fn contrast(opts: &RunOptions) -> Vec<CaseResult> {
                 zigzag(&speed),
                 ZIGZAG_BOUND,
             ));
-            let mut r =
-                CaseResult::new(CASE, &format!("plug_velocity_rel_{tag}_reported"), 0.0, f64::INFINITY);
-            r.measured = Some(plug / plug_exact - 1.0);
-            out.push(r);
-            let mut r = CaseResult::new(
+            out.push(CaseResult::reported(
+                CASE,
+                &format!("plug_velocity_rel_{tag}_reported"),
+                plug / plug_exact - 1.0,
+            ));
+            out.push(CaseResult::reported(
                 CASE,
                 &format!("eta_particle_roughness_decades_{tag}_reported"),
-                0.0,
-                f64::INFINITY,
-            );
-            r.measured = Some(roughness);
-            out.push(r);
+                roughness,
+            ));
         }
     }
     stamp(out, particles, steps)
