@@ -74,6 +74,8 @@ pub trait Real:
     fn ln(self) -> Self;
     /// `exp(self) - 1`, accurate for `self` near zero.
     fn exp_m1(self) -> Self;
+    /// `ln(1 + self)`, accurate for `self` near zero.
+    fn ln_1p(self) -> Self;
     /// Largest integer not greater than `self`.
     fn floor(self) -> Self;
     /// The larger of two values (NaN-ignoring, as `f64::max`).
@@ -137,6 +139,10 @@ macro_rules! impl_real {
             #[inline]
             fn exp_m1(self) -> Self {
                 $t::exp_m1(self)
+            }
+            #[inline]
+            fn ln_1p(self) -> Self {
+                $t::ln_1p(self)
             }
             #[inline]
             fn floor(self) -> Self {

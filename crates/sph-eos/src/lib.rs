@@ -79,6 +79,40 @@ pub trait EquationOfState<T: Real>: Copy + Send + Sync + core::fmt::Debug {
     fn density(&self, p: T) -> Result<T, EosError>;
     /// Sound speed `sqrt(dp/drho)` at density `rho`, m/s.
     fn sound_speed(&self, rho: T) -> T;
+    /// Specific internal energy relative to the reference state, J/kg:
+    /// `u(rho) = int_{rho0}^{rho} p(s) / s^2 ds`, so that `du/drho = p/rho^2` and the work of
+    /// the pressure forces reappears as `sum_i m_i u(rho_i)` in an energy audit (physics.md
+    /// §A.4, §B.10). Non-negative for a pressure that has the sign of `rho - rho0`.
+    ///
+    /// The default integrates by 8-point Gauss-Legendre quadrature, which is exact for a
+    /// polynomial integrand of degree 15 and, for the Tait law (gamma = 7), within 1e-14
+    /// relative of the closed form for `|rho/rho0 - 1| <= 0.2`; [`Tait`] and [`Linear`]
+    /// override it with their closed forms.
+    fn internal_energy(&self, rho: T) -> T {
+        gauss_legendre_internal_energy(self, rho)
+    }
+}
+
+/// `int_{rho0}^{rho} p(s)/s^2 ds` by 8-point Gauss-Legendre quadrature (the default of
+/// [`EquationOfState::internal_energy`]), J/kg.
+pub fn gauss_legendre_internal_energy<T: Real, E: EquationOfState<T>>(eos: &E, rho: T) -> T {
+    // Nodes and weights on [-1, 1] (Abramowitz & Stegun 25.4.30), symmetric pairs.
+    const NODES: [(f64, f64); 4] = [
+        (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
+        (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
+        (0.796_666_477_413_626_7, 0.222_381_034_453_374_5),
+        (0.960_289_856_497_536_3, 0.101_228_536_290_376_3),
+    ];
+    let rho0 = eos.reference_density();
+    let half = (rho - rho0) * T::HALF;
+    let mid = (rho + rho0) * T::HALF;
+    let f = |s: T| eos.pressure(s) / (s * s);
+    let mut sum = T::ZERO;
+    for (x, w) in NODES {
+        let dx = half * T::from_f64(x);
+        sum += T::from_f64(w) * (f(mid - dx) + f(mid + dx));
+    }
+    sum * half
 }
 
 /// An equation of state that can be built from its reference density and sound speed alone,

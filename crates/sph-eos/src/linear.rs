@@ -51,4 +51,12 @@ impl<T: Real> EquationOfState<T> for Linear<T> {
     fn sound_speed(&self, _rho: T) -> T {
         self.c0
     }
+
+    /// Specific internal energy relative to the reference state, J/kg (closed form):
+    /// `u(rho) = c0^2 [ln(rho/rho0) + rho0/rho - 1]`, so that `du/drho = p/rho^2`; evaluated as
+    /// `c0^2 [ln_1p(x) - x/(1 + x)]`, `x = rho/rho0 - 1`.
+    fn internal_energy(&self, rho: T) -> T {
+        let x = rho / self.rho0 - T::ONE;
+        self.c2 * (x.ln_1p() - x / (T::ONE + x))
+    }
 }

@@ -12,7 +12,7 @@ use crate::{EosError, EquationOfState, check_common};
 /// Parameters: rho0, kg/m^3, finite and > 0 (slag: 2600, water: 1000); c0, m/s, finite and > 0
 /// (no default: choose it from the flow, see the crate docs); gamma, dimensionless, >= 1,
 /// default 7. The sound speed is `c(rho) = c0 (rho/rho0)^((gamma - 1)/2)`; the internal energy
-/// per unit mass for energy audits is [`Tait::internal_energy`].
+/// per unit mass for energy audits is [`EquationOfState::internal_energy`] (closed form).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tait<T: Real> {
     rho0: T,
@@ -47,23 +47,6 @@ impl<T: Real> Tait<T> {
     pub fn stiffness(&self) -> T {
         self.b
     }
-
-    /// Specific internal energy relative to the reference state, J/kg:
-    /// `u(rho) = B [(rho^(gamma-1) - rho0^(gamma-1)) / ((gamma-1) rho0^gamma) + 1/rho - 1/rho0]`
-    /// (physics.md §A.4), so that `du/drho = p/rho^2`. For gamma = 1 the limit
-    /// `B [ln(rho/rho0)/rho0 + 1/rho - 1/rho0]` is used. The first term is evaluated as
-    /// `expm1((gamma-1) ln(rho/rho0)) / ((gamma-1) rho0)`, so that an exponent close to 1 does
-    /// not amplify the round-off of `(rho/rho0)^(gamma-1) - 1` by `1/(gamma-1)`.
-    pub fn internal_energy(&self, rho: T) -> T {
-        let g = self.gamma;
-        let log_ratio = (rho * self.inv_rho0).ln();
-        let first = if (g - T::ONE).abs() < T::EPSILON {
-            log_ratio * self.inv_rho0
-        } else {
-            ((g - T::ONE) * log_ratio).exp_m1() / ((g - T::ONE) * self.rho0)
-        };
-        self.b * (first + rho.recip() - self.inv_rho0)
-    }
 }
 
 impl<T: Real> EquationOfState<T> for Tait<T> {
@@ -89,5 +72,26 @@ impl<T: Real> EquationOfState<T> for Tait<T> {
     #[inline]
     fn sound_speed(&self, rho: T) -> T {
         self.c0 * (rho * self.inv_rho0).powf((self.gamma - T::ONE) * T::HALF)
+    }
+
+    /// Specific internal energy relative to the reference state, J/kg:
+    /// `u(rho) = B [(rho^(gamma-1) - rho0^(gamma-1)) / ((gamma-1) rho0^gamma) + 1/rho - 1/rho0]`
+    /// (physics.md §A.4), so that `du/drho = p/rho^2` (the closed form of
+    /// [`EquationOfState::internal_energy`]). For gamma = 1 the limit
+    /// `B [ln(rho/rho0)/rho0 + 1/rho - 1/rho0]` is used. With `x = rho/rho0 - 1` it is
+    /// evaluated as `(B/rho0) [expm1((gamma-1) ln_1p(x)) / (gamma-1) - x/(1 + x)]`, so that an
+    /// exponent close to 1 does not amplify the round-off of `(rho/rho0)^(gamma-1) - 1` by
+    /// `1/(gamma-1)`, and the two terms, each of order `x`, cancel to order `x^2` with a
+    /// round-off of order `eps |x|` rather than `eps` (`1/rho - 1/rho0` taken directly).
+    fn internal_energy(&self, rho: T) -> T {
+        let g = self.gamma;
+        let x = rho * self.inv_rho0 - T::ONE;
+        let log_ratio = x.ln_1p();
+        let first = if (g - T::ONE).abs() < T::EPSILON {
+            log_ratio
+        } else {
+            ((g - T::ONE) * log_ratio).exp_m1() / (g - T::ONE)
+        };
+        self.b * self.inv_rho0 * (first - x / (T::ONE + x))
     }
 }

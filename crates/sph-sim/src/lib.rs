@@ -60,6 +60,7 @@
 mod builder;
 pub mod checkpoint;
 mod config;
+mod energy;
 mod error;
 mod forces;
 mod implicit;
@@ -75,6 +76,7 @@ pub use config::{
     Limits, NegativePressure, Quarantined, Shifting, TimeScheme, TimeStep, VISCOUS_SAFETY, VelocityGradient,
     ViscosityMean, ViscousIntegration,
 };
+pub use energy::{Dissipation, Energy};
 pub use error::{BuildError, StepError};
 pub use sim::{Simulation, StageTimes, StepReport};
 pub use sph_core::glam;

@@ -388,47 +388,49 @@ where
         out
     }
 
+    /// The viscosity factor of the force sweep: the constant viscosity times the lattice
+    /// factor, or the lattice factor alone with a viscosity field (Pa s or dimensionless).
+    pub(crate) fn sweep_viscosity(&self) -> S::Real {
+        if R::CONSTANT {
+            self.rheology.max_viscosity() * S::Real::from_f64(self.params.viscous_factor)
+        } else {
+            S::Real::from_f64(self.params.viscous_factor)
+        }
+    }
+
+    /// `alpha c0 h` of the artificial viscosity, m^2/s.
+    pub(crate) fn sweep_alpha(&self) -> S::Real {
+        S::Real::from_f64(self.params.artificial * self.eos.reference_sound_speed().to_f64() * self.params.h)
+    }
+
     pub(crate) fn update_accelerations(&mut self) {
+        // The viscous term is solved implicitly after the step (crate::implicit).
+        let eta = if self.params.implicit.is_some() { S::Real::ZERO } else { self.sweep_viscosity() };
+        let terms = SweepTerms {
+            eta,
+            alpha_ch: self.sweep_alpha(),
+            pressure_factor: S::Real::from_f64(self.params.pressure_factor),
+            gravity: self.params.gravity,
+            external: &self.external,
+        };
         let cols = self.fluid.split_mut();
-        let fluid = SetView {
+        let fluid = FluidColumns {
             pos: &*cols.pos,
             vel: &*cols.vel,
             mass: &*cols.mass,
             density: &*cols.density,
             pressure: &*cols.pressure,
-            neighbors: &self.neighbors,
-            viscous: true,
         };
-        let h = self.params.h;
-        let (acc, targets) = (&mut *cols.acc, &*cols.pos);
-        let eta = if self.params.implicit.is_some() {
-            // The viscous term is solved implicitly after the step (crate::implicit).
-            S::Real::ZERO
-        } else if R::CONSTANT {
-            self.rheology.max_viscosity() * S::Real::from_f64(self.params.viscous_factor)
-        } else {
-            S::Real::from_f64(self.params.viscous_factor)
-        };
-        let alpha_ch =
-            S::Real::from_f64(self.params.artificial * self.eos.reference_sound_speed().to_f64() * h);
-        let (kernel, params, eta_field, external) = (&self.kernel, &self.params, &self.eta, &self.external);
-        with_slice(fluid, self.walls.iter().map(Wall::force_view), |sets| {
-            let inputs = ForceInputs {
-                kernel,
-                periodic: &params.periodic,
-                targets,
-                sets,
-                eta,
-                eta_field,
-                mean: params.viscosity_mean,
-                eps: S::Real::from_f64(0.01 * h * h),
-                pressure_factor: S::Real::from_f64(params.pressure_factor),
-                alpha_ch,
-                gravity: params.gravity,
-                external,
-            };
-            accelerations_into(&inputs, params.par, acc);
-        });
+        force_sweep(
+            &self.kernel,
+            &self.params,
+            &fluid,
+            &self.neighbors,
+            &self.walls,
+            &self.eta,
+            &terms,
+            cols.acc,
+        );
         if T::ACTIVE {
             let walls = wall_views(&self.walls);
             let ctx = SurfaceContext::new(
@@ -445,8 +447,72 @@ where
     }
 }
 
+/// The fluid's columns as the force sweep reads them.
+pub(crate) struct FluidColumns<'a, S: Space> {
+    pub pos: &'a [S::Vector],
+    pub vel: &'a [S::Vector],
+    pub mass: &'a [S::Real],
+    pub density: &'a [S::Real],
+    pub pressure: &'a [S::Real],
+}
+
+/// Which terms a force sweep adds, and their coefficients.
+pub(crate) struct SweepTerms<'a, S: Space> {
+    /// See [`ForceInputs::eta`] (zero: no viscous sum).
+    pub eta: S::Real,
+    /// `alpha c0 h`, m^2/s (zero: no artificial viscosity).
+    pub alpha_ch: S::Real,
+    /// The pressure sum's lattice factor (zero: no pressure force).
+    pub pressure_factor: S::Real,
+    pub gravity: S::Vector,
+    /// External force per fluid particle, N (empty: none).
+    pub external: &'a [S::Vector],
+}
+
+/// The pressure, viscous and artificial-viscosity pair sums plus the body forces over the
+/// fluid and every wall set, into `acc` (m/s^2; [`accelerations_into`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn force_sweep<S: Space, K: Kernel<S>>(
+    kernel: &K,
+    params: &Params<S>,
+    fluid: &FluidColumns<'_, S>,
+    neighbors: &sph_core::Csr,
+    walls: &[Wall<S>],
+    eta_field: &[S::Real],
+    terms: &SweepTerms<'_, S>,
+    acc: &mut [S::Vector],
+) {
+    let own = SetView {
+        pos: fluid.pos,
+        vel: fluid.vel,
+        mass: fluid.mass,
+        density: fluid.density,
+        pressure: fluid.pressure,
+        neighbors,
+        viscous: true,
+    };
+    let h = params.h;
+    with_slice(own, walls.iter().map(Wall::force_view), |sets| {
+        let inputs = ForceInputs {
+            kernel,
+            periodic: &params.periodic,
+            targets: fluid.pos,
+            sets,
+            eta: terms.eta,
+            eta_field,
+            mean: params.viscosity_mean,
+            eps: S::Real::from_f64(0.01 * h * h),
+            pressure_factor: terms.pressure_factor,
+            alpha_ch: terms.alpha_ch,
+            gravity: terms.gravity,
+            external: terms.external,
+        };
+        accelerations_into(&inputs, params.par, acc);
+    });
+}
+
 /// The wall sets as a surface-tension model sees them.
-fn wall_views<S: Space>(walls: &[Wall<S>]) -> Vec<WallView<'_, S>> {
+pub(crate) fn wall_views<S: Space>(walls: &[Wall<S>]) -> Vec<WallView<'_, S>> {
     walls
         .iter()
         .map(|w| WallView { pos: w.particles.pos(), neighbors: &w.from_fluid, wetting: w.wetting })

@@ -3,6 +3,7 @@
 
 mod checkpoint;
 mod embedding;
+mod energy;
 mod implicit;
 mod scheme;
 mod surface;

@@ -41,20 +41,33 @@ fn cohesion_binding(q: f64) -> f64 {
     }
 }
 
-/// `int_q^1 a(t) dt` of [`akinci_adhesion_shape`] (Simpson's rule, 256 intervals).
+/// `int_q^1 a(t) dt` of [`akinci_adhesion_shape`]. With `u = 4t - 3 = sin theta`,
+/// `a = 2^(-1/2) (1 - u^2)^(1/4)` and the integral is `2^(-1/2)/4 int_theta0^(pi/2)
+/// cos^(3/2) theta d theta`; the endpoint behaviour `(pi/2 - theta)^(3/2)` is removed by
+/// `pi/2 - theta = s^2` (integrand `2 s sin(s^2)^(3/2)`, smooth) and Simpson's rule with 128
+/// intervals then gives about 1e-10 relative; `theta0 < 0` folds onto `theta0 > 0` by
+/// symmetry.
 fn adhesion_binding(q: f64) -> f64 {
+    use core::f64::consts::FRAC_PI_2;
     let a = q.max(0.5);
     if a >= 1.0 {
         return 0.0;
     }
-    let n = 256;
-    let step = (1.0 - a) / n as f64;
-    let mut s = akinci_adhesion_shape(a) + akinci_adhesion_shape(1.0);
-    for k in 1..n {
-        let w = if k % 2 == 1 { 4.0 } else { 2.0 };
-        s += w * akinci_adhesion_shape(a + k as f64 * step);
-    }
-    s * step / 3.0
+    // int_theta0^(pi/2) cos^(3/2) for theta0 in [0, pi/2].
+    let upper = |theta0: f64| {
+        let s0 = (FRAC_PI_2 - theta0).max(0.0).sqrt();
+        let f = |s: f64| 2.0 * s * (s * s).sin().max(0.0).powf(1.5);
+        let n = 128;
+        let h = s0 / n as f64;
+        let mut sum = f(0.0) + f(s0);
+        for k in 1..n {
+            sum += if k % 2 == 1 { 4.0 } else { 2.0 } * f(k as f64 * h);
+        }
+        sum * h / 3.0
+    };
+    let theta0 = (4.0 * a - 3.0).clamp(-1.0, 1.0).asin();
+    let full = if theta0 >= 0.0 { upper(theta0) } else { 2.0 * upper(0.0) - upper(-theta0) };
+    core::f64::consts::FRAC_1_SQRT_2 / 4.0 * full
 }
 
 /// Surface tension after Akinci, Akinci & Teschner (2013), ACM TOG 32(6):182, with the
@@ -226,6 +239,45 @@ impl<S: Space> SurfaceTension<S> for Akinci {
     ) -> bool {
         let half_over_dim = S::Real::from_f64(0.5 / S::DIM as f64);
         self.sweep(kernel, ctx, out, |i, p, _, v| *p = v * half_over_dim * ctx.density[i] / ctx.mass[i])
+    }
+
+    /// The cohesion's and adhesion's potential at the current densities (physics.md §B.10):
+    /// `U = -sum_pairs gamma K_ij int_q^1 c(t) dt - sum_(fluid, wall) beta int_q^1 a(t) dt`,
+    /// so that each of those forces is `-grad U` while the densities are held fixed. Not in
+    /// `U`: the curvature term, which depends on the normals rather than on the distance and
+    /// has no pair potential, and the work done through the density factor `K_ij` as densities
+    /// change; an energy audit of this model therefore does not close to round-off.
+    fn potential_energy<K: Kernel<S>>(&mut self, _kernel: &K, ctx: &SurfaceContext<'_, S>) -> Option<f64> {
+        let (gamma, beta1, cal) = self.calibrated?;
+        let re = cal.cutoff;
+        let rho0 = cal.rest_density;
+        let betas: Vec<f64> = ctx.walls.iter().map(|w| beta1 * w.wetting.young_factor()).collect();
+        let q_of = |x_ij: S::Vector| x_ij.length().to_f64() / re;
+        let sum = crate::sum_over_fluid(ctx, |i| {
+            let x_i = ctx.pos[i];
+            let rho_i = ctx.density[i].to_f64();
+            let mut e = 0.0;
+            for &j in ctx.neighbors.neighbors(i) {
+                let j = j as usize;
+                let q = q_of(ctx.periodic.displacement(x_i, ctx.pos[j]));
+                if q > 0.0 && q <= 1.0 {
+                    let k_ij = 2.0 * rho0 / (rho_i + ctx.density[j].to_f64());
+                    e -= 0.5 * gamma * k_ij * cohesion_binding(q);
+                }
+            }
+            for (w, &beta) in ctx.walls.iter().zip(&betas) {
+                if beta != 0.0 {
+                    for &j in w.neighbors.neighbors(i) {
+                        let q = q_of(ctx.periodic.displacement(x_i, w.pos[j as usize]));
+                        if q > 0.0 && q <= 1.0 {
+                            e -= beta * adhesion_binding(q);
+                        }
+                    }
+                }
+            }
+            e
+        });
+        Some(sum)
     }
 
     fn limits(&self) -> SurfaceLimits {

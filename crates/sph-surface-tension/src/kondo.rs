@@ -160,6 +160,34 @@ impl<S: Space> SurfaceTension<S> for Kondo {
         self.sweep(ctx, out, |i, p, _, v| *p = v * c * half_over_dim * ctx.density[i] / ctx.mass[i])
     }
 
+    /// `U = -C sum_pairs delta_ij E(r_ij)` ([`kondo_shape`]; physics.md §B.10), fluid-fluid
+    /// pairs once, fluid-wall pairs with their Young factors. Exact: the force is `-grad U`.
+    fn potential_energy<K: Kernel<S>>(&mut self, _kernel: &K, ctx: &SurfaceContext<'_, S>) -> Option<f64> {
+        let cal = self.calibrated?;
+        let (d, re) = (cal.lattice.spacing, cal.lattice.cutoff);
+        let factors: Vec<f64> = ctx.walls.iter().map(|w| w.wetting.young_factor()).collect();
+        let shape = |x_ij: S::Vector| {
+            let r = x_ij.length().to_f64();
+            if r > 0.0 { kondo_shape(r, d, re) } else { 0.0 }
+        };
+        let sum = crate::sum_over_fluid(ctx, |i| {
+            let x_i = ctx.pos[i];
+            let mut e = 0.0;
+            for &j in ctx.neighbors.neighbors(i) {
+                e += 0.5 * shape(ctx.periodic.displacement(x_i, ctx.pos[j as usize]));
+            }
+            for (w, &delta) in ctx.walls.iter().zip(&factors) {
+                if delta != 0.0 {
+                    for &j in w.neighbors.neighbors(i) {
+                        e += delta * shape(ctx.periodic.displacement(x_i, w.pos[j as usize]));
+                    }
+                }
+            }
+            e
+        });
+        Some(-cal.c * sum)
+    }
+
     fn limits(&self) -> SurfaceLimits {
         match self.calibrated {
             Some(cal) => {

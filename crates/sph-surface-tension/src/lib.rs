@@ -196,6 +196,16 @@ pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
         let _ = (kernel, ctx, out);
         false
     }
+    /// The potential energy of the model's pair forces, J (J/m in 2D), relative to particles
+    /// out of each other's range: `U = sum_pairs phi(r_ij)` with `F_ij = -dphi/dr e_ij`, each
+    /// fluid-fluid pair counted once and each fluid-wall pair once (physics.md §B.10:
+    /// `E = sum_i m_i (|v_i|^2/2 + u(rho_i) - g . x_i) + U`). Models whose forces are not
+    /// derivable from a pair potential return the part that is, and document what is left
+    /// out. `None` where a model provides none (the default).
+    fn potential_energy<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>) -> Option<f64> {
+        let _ = (kernel, ctx);
+        None
+    }
 }
 
 /// No surface tension: the solver runs no sweep and adds no limit.
@@ -223,6 +233,20 @@ impl<S: Space> SurfaceTension<S> for NoSurfaceTension {
     fn limits(&self) -> SurfaceLimits {
         SurfaceLimits::NONE
     }
+    fn potential_energy<K: Kernel<S>>(&mut self, _kernel: &K, _ctx: &SurfaceContext<'_, S>) -> Option<f64> {
+        Some(0.0)
+    }
+}
+
+/// `sum_i e_i` over the fluid particles, with `e_i` computed in parallel by `each(i)`
+/// (J, J/m in 2D), summed in particle order (the same total whatever the thread count).
+pub(crate) fn sum_over_fluid<S: Space>(
+    ctx: &SurfaceContext<'_, S>,
+    each: impl Fn(usize) -> f64 + Sync,
+) -> f64 {
+    let mut per = vec![0.0f64; ctx.pos.len()];
+    ctx.par.for_each_mut(&mut per, |i, e| *e = each(i));
+    per.iter().sum()
 }
 
 pub(crate) fn check_sigma(sigma: f64) -> Result<f64, SurfaceTensionError> {

@@ -191,3 +191,84 @@ fn bad_input_is_refused_with_the_value() {
     assert!(Wetting::Factor(-0.1).validate().is_err());
     assert_eq!(SurfaceTension::<D2<f64>>::limits(&NoSurfaceTension).capillary, f64::INFINITY);
 }
+
+/// `U` of [`SurfaceTension::potential_energy`] for a fluid set with all-pairs lists and one
+/// wall set (all pairs too), at uniform density `rho`.
+fn potential<S: Space, M: SurfaceTension<S>>(
+    m: &mut M,
+    pos: &[S::Vector],
+    wall: &[S::Vector],
+    rho: f64,
+) -> f64 {
+    let n = pos.len();
+    let all: Vec<Vec<u32>> = (0..n).map(|_| (0..n as u32).collect()).collect();
+    let to_wall: Vec<Vec<u32>> = (0..n).map(|_| (0..wall.len() as u32).collect()).collect();
+    let (csr, wall_csr) = (Csr::from_lists(&all), Csr::from_lists(&to_wall));
+    let views = [WallView { pos: wall, neighbors: &wall_csr, wetting: Wetting::ContactAngle(60.0) }];
+    let mass = vec![real::<S>(rho * D.powi(S::DIM as i32)); n];
+    let density = vec![real::<S>(rho); n];
+    let periodic = Periodicity::<S>::none();
+    let kernel = WendlandC4::<S>::new(real::<S>(RE / 2.0)).unwrap();
+    let ctx = SurfaceContext::new(pos, &mass, &density, &csr, &views, &periodic, Par::Seq);
+    m.potential_energy(&kernel, &ctx).expect("the model provides a potential energy")
+}
+
+/// physics.md §B.10: each pair force is minus the gradient of the model's potential energy.
+/// A jittered block above a wall row (fluid-fluid and fluid-wall pairs in every range); the
+/// central difference of `U` (step 1e-7 d) against `m_i a_i`, within 1e-6 of the largest force.
+fn force_is_minus_grad_potential<S: Space, M: SurfaceTension<S> + Clone>(model: M, name: &str) {
+    let rho = 1000.0;
+    let mut pos = lattice::cell_centred_lattice::<S>(S::Vector::ZERO, [4; 3], real::<S>(D));
+    for (k, x) in pos.iter_mut().enumerate() {
+        let c = x.to_components();
+        let j = |s: usize| real::<S>(0.3 * D * ((k * 7919 + s * 104_729) % 1000) as f64 / 1000.0 - 0.15 * D);
+        *x = S::Vector::from_components([c[0] + j(1), c[1] + j(2) + real::<S>(1.2 * D), c[2] + j(3)]);
+    }
+    let wall = lattice::cell_centred_lattice::<S>(S::Vector::ZERO, [4, 1, 4], real::<S>(D));
+    let mut m = calibrated::<S, _>(model, rho);
+    let n = pos.len();
+    let all_wall: Vec<Vec<u32>> = (0..n).map(|_| (0..wall.len() as u32).collect()).collect();
+    let wall_csr = Csr::from_lists(&all_wall);
+    let views = [WallView { pos: &wall, neighbors: &wall_csr, wetting: Wetting::ContactAngle(60.0) }];
+    let acc = accelerations::<S, _>(&mut m, &pos, rho, &views);
+    let mass = rho * D.powi(S::DIM as i32);
+    let f_max = acc.iter().map(|a| a.length().to_f64() * mass).fold(0.0, f64::max);
+    assert!(f_max > 0.0);
+    let step = 1e-7 * D;
+    let mut worst = 0.0f64;
+    for i in 0..n {
+        for k in 0..S::DIM {
+            let mut shifted = |s: f64| {
+                let mut p = pos.clone();
+                let mut c = p[i].to_components();
+                c[k] += real::<S>(s);
+                p[i] = S::Vector::from_components(c);
+                potential::<S, _>(&mut m, &p, &wall, rho)
+            };
+            let grad = (shifted(step) - shifted(-step)) / (2.0 * step);
+            let force = acc[i].to_components()[k].to_f64() * mass;
+            worst = worst.max((force + grad).abs());
+        }
+    }
+    assert!(worst <= 1e-6 * f_max, "{name}: |F + dU/dx| = {worst:e} against max |F| = {f_max:e}");
+}
+
+#[test]
+fn pair_forces_are_minus_the_gradient_of_the_potential_energy() {
+    force_is_minus_grad_potential::<D2<f64>, _>(Kondo::new(1.0).unwrap(), "kondo 2D");
+    force_is_minus_grad_potential::<D3<f64>, _>(Kondo::new(1.0).unwrap(), "kondo 3D");
+    // Akinci's curvature term has no potential: off here.
+    let akinci = Akinci::new(1.0).unwrap().with_curvature_weight(0.0).unwrap();
+    force_is_minus_grad_potential::<D2<f64>, _>(akinci, "akinci 2D");
+    force_is_minus_grad_potential::<D3<f64>, _>(akinci, "akinci 3D");
+    // Out of range: no energy; no model: zero.
+    let mut k = calibrated::<D2<f64>, _>(Kondo::new(1.0).unwrap(), 1000.0);
+    let far = pair_x::<D2<f64>>(2.0 * RE);
+    assert_eq!(potential::<D2<f64>, _>(&mut k, &far, &[], 1000.0), 0.0);
+    let near = pair_x::<D2<f64>>(D);
+    let bound = potential::<D2<f64>, _>(&mut k, &near, &[], 1000.0);
+    let c = k.coefficient().unwrap();
+    assert!((bound + c * kondo_shape(D, D, RE)).abs() <= 1e-12 * bound.abs(), "{bound}");
+    assert!(bound < 0.0, "a pair at d is bound");
+    assert_eq!(potential::<D2<f64>, _>(&mut NoSurfaceTension, &near, &[], 1000.0), 0.0);
+}
