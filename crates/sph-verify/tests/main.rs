@@ -51,6 +51,14 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // with the re-initialisation skipped at rest: the start-up transient, not the rest).
     ("cohesion-stability", "resting_ke_over_surface_energy_akinci_R8d_20000_steps", 4.8e-3),
     ("cohesion-stability", "resting_ke_over_surface_energy_akinci_R8d_20000_steps_after_motion", 5.3e-3),
+    // The energy audit does not close in the default scheme (docs/verification.md, `energy`):
+    // the Kondo drop at R/d = 10 loses 43.5 (viscous) and 60.3 (inviscid) times the ellipse's
+    // excess surface energy beyond its dissipation, mostly to the MLS re-initialisations; the
+    // dam break at a/20 loses 4.1 % of M g a, 3.5 points of it to the gradient-corrected
+    // divergence (0.56 % with the plain one).
+    ("energy", "closure_over_excess_surface_energy_drop_kondo_R10d", 46.0),
+    ("energy", "closure_over_excess_surface_energy_drop_kondo_inviscid_R10d", 64.0),
+    ("energy", "closure_over_Mga_dam_break_n20", 0.045),
 ];
 
 /// Checks every result: passes, or is a known miss no worse than its recorded bound (an

@@ -55,10 +55,13 @@ pub(crate) const MARTIN_MOYCE: [(f64, f64); 15] = [
 /// (T, Z_exp, Z_sim) per comparison time.
 type Fronts = Vec<(f64, f64, f64)>;
 
-fn fronts<S: Space, K: FromSmoothingLength<S>>(
+/// The dam-break scene of `scheme` at `n` particles across the column: a water column
+/// (width a, height 2a, hydrostatic densities) at the left of a 5a tank with free-slip walls,
+/// open at the top.
+pub(crate) fn scene<S: Space, K: FromSmoothingLength<S>>(
     n: usize,
     scheme: &Scheme,
-) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> {
+) -> Result<SimulationBuilder<S, K>, Box<dyn std::error::Error>> {
     let d = A / n as f64;
     let dr = S::Real::from_f64(d);
     let zero = vec2::<S>(0.0, 0.0);
@@ -74,7 +77,7 @@ fn fronts<S: Space, K: FromSmoothingLength<S>>(
     let tank = vec2::<S>(TANK * A, 3.0 * A);
     let layers = scheme.wall_layers(d)?;
     let walls = box_walls::<S>(zero, tank, dr, layers, Faces::open_top::<S>())?;
-    let mut sim = SimulationBuilder::<S>::new(d)
+    Ok(SimulationBuilder::<S>::new(d)
         .kernel::<K>()
         .smoothing_ratio(scheme.h_ratio)
         .viscous_integration(scheme.viscous_integration())
@@ -86,9 +89,21 @@ fn fronts<S: Space, K: FromSmoothingLength<S>>(
         .density_mode(scheme.density_mode(REINIT))
         .negative_pressure(NegativePressure::ClampToZero)
         .fluid_particles(&fluid)
-        .wall(WallSet::new(walls)?.with_slip(Slip::FreeSlip))
-        .build()?;
-    let scale = (2.0 * G / A).sqrt();
+        .wall(WallSet::new(walls)?.with_slip(Slip::FreeSlip)))
+}
+
+/// `T = t sqrt(2 g / a)`: the dimensionless time of Martin & Moyce, per second.
+pub(crate) fn time_scale() -> f64 {
+    (2.0 * G / A).sqrt()
+}
+
+fn fronts<S: Space, K: FromSmoothingLength<S>>(
+    n: usize,
+    scheme: &Scheme,
+) -> Result<(Fronts, usize, u64), Box<dyn std::error::Error>> {
+    let d = A / n as f64;
+    let mut sim = scene::<S, K>(n, scheme)?.build()?;
+    let scale = time_scale();
     let mut out = Vec::new();
     for &(t_exp, z_exp) in MARTIN_MOYCE.iter().filter(|(t, _)| (1.0..=3.0).contains(t)) {
         sim.run_until(t_exp / scale, |_, _| core::ops::ControlFlow::Continue(()))?;

@@ -1,6 +1,7 @@
 //! The registered cases.
 
 pub(crate) mod dam_break;
+mod energy;
 pub(crate) mod flow;
 pub(crate) mod hydrostatic;
 mod kernels;
@@ -100,6 +101,12 @@ pub(crate) const ALL: &[Case] = &[
         description: "B.10: a free droplet (no gravity, no walls, all pair forces, cohesion included) conserves linear momentum to 1e-12 per step",
         run: momentum::run,
         quick: Some(20),
+    },
+    Case {
+        name: "energy",
+        description: "B.10: energy audit |E(t) - E(0) + int Phi dt| < 1 % of the energy scale over the oscillating drop (and inviscid) and the dam break",
+        run: energy::run,
+        quick: Some(10),
     },
     Case {
         name: "bingham-poiseuille",

@@ -217,6 +217,35 @@ fn rayleigh_period(sigma: f64, rho: f64, r: f64) -> f64 {
     2.0 * core::f64::consts::PI / (6.0 * sigma / (rho * r * r * r)).sqrt()
 }
 
+/// Rayleigh's mode-2 period of the `oscillating-drop` case's drop, s (0.0811 s).
+pub(crate) fn drop_period() -> f64 {
+    rayleigh_period(SIGMA, RHO0, DROP_R)
+}
+
+/// The `oscillating-drop` scene without its surface tension: the ellipse `a = R(1+e)`,
+/// `b = R/(1+e)` (R = 10 mm, e = 0.1) cut from a lattice at R/d = `n`, at rest, zero gravity,
+/// c = 20 m/s, viscosity `eta` (Pa s; the case's 0.01).
+pub(crate) fn ellipse_scene(n: usize, eta: f64) -> SimulationBuilder<S> {
+    let d = DROP_R / n as f64;
+    let (a, b) = (DROP_R * (1.0 + DROP_E), DROP_R / (1.0 + DROP_E));
+    let m = (a / d).ceil() as usize + 1;
+    let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
+    let fluid: Vec<DVec2> =
+        block.into_iter().filter(|x| (x.x / a).powi(2) + (x.y / b).powi(2) < 1.0).collect();
+    scene(d, DROP_C, eta, &fluid)
+}
+
+/// The surface energy the `oscillating-drop` ellipse holds above the circle of equal area,
+/// `sigma (P_ellipse - 2 pi R)`, J/m (Ramanujan's perimeter; 4.28e-4 J/m).
+pub(crate) fn drop_excess_surface_energy() -> f64 {
+    let (a, b) = (DROP_R * (1.0 + DROP_E), DROP_R / (1.0 + DROP_E));
+    let perimeter = core::f64::consts::PI * (3.0 * (a + b) - ((3.0 * a + b) * (a + 3.0 * b)).sqrt());
+    SIGMA * (perimeter - 2.0 * core::f64::consts::PI * DROP_R)
+}
+
+/// The `oscillating-drop` case's viscosity, Pa s.
+pub(crate) const DROP_ETA: f64 = DROP_NU * RHO0;
+
 /// Measured mode-2 period (s) of an ellipse `a = R(1+e)`, `b = R/(1+e)` released at rest,
 /// from the zero crossings of `Q = sum (x - x_c)^2 - (y - y_c)^2` over 2.3 Rayleigh periods
 /// (`None` with fewer than two crossings), and the last `Q / Q(0)`.
@@ -224,14 +253,8 @@ fn oscillation_one<T: SurfaceTension<S>>(
     model: T,
     n: usize,
 ) -> Result<(Option<f64>, f64, usize, u64), Error> {
-    let d = DROP_R / n as f64;
-    let (a, b) = (DROP_R * (1.0 + DROP_E), DROP_R / (1.0 + DROP_E));
-    let m = (a / d).ceil() as usize + 1;
-    let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
-    let fluid: Vec<DVec2> =
-        block.into_iter().filter(|x| (x.x / a).powi(2) + (x.y / b).powi(2) < 1.0).collect();
-    let mut sim = scene(d, DROP_C, DROP_NU * RHO0, &fluid).surface_tension(model).build()?;
-    let t_theory = rayleigh_period(SIGMA, RHO0, DROP_R);
+    let mut sim = ellipse_scene(n, DROP_NU * RHO0).surface_tension(model).build()?;
+    let t_theory = drop_period();
     let q = |s: &Sim<T>| {
         let p = s.fluid().pos();
         let c = centroid(p);
@@ -263,7 +286,7 @@ fn oscillation_one<T: SurfaceTension<S>>(
 /// 20); the effective sigma `sigma (T_theory / T_sim)^2` is reported as the calibration factor.
 pub(crate) fn oscillating_drop(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(20).clamp(5, 80);
-    let t_theory = rayleigh_period(SIGMA, RHO0, DROP_R);
+    let t_theory = drop_period();
     let mut out = Vec::new();
     let (mut particles, mut steps) = (0, 0);
     for model in Model::ALL {
