@@ -84,6 +84,39 @@ where
 {
     /// The fluid's energy at the current state ([`Energy`]; physics.md §B.10), J (J/m in 2D).
     /// Costs one pass over the particles and, with surface tension, one pair sweep.
+    ///
+    /// An audit: integrate [`Simulation::dissipation`] over the steps and compare.
+    ///
+    /// ```
+    /// use sph_sim::prelude::*;
+    /// use sph_sim::core::ParticleInit;
+    /// use sph_sim::glam::DVec2;
+    /// type S = D2<f64>;
+    /// let d = 1e-3;
+    /// // A water block swirling in zero gravity (no walls).
+    /// let fluid: Vec<ParticleInit<S>> = sph_sim::core::lattice::cell_centred_lattice::<S>(
+    ///     DVec2::splat(-0.005), [10, 10, 1], d)
+    ///     .into_iter()
+    ///     .map(|x| ParticleInit { pos: x, vel: DVec2::new(-x.y, x.x) * 10.0, mass: 1000.0 * d * d, density: 1000.0 })
+    ///     .collect();
+    /// let mut sim = SimulationBuilder::<S>::new(d)
+    ///     .reference_density(1000.0)
+    ///     .sound_speed(10.0)
+    ///     .viscosity(0.01)
+    ///     .fluid_particles(&fluid)
+    ///     .build()?;
+    /// let e0 = sim.energy().total();
+    /// let (mut dissipated, mut phi) = (0.0, sim.dissipation().total());
+    /// for _ in 0..50 {
+    ///     let dt = sim.step()?.dt;
+    ///     let next = sim.dissipation().total();
+    ///     dissipated += 0.5 * dt * (phi + next); // trapezoidal rule
+    ///     phi = next;
+    /// }
+    /// let residual = sim.energy().total() - e0 + dissipated;
+    /// assert!(dissipated > 0.0 && residual.is_finite());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn energy(&mut self) -> Energy {
         let f = &self.fluid;
         let rho0 = self.eos.reference_density().to_f64();
