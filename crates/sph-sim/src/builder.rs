@@ -94,6 +94,7 @@ struct Core<S: Space> {
     mls: MlsConfig,
     time_step: TimeStep,
     time_scheme: crate::TimeScheme,
+    continuity_form: crate::ContinuityForm,
     periodic: Periodicity<S>,
     domain: Option<(S::Vector, S::Vector)>,
     fluid: Vec<ParticleInit<S>>,
@@ -135,6 +136,7 @@ impl<S: Space> SimulationBuilder<S> {
                 mls: MlsConfig::default(),
                 time_step: TimeStep::default(),
                 time_scheme: crate::TimeScheme::KickDriftKick,
+                continuity_form: crate::ContinuityForm::Corrected,
                 periodic: Periodicity::none(),
                 domain: None,
                 fluid: Vec::new(),
@@ -430,6 +432,16 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         self.core.time_scheme = scheme;
         self
     }
+    /// The continuity equation's form and time rule (default
+    /// [`ContinuityForm::Corrected`](crate::ContinuityForm::Corrected);
+    /// [`ContinuityForm::Conservative`](crate::ContinuityForm::Conservative) for the
+    /// energy-conserving pair, which cannot be combined with
+    /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder):
+    /// [`BuildError::ConservativeContinuityWithSecondOrder`] at build).
+    pub fn continuity_form(mut self, form: crate::ContinuityForm) -> Self {
+        self.core.continuity_form = form;
+        self
+    }
     /// Time-step control (default adaptive, safety 1, no cap).
     pub fn time_step(mut self, ts: TimeStep) -> Self {
         self.core.time_step = ts;
@@ -603,6 +615,7 @@ where
             mls: self.core.mls,
             time_step: self.core.time_step,
             time_scheme: self.core.time_scheme,
+            continuity_form: self.core.continuity_form,
             periodic: self.core.periodic,
             domain: self.core.domain,
             par: self.core.par,
@@ -693,6 +706,11 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
             if !positive_or_infinite(speed) {
                 return Err(BuildError::SpeedBoundInvalid { speed });
             }
+        }
+        if self.core.continuity_form == crate::ContinuityForm::Conservative
+            && self.core.time_scheme == crate::TimeScheme::SecondOrder
+        {
+            return Err(BuildError::ConservativeContinuityWithSecondOrder);
         }
         if !(self.core.reinit_motion.is_finite() && self.core.reinit_motion >= 0.0) {
             return Err(BuildError::ReinitMotionInvalid { fraction: self.core.reinit_motion });

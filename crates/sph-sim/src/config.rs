@@ -158,6 +158,40 @@ pub enum TimeScheme {
     SecondOrder,
 }
 
+/// The form of the continuity equation `d rho_i / dt = D_i` (with
+/// [`DensityMode::Continuity`]) and how a step integrates it (physics.md §A.2, §B.10).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ContinuityForm {
+    /// `D_i = -rho_i sum_j V_j (v_j - v_i) . (L_i grad_i W_ij)`, the gradient-corrected
+    /// divergence (`L_i = M_i^-1`, plain where `M_i` is ill-conditioned), taken at the end of
+    /// the drift, `rho^{n+1} = rho^n + dt D(x^{n+1}, v^{n+1/2})` (or by the rule of
+    /// [`TimeScheme::SecondOrder`]). Default: exact for linear velocity fields on any
+    /// arrangement, which the Taylor-Green vortex and the dam break need; not the adjoint of
+    /// the pressure force, so it does not conserve energy (docs/verification.md, `energy`).
+    #[default]
+    Corrected,
+    /// The energy-conserving form: `D_i = kappa_p m_i sum_j (v_i - v_j) . grad_i W_ij` over
+    /// fluid and walls, the adjoint of the lattice-normalised Hu-Adams pressure force
+    /// (`sum_i m_i (p_i / rho_i^2) D_i = -sum_i v_i . F_p,i` for any arrangement; on the
+    /// lattice `kappa_p` makes it exact for linear fields as well), integrated by the
+    /// trapezoidal rule over the drift,
+    /// `rho^{n+1} = rho^n + dt/2 [D(x^n, v^{n+1/2}) + D(x^{n+1}, v^{n+1/2})]`, which follows
+    /// the positions' motion to second order (one more continuity sweep per step). With the
+    /// MLS re-initialisation off ([`DensityMode::CONTINUITY_ALONE`]) the energy audit closes up
+    /// to the time integration's error, second order in dt: in the `energy` case's Kondo drop
+    /// (R/d = 10) the residual is 0.17 (viscous) and 0.086 (inviscid) times the ellipse's excess
+    /// surface energy (0.11 % and 0.06 % of its whole surface energy), against 43.5 and 59.8
+    /// with the default, and halving dt divided it by 4 (measured without the lattice factor);
+    /// the dam break's is 0.39 % of `M g a` against 4.07 %; the Taylor-Green vortex of the
+    /// sph-sim tests 0.14 % of its kinetic energy against 55 %. Not exact for linear fields off the lattice: a disordered
+    /// stagnation-point flow sees a spurious divergence (the plain divergence failed the
+    /// Taylor-Green vortex, docs/verification.md). The step whose fluid particles were
+    /// removed between the drift and the evaluation (quarantine, domain) takes the end-point
+    /// rate.
+    Conservative,
+}
+
 /// Time-step control (physics.md §A.6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]

@@ -215,6 +215,13 @@ pub enum BuildError {
     /// Neighbor search refused the setup (periodic box too small, too many particles).
     #[error(transparent)]
     Neighbors(#[from] NeighborError),
+    /// [`ContinuityForm::Conservative`](crate::ContinuityForm::Conservative) was combined with
+    /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder), whose continuity rule it
+    /// replaces.
+    #[error(
+        "the conservative continuity form has its own time rule and cannot be combined with TimeScheme::SecondOrder"
+    )]
+    ConservativeContinuityWithSecondOrder,
     /// The motion fraction of [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion) is negative or not finite.
     #[error("re-initialisation motion fraction {fraction} (of h) must be finite and >= 0")]
     ReinitMotionInvalid {

@@ -252,6 +252,11 @@ pub(crate) struct ContinuityInputs<'a, S: Space, K> {
     pub max_condition: Option<f64>,
     /// `(delta h c0, 0.01 h^2)` of the density diffusion (m^2/s, m^2), `None`: off.
     pub diffusion: Option<(S::Real, S::Real)>,
+    /// [`ContinuityForm::Conservative`](crate::ContinuityForm::Conservative): the fluid
+    /// masses (kg/m^(3-D)) and the pressure sum's lattice factor `kappa_p`; the rate is then
+    /// `kappa_p m_i sum_j (v_i - v_j) . grad_i W_ij` (`max_condition` unused). `None`: the
+    /// (corrected) divergence.
+    pub adjoint: Option<(&'a [S::Real], S::Real)>,
 }
 
 /// [`continuity_into`] with the displacement `disp` (`x_i - x_j`, minimum image on periodic
@@ -263,10 +268,20 @@ where
     D: Fn(S::Vector, S::Vector) -> S::Vector + Sync,
 {
     let ContinuityInputs {
-        kernel, targets, target_vel, target_density, sets, max_condition, diffusion, ..
+        kernel,
+        targets,
+        target_vel,
+        target_density,
+        sets,
+        max_condition,
+        diffusion,
+        adjoint,
+        ..
     } = *c;
     par.for_each_mut(out, |i, d| {
         let me = (targets[i], target_vel[i], target_density[i]);
+        // The adjoint form weights every pair by the receiving particle's volume m_i / rho_i.
+        let target_vol = adjoint.map(|(mass, _)| mass[i] / target_density[i]);
         // M_i is symmetric (`-sum_j V_j F_ij x_ij x_ij^T`): its upper triangle, row by row.
         let mut sums = ([S::Real::ZERO; 6], S::Matrix::ZERO, S::Real::ZERO);
         for (k, (set, vel)) in sets.iter().enumerate() {
@@ -274,7 +289,14 @@ where
             let (x_i, v_i, rho_i) = me;
             if let Some((_, eps)) = diffusion.filter(|_| k == 0) {
                 continuity_blocks::<S, K, D, true>(
-                    kernel, set, vel, i, x_i, v_i, rho_i, eps, &disp, &mut sums,
+                    kernel,
+                    set,
+                    vel,
+                    i,
+                    (x_i, v_i, rho_i, target_vol),
+                    eps,
+                    &disp,
+                    &mut sums,
                 );
             } else {
                 continuity_blocks::<S, K, D, false>(
@@ -282,9 +304,7 @@ where
                     set,
                     vel,
                     i,
-                    x_i,
-                    v_i,
-                    rho_i,
+                    (x_i, v_i, rho_i, target_vol),
                     S::Real::ZERO,
                     &disp,
                     &mut sums,
@@ -296,7 +316,7 @@ where
         let support = (0..S::DIM).map(|a| m.entry(a, a)).fold(S::Real::ZERO, |acc, x| acc + x)
             / S::Real::from_f64(S::DIM as f64);
         let l = max_condition
-            .filter(|_| support.to_f64() >= crate::CONTINUITY_MIN_SUPPORT)
+            .filter(|_| adjoint.is_none() && support.to_f64() >= crate::CONTINUITY_MIN_SUPPORT)
             .and_then(|max| {
                 let det = m.determinant();
                 if det == S::Real::ZERO || !det.is_finite() {
@@ -315,14 +335,19 @@ where
                 div += l.entry(a, b) * g.entry(a, b);
             }
         }
-        *d = -target_density[i] * div + diffusion.map_or(S::Real::ZERO, |(dhc, _)| dhc * diffuse);
+        let rate = match adjoint {
+            Some((_, kappa_p)) => -kappa_p * target_density[i] * div,
+            None => -target_density[i] * div,
+        };
+        *d = rate + diffusion.map_or(S::Real::ZERO, |(dhc, _)| dhc * diffuse);
     });
 }
 
 /// The moment-matrix, velocity-gradient and (with `DIFFUSE`) density-diffusion sums of
 /// [`continuity_into`] over the neighbours of `i` in `set` (velocities `vel`), with the
 /// displacement `disp`; `x_i`, `v_i`, `rho_i` are the receiving particle's position, velocity
-/// and density, `eps` the diffusion's regulariser (m^2). Each block of neighbours first has its pair factors
+/// and density (with, for the adjoint form, its volume `V_i`, which then weights the
+/// velocity-gradient sum in place of `V_j`), `eps` the diffusion's regulariser (m^2). Each block of neighbours first has its pair factors
 /// formed in a loop without a sum (which the compiler vectorises where `disp` lets it, i.e.
 /// without periodic axes), then added in neighbour order, so each sum adds the same terms in
 /// the same order as a plain pair loop.
@@ -333,9 +358,7 @@ fn continuity_blocks<S, K, D, const DIFFUSE: bool>(
     set: &SetView<'_, S>,
     vel: &[S::Vector],
     i: usize,
-    x_i: S::Vector,
-    v_i: S::Vector,
-    rho_i: S::Real,
+    (x_i, v_i, rho_i, target_vol): (S::Vector, S::Vector, S::Real, Option<S::Real>),
     eps: S::Real,
     disp: &D,
     (upper, g, diffuse): &mut ([S::Real; 6], S::Matrix, S::Real),
@@ -359,13 +382,15 @@ fn continuity_blocks<S, K, D, const DIFFUSE: bool>(
             let x_ij = disp(x_i, pos[j]);
             let r2 = x_ij.length_squared();
             let vol = mass[j] / density[j];
-            // V_j grad_i W_ij, formed once: M and G take it unscaled.
-            let vgrad = x_ij * (kernel.grad_factor(r2.sqrt()) * vol);
+            let grad_factor = kernel.grad_factor(r2.sqrt());
+            // V_j grad_i W_ij (V_i for the adjoint form), formed once: M and G take it unscaled.
+            let vgrad = x_ij * (grad_factor * target_vol.unwrap_or(vol));
             xs[q] = x_ij;
             vgrads[q] = vgrad;
             if DIFFUSE {
                 // 2 (rho_j - rho_i) (x_ji . grad_i W) / (r^2 + eps) V_j.
-                diffusive[q] = S::Real::TWO * (density[j] - rho_i) * x_ij.dot(vgrad) / (r2 + eps);
+                let vgrad_j = if target_vol.is_some() { x_ij * (grad_factor * vol) } else { vgrad };
+                diffusive[q] = S::Real::TWO * (density[j] - rho_i) * x_ij.dot(vgrad_j) / (r2 + eps);
             }
         }
         for (q, &j) in block.iter().enumerate() {
@@ -698,6 +723,7 @@ mod tests {
                 sets: &with_vel,
                 max_condition: Some(1e6),
                 diffusion,
+                adjoint: None,
             };
             continuity_into(&inputs, Par::Seq, &mut drho);
             let reference =

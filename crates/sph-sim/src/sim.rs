@@ -39,6 +39,7 @@ pub(crate) struct Params<S: Space> {
     pub mls: MlsConfig,
     pub time_step: TimeStep,
     pub time_scheme: crate::TimeScheme,
+    pub continuity_form: crate::ContinuityForm,
     pub periodic: Periodicity<S>,
     pub domain: Option<(S::Vector, S::Vector)>,
     pub par: Par,
@@ -117,6 +118,9 @@ pub struct Simulation<
     /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder): the previous step's
     /// continuity rate `D^n` (empty or of another length: none), and scratch for `v^{n+1/2}`.
     pub(crate) drho_prev: Vec<S::Real>,
+    /// [`ContinuityForm::Conservative`](crate::ContinuityForm::Conservative): the rate at the
+    /// start of the drift, `D(x^n, v^{n+1/2})`, kg/(m^D s) (within a step only).
+    pub(crate) drho_start: Vec<S::Real>,
     pub(crate) vel_half: Vec<S::Vector>,
     pub(crate) shift: Vec<S::Vector>,
     /// Velocity corrections of the wall guard (scratch).
@@ -270,6 +274,7 @@ where
             resting: false,
             drho: Vec::new(),
             drho_prev: Vec::new(),
+            drho_start: Vec::new(),
             vel_half: Vec::new(),
             shift: Vec::new(),
             guard_dv: Vec::new(),
@@ -830,7 +835,7 @@ where
         // The grid's order is a permutation of 0..len by construction.
         let _ = self.fluid.permute(&perm, &mut scratch.particles);
         self.extra.permute(&perm);
-        for column in [&mut self.shear, &mut self.eta, &mut self.drho_prev] {
+        for column in [&mut self.shear, &mut self.eta, &mut self.drho_prev, &mut self.drho_start] {
             if column.len() == perm.len() {
                 sph_core::permute_column(column, &perm, &mut scratch.reals);
             }

@@ -148,7 +148,61 @@ where
         })
     }
 
+    /// [`ContinuityForm::Conservative`](crate::ContinuityForm::Conservative) with the
+    /// continuity equation: the rate at the start of the drift, `D(x^n, v^{n+1/2})`, into
+    /// `drho_start` (called between the first kick and the drift; the lists are those of
+    /// `x^n`). Nothing otherwise.
+    pub(crate) fn continuity_at_drift_start(&mut self) {
+        if self.params.continuity_form == crate::ContinuityForm::Conservative
+            && matches!(self.params.density, DensityMode::Continuity { .. })
+        {
+            self.continuity_rates();
+            self.drho_start.clone_from(&self.drho);
+        }
+    }
+
     fn integrate_continuity(&mut self, dt: f64) {
+        self.continuity_rates();
+        let n = self.fluid.len();
+        let dt = S::Real::from_f64(dt);
+        let cols = self.fluid.split_mut();
+        if self.params.continuity_form == crate::ContinuityForm::Conservative {
+            if self.drho_start.len() == n {
+                // Trapezoidal rule over the drift.
+                let half = dt * S::Real::HALF;
+                for ((rho, d), d0) in cols.density.iter_mut().zip(&self.drho).zip(&self.drho_start) {
+                    *rho += (*d + *d0) * half;
+                }
+            } else {
+                // Particles went between the drift and now: the end-point rate.
+                for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
+                    *rho += *d * dt;
+                }
+            }
+            self.drho_start.clear();
+            return;
+        }
+        let second_order = self.params.time_scheme == crate::TimeScheme::SecondOrder;
+        if second_order && self.drho_prev.len() == n {
+            // Trapezoidal rule: rho^{n+1} = rho^n + dt/2 (D^n + D^{n+1}).
+            let half = dt * S::Real::HALF;
+            for ((rho, d), d_prev) in cols.density.iter_mut().zip(&self.drho).zip(&self.drho_prev) {
+                *rho += (*d + *d_prev) * half;
+            }
+        } else {
+            for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
+                *rho += *d * dt;
+            }
+        }
+        if second_order {
+            self.drho_prev.clone_from(&self.drho);
+        }
+    }
+
+    /// The continuity rate `D_i` of every fluid particle at the current positions and
+    /// velocities, into `drho` ([`continuity_into`]; the form of
+    /// [`Params::continuity_form`]).
+    fn continuity_rates(&mut self) {
         let n = self.fluid.len();
         self.drho.resize(n, S::Real::ZERO);
         let fl = &self.fluid;
@@ -170,6 +224,8 @@ where
             let dhc = self.params.diffusion * h * self.eos.reference_sound_speed().to_f64();
             (S::Real::from_f64(dhc), S::Real::from_f64(0.01 * h * h))
         });
+        let adjoint = (self.params.continuity_form == crate::ContinuityForm::Conservative)
+            .then(|| (fl.mass(), S::Real::from_f64(self.params.pressure_factor)));
         let (kernel, params, drho) = (&self.kernel, &self.params, &mut self.drho);
         with_slice((fluid_view, fl.vel()), self.walls.iter().map(Wall::continuity_view), |sets| {
             let inputs = ContinuityInputs {
@@ -181,26 +237,10 @@ where
                 sets,
                 max_condition: correction,
                 diffusion,
+                adjoint,
             };
             continuity_into(&inputs, params.par, drho);
         });
-        let dt = S::Real::from_f64(dt);
-        let cols = self.fluid.split_mut();
-        let second_order = self.params.time_scheme == crate::TimeScheme::SecondOrder;
-        if second_order && self.drho_prev.len() == n {
-            // Trapezoidal rule: rho^{n+1} = rho^n + dt/2 (D^n + D^{n+1}).
-            let half = dt * S::Real::HALF;
-            for ((rho, d), d_prev) in cols.density.iter_mut().zip(&self.drho).zip(&self.drho_prev) {
-                *rho += (*d + *d_prev) * half;
-            }
-        } else {
-            for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
-                *rho += *d * dt;
-            }
-        }
-        if second_order {
-            self.drho_prev.clone_from(&self.drho);
-        }
     }
 
     /// Dynamic walls: continuity equation over the fluid, `d rho_w/dt = sum_f m_f (v_w - v_f)

@@ -69,16 +69,7 @@ where
         // eps^2 c0 (see `flush_tiny`).
         let floor =
             S::Real::from_f64(S::Real::EPSILON.to_f64().powi(2) * self.eos.reference_sound_speed().to_f64());
-        {
-            let periodic = self.params.periodic;
-            let cols = self.fluid.split_mut();
-            let acc = &*cols.acc;
-            self.params.par.for_each_mut2(cols.pos, cols.vel, |i, x, v| {
-                *v += acc[i] * half;
-                flush_tiny::<S>(v, floor);
-                *x = periodic.wrap(*x + *v * dtr);
-            });
-        }
+        self.kick_and_drift(half, dtr, floor);
         if let crate::Shifting::Fickian { coefficient } = self.params.shifting {
             self.shift_particles(coefficient, dt);
         }
@@ -132,6 +123,38 @@ where
         report.viscous_iterations = viscous_iterations;
         report.viscous_residual = viscous_residual;
         Ok(report)
+    }
+
+    /// The first kick `v^{n+1/2} = v^n + dt/2 a^n` (with the velocity floor) and the drift
+    /// `x^{n+1} = x^n + dt v^{n+1/2}`; with
+    /// [`ContinuityForm::Conservative`](crate::ContinuityForm::Conservative), the continuity
+    /// rate at the drift's start between the two.
+    fn kick_and_drift(&mut self, half: S::Real, dtr: S::Real, floor: S::Real) {
+        if self.params.continuity_form == crate::ContinuityForm::Conservative {
+            // Kick, the continuity rate at the drift's start, then drift.
+            {
+                let cols = self.fluid.split_mut();
+                let acc = &*cols.acc;
+                self.params.par.for_each_mut(cols.vel, |i, v| {
+                    *v += acc[i] * half;
+                    flush_tiny::<S>(v, floor);
+                });
+            }
+            self.continuity_at_drift_start();
+            let periodic = self.params.periodic;
+            let cols = self.fluid.split_mut();
+            let vel = &*cols.vel;
+            self.params.par.for_each_mut(cols.pos, |i, x| *x = periodic.wrap(*x + vel[i] * dtr));
+        } else {
+            let periodic = self.params.periodic;
+            let cols = self.fluid.split_mut();
+            let acc = &*cols.acc;
+            self.params.par.for_each_mut2(cols.pos, cols.vel, |i, x, v| {
+                *v += acc[i] * half;
+                flush_tiny::<S>(v, floor);
+                *x = periodic.wrap(*x + *v * dtr);
+            });
+        }
     }
 
     /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder): keeps `v^{n+1/2}` and sets

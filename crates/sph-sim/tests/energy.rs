@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 use sph_sim::core::{ParticleInit, Periodicity, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::surface_tension::Kondo;
-use sph_sim::{DensityMode, SimulationBuilder};
+use sph_sim::{BuildError, ContinuityForm, DensityMode, SimulationBuilder, TimeScheme};
 
 use crate::S;
 
@@ -127,4 +127,51 @@ fn energy_components_of_a_block() {
     let surface = e.surface.unwrap();
     assert!(surface < 0.0, "{surface}");
     assert!((e.total() - (e.internal + e.gravity + surface)).abs() <= 1e-15 * e.total().abs());
+}
+
+/// The residual `max |E(t) - E(0) + int Phi dt|` over `steps` steps, and the kinetic energy
+/// lost, J/m.
+fn audit(mut sim: sph_sim::Simulation<S>, steps: usize) -> (f64, f64) {
+    let e0 = sim.energy();
+    let (mut dissipated, mut phi, mut worst) = (0.0, sim.dissipation().total(), 0.0f64);
+    for _ in 0..steps {
+        let dt = sim.step().unwrap().dt;
+        let next = sim.dissipation().total();
+        dissipated += 0.5 * dt * (phi + next);
+        phi = next;
+        worst = worst.max((sim.energy().total() - e0.total() + dissipated).abs());
+    }
+    (worst, e0.kinetic - sim.energy().kinetic)
+}
+
+/// `ContinuityForm::Conservative` (the adjoint divergence `kappa_p m_i sum_j v_ij . grad W`,
+/// trapezoidal over the drift) closes the audit with the continuity equation and the lattice
+/// factor on: the periodic vortex of the test above within 0.5 % of its initial kinetic
+/// energy over 400 steps (measured 0.14 %), where the default gradient-corrected form, the
+/// same run otherwise, leaves more than 5 % (measured 55 %: it is not the adjoint of the
+/// pressure force, docs/verification.md). Re-sorting the particles every 7 steps (which
+/// permutes the drift-start rates) changes nothing beyond round-off (1e-17 J/m).
+#[test]
+fn conservative_continuity_closes_the_energy_audit() {
+    let build = |form: ContinuityForm, sort: u32| {
+        taylor_green(30, DensityMode::CONTINUITY_ALONE)
+            .continuity_form(form)
+            .sort_every(sort)
+            .build()
+            .unwrap()
+    };
+    let (conservative, lost) = audit(build(ContinuityForm::Conservative, 0), 400);
+    assert!(lost > 0.8 * 0.25, "lost {lost}");
+    assert!(conservative < 5e-3 * 0.25, "conservative: residual {conservative:e}");
+    let (corrected, _) = audit(build(ContinuityForm::Corrected, 0), 400);
+    assert!(corrected > 0.05 * 0.25, "corrected: residual {corrected:e}");
+    let (sorted, _) = audit(build(ContinuityForm::Conservative, 7), 400);
+    assert!((sorted - conservative).abs() < 1e-3 * 0.25, "sorted {sorted:e} vs {conservative:e}");
+    assert!(matches!(
+        taylor_green(10, DensityMode::CONTINUITY_ALONE)
+            .continuity_form(ContinuityForm::Conservative)
+            .time_scheme(TimeScheme::SecondOrder)
+            .build(),
+        Err(BuildError::ConservativeContinuityWithSecondOrder)
+    ));
 }

@@ -59,6 +59,12 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     ("energy", "closure_over_excess_surface_energy_drop_kondo_R10d", 46.0),
     ("energy", "closure_over_excess_surface_energy_drop_kondo_inviscid_R10d", 64.0),
     ("energy", "closure_over_Mga_dam_break_n20", 0.045),
+    // With the energy-conserving continuity equation (ContinuityForm::Conservative, no
+    // re-initialisation) the drop's residual is 0.17 and 0.086 times that scale (0.11 % and
+    // 0.06 % of the drop's whole surface energy 2 pi R sigma), the time integration's error,
+    // second order in dt; the dam break's passes (0.39 %).
+    ("energy", "closure_over_excess_surface_energy_drop_kondo_conservative_R10d", 0.19),
+    ("energy", "closure_over_excess_surface_energy_drop_kondo_inviscid_conservative_R10d", 0.095),
 ];
 
 /// Checks every result: passes, or is a known miss no worse than its recorded bound (an

@@ -1,12 +1,12 @@
 //! The energy audit of physics.md §B.10: `|E(t) - E(0) + int_0^t Phi dt| / E_scale < 1 %`
 //! over the oscillating-drop and dam-break runs, and an inviscid drop's drift.
 
-use sph_sim::Simulation;
 use sph_sim::core::Pass;
 use sph_sim::eos::EquationOfState;
 use sph_sim::kernels::{Kernel, WendlandC4};
 use sph_sim::rheology::Rheology;
 use sph_sim::surface_tension::{Akinci, Kondo, SurfaceTension};
+use sph_sim::{ContinuityForm, DensityMode, Simulation, SimulationBuilder};
 
 use super::dam_break;
 use super::flow::{failure, stamp};
@@ -102,27 +102,42 @@ fn rows(out: &mut Vec<CaseResult>, tag: &str, a: &Audit, scale: f64, bounded: bo
     }
 }
 
+/// The energy-conserving continuity equation ([`ContinuityForm::Conservative`]) without
+/// re-initialisation, applied to a scene.
+fn conservative<S2: sph_sim::core::Space, K2>(b: SimulationBuilder<S2, K2>) -> SimulationBuilder<S2, K2> {
+    b.continuity_form(ContinuityForm::Conservative).density_mode(DensityMode::CONTINUITY_ALONE)
+}
+
 /// The `energy` case. The oscillating drop of `oscillating-drop` (R/d = n, default 20) over
 /// 2.3 Rayleigh periods with each surface model, audited against the surface energy the
 /// ellipse holds above the circle, `sigma (P_ellipse - 2 pi R)`; the same Kondo drop without
 /// viscosity (its drift); and the dam break of `dam-break` (n = 2n across the column, default
-/// 40) to T = 3, audited against the column's potential energy above the floor, `M g a`.
+/// 40) to T = 3, audited against the column's potential energy above the floor, `M g a`. The
+/// Kondo drops and the dam break run twice: with the default scheme, and (the `_conservative`
+/// rows) with the energy-conserving continuity equation and no re-initialisation.
 pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(20).clamp(5, 80);
     let mut out = Vec::new();
     let (mut particles, mut steps) = (0, 0);
     let scale = surface::drop_excess_surface_energy();
     let t_end = 2.3 * surface::drop_period();
-    let drops: [(&str, f64, bool); 3] = [
-        ("kondo", surface::DROP_ETA, true),
-        ("akinci", surface::DROP_ETA, false),
-        ("kondo_inviscid", 0.0, true),
+    // (tag, viscosity, bounded, conservative). Akinci's curvature term has no pair potential,
+    // so its audit cannot close: reported only.
+    let drops: [(&str, f64, bool, bool); 5] = [
+        ("kondo", surface::DROP_ETA, true, false),
+        ("akinci", surface::DROP_ETA, false, false),
+        ("kondo_inviscid", 0.0, true, false),
+        ("kondo_conservative", surface::DROP_ETA, true, true),
+        ("kondo_inviscid_conservative", 0.0, true, true),
     ];
-    for (model, eta, bounded) in drops {
+    for (tag, eta, bounded, energy_form) in drops {
         let sigma = surface::SIGMA;
         let run = || -> Result<Audit, Error> {
-            let builder = surface::ellipse_scene(n, eta);
-            if model == "akinci" {
+            let mut builder = surface::ellipse_scene(n, eta);
+            if energy_form {
+                builder = conservative(builder);
+            }
+            if tag == "akinci" {
                 audit(&mut builder.surface_tension(Akinci::new(sigma)?).build()?, t_end)
             } else {
                 audit(&mut builder.surface_tension(Kondo::new(sigma)?).build()?, t_end)
@@ -130,31 +145,36 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
         };
         match run() {
             Ok(a) => {
-                // Akinci's curvature term has no pair potential: its audit cannot close.
-                rows(&mut out, &format!("over_excess_surface_energy_drop_{model}_R{n}d"), &a, scale, bounded);
+                rows(&mut out, &format!("over_excess_surface_energy_drop_{tag}_R{n}d"), &a, scale, bounded);
                 particles = particles.max(a.particles);
                 steps += a.steps;
             }
-            Err(e) => out.extend(failure(CASE, model, &*e)),
+            Err(e) => out.extend(failure(CASE, tag, &*e)),
         }
     }
     let columns = 2 * n;
-    let dam = || -> Result<(Audit, f64), Error> {
-        let scheme = Scheme::default();
-        let mut sim = dam_break::scene::<S, WendlandC4<S>>(columns, &scheme)?.build()?;
-        // M g a: the column's potential energy above the floor (its centroid at height a).
-        let g = sim.gravity().length();
-        let mass: f64 = sim.fluid().mass().iter().sum();
-        let scale = mass * g * dam_break::A;
-        Ok((audit(&mut sim, 3.0 / dam_break::time_scale())?, scale))
-    };
-    match dam() {
-        Ok((a, scale)) => {
-            rows(&mut out, &format!("over_Mga_dam_break_n{columns}"), &a, scale, true);
-            particles = particles.max(a.particles);
-            steps += a.steps;
+    for energy_form in [false, true] {
+        let dam = || -> Result<(Audit, f64), Error> {
+            let mut builder = dam_break::scene::<S, WendlandC4<S>>(columns, &Scheme::default())?;
+            if energy_form {
+                builder = conservative(builder);
+            }
+            let mut sim = builder.build()?;
+            // M g a: the column's potential energy above the floor (its centroid at height a).
+            let g = sim.gravity().length();
+            let mass: f64 = sim.fluid().mass().iter().sum();
+            let scale = mass * g * dam_break::A;
+            Ok((audit(&mut sim, 3.0 / dam_break::time_scale())?, scale))
+        };
+        let suffix = if energy_form { "_conservative" } else { "" };
+        match dam() {
+            Ok((a, scale)) => {
+                rows(&mut out, &format!("over_Mga_dam_break{suffix}_n{columns}"), &a, scale, true);
+                particles = particles.max(a.particles);
+                steps += a.steps;
+            }
+            Err(e) => out.extend(failure(CASE, "dam_break", &*e)),
         }
-        Err(e) => out.extend(failure(CASE, "dam_break", &*e)),
     }
     stamp(out, particles, steps)
 }
