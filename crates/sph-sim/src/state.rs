@@ -161,35 +161,32 @@ where
         }
     }
 
+    /// `rho^{n+1}` from the rate at `x^{n+1}`: by the end-point rule, or by the trapezoidal
+    /// rule with the rate at the drift's start ([`ContinuityForm::Conservative`](crate::ContinuityForm::Conservative))
+    /// or the previous step's ([`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder))
+    /// where that rate exists for every particle.
     fn integrate_continuity(&mut self, dt: f64) {
         self.continuity_rates();
         let n = self.fluid.len();
+        let conservative = self.params.continuity_form == crate::ContinuityForm::Conservative;
+        let second_order = !conservative && self.params.time_scheme == crate::TimeScheme::SecondOrder;
+        let other: &[S::Real] = if conservative {
+            &self.drho_start
+        } else if second_order {
+            &self.drho_prev
+        } else {
+            &[]
+        };
         let dt = S::Real::from_f64(dt);
         let cols = self.fluid.split_mut();
-        if self.params.continuity_form == crate::ContinuityForm::Conservative {
-            if self.drho_start.len() == n {
-                // Trapezoidal rule over the drift.
-                let half = dt * S::Real::HALF;
-                for ((rho, d), d0) in cols.density.iter_mut().zip(&self.drho).zip(&self.drho_start) {
-                    *rho += (*d + *d0) * half;
-                }
-            } else {
-                // Particles went between the drift and now: the end-point rate.
-                for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
-                    *rho += *d * dt;
-                }
-            }
-            self.drho_start.clear();
-            return;
-        }
-        let second_order = self.params.time_scheme == crate::TimeScheme::SecondOrder;
-        if second_order && self.drho_prev.len() == n {
-            // Trapezoidal rule: rho^{n+1} = rho^n + dt/2 (D^n + D^{n+1}).
+        if (conservative || second_order) && other.len() == n {
+            // rho^{n+1} = rho^n + dt/2 (D_other + D^{n+1}).
             let half = dt * S::Real::HALF;
-            for ((rho, d), d_prev) in cols.density.iter_mut().zip(&self.drho).zip(&self.drho_prev) {
-                *rho += (*d + *d_prev) * half;
+            for ((rho, d), d_other) in cols.density.iter_mut().zip(&self.drho).zip(other) {
+                *rho += (*d + *d_other) * half;
             }
         } else {
+            // The end-point rule (also where particles went between the drift and now).
             for (rho, d) in cols.density.iter_mut().zip(&self.drho) {
                 *rho += *d * dt;
             }
@@ -197,6 +194,7 @@ where
         if second_order {
             self.drho_prev.clone_from(&self.drho);
         }
+        self.drho_start.clear();
     }
 
     /// The continuity rate `D_i` of every fluid particle at the current positions and
