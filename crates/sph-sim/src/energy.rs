@@ -15,12 +15,14 @@ use crate::state::{FluidColumns, SweepTerms, force_sweep, wall_views};
 ///
 /// Without viscosity, artificial viscosity, external forces or moving walls, the
 /// semi-discrete equations conserve `E` where the continuity equation is the adjoint of the
-/// pressure force; with them, `dE/dt = -Phi` ([`Dissipation`]). What the scheme does not
-/// conserve shows up as the audit's residual `E(t) - E(0) + int_0^t Phi dt`: the time
-/// integration (second order in dt), the density re-initialisation (which replaces the
-/// continuity densities and so `u`), the gradient-corrected divergence and the lattice factor
-/// of the pressure sum (which make the continuity equation and the pressure force not exactly
-/// adjoint), and the wall pressures (extrapolated, not the EOS of the walls' own densities).
+/// pressure force ([`ContinuityForm::Conservative`](crate::ContinuityForm::Conservative));
+/// with them, `dE/dt = -Phi` ([`Dissipation`]). What the scheme does not conserve shows up as
+/// the audit's residual `E(t) - E(0) + int_0^t Phi dt`: the time integration (first order in
+/// dt with the default end-point continuity update, second order with the conservative
+/// form's trapezoid), the density re-initialisation (which replaces the continuity densities
+/// and so `u`), the default gradient-corrected divergence (not the adjoint of the pressure
+/// force), and the wall pressures (extrapolated, not the EOS of the walls' own densities).
+/// docs/verification.md (`energy`) measures each.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct Energy {
