@@ -5,10 +5,10 @@ use sph_core::{Real, Space, Vector};
 use sph_eos::EquationOfState;
 use sph_kernels::Kernel;
 use sph_rheology::Rheology;
-use sph_surface_tension::{SurfaceContext, SurfaceTension};
+use sph_surface_tension::SurfaceTension;
 
 use crate::Simulation;
-use crate::state::{FluidColumns, SweepTerms, force_sweep, wall_views};
+use crate::state::{FluidColumns, SweepTerms, force_sweep};
 
 /// The fluid's energy, J (J/m in 2D), physics.md §B.10:
 /// `E = sum_i m_i (|v_i|^2/2 + u(rho_i) - g . x_i) + U`.
@@ -133,21 +133,7 @@ where
             internal += m * u;
             gravity -= m * g.dot(f.pos()[i]).to_f64();
         }
-        let surface = if T::ACTIVE {
-            let walls = wall_views(&self.walls);
-            let ctx = SurfaceContext::new(
-                f.pos(),
-                f.mass(),
-                f.density(),
-                &self.neighbors,
-                &walls,
-                &self.params.periodic,
-                self.params.par,
-            );
-            self.surface.potential_energy(&self.kernel, &ctx)
-        } else {
-            Some(0.0)
-        };
+        let surface = if T::ACTIVE { self.with_surface(SurfaceTension::potential_energy) } else { Some(0.0) };
         Energy { kinetic, internal, gravity, surface }
     }
 

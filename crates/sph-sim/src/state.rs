@@ -372,19 +372,29 @@ where
     /// The surface-tension model's virial pressure of every fluid particle (Pa), or `None` when
     /// the model does not provide one.
     pub(crate) fn surface_virial(&mut self) -> Option<Vec<S::Real>> {
+        let mut out = vec![S::Real::ZERO; self.fluid.len()];
+        self.with_surface(|model, kernel, ctx| model.virial_pressure_into(kernel, ctx, &mut out))
+            .then_some(out)
+    }
+
+    /// Calls `f` with the surface-tension model, the kernel and the model's view of the
+    /// current fluid and walls (outside the step's own sweep).
+    pub(crate) fn with_surface<Out>(
+        &mut self,
+        f: impl FnOnce(&mut T, &K, &SurfaceContext<'_, S>) -> Out,
+    ) -> Out {
         let walls = wall_views(&self.walls);
-        let f = &self.fluid;
+        let fl = &self.fluid;
         let ctx = SurfaceContext::new(
-            f.pos(),
-            f.mass(),
-            f.density(),
+            fl.pos(),
+            fl.mass(),
+            fl.density(),
             &self.neighbors,
             &walls,
             &self.params.periodic,
             self.params.par,
         );
-        let mut out = vec![S::Real::ZERO; f.len()];
-        self.surface.virial_pressure_into(&self.kernel, &ctx, &mut out).then_some(out)
+        f(&mut self.surface, &self.kernel, &ctx)
     }
 
     /// The virial of the pressure pair forces on every fluid particle, Pa:
