@@ -186,7 +186,11 @@ pub enum ContinuityForm {
     /// the dam break's is 0.39 % of `M g a` against 4.07 %; the Taylor-Green vortex of the
     /// sph-sim tests 0.14 % of its kinetic energy against 55 %. Not exact for linear fields off the lattice: a disordered
     /// stagnation-point flow sees a spurious divergence (the plain divergence failed the
-    /// Taylor-Green vortex, docs/verification.md). The step whose fluid particles were
+    /// Taylor-Green vortex, docs/verification.md): run in place of the default in every
+    /// quick-tier case, the shifted Taylor-Green vortex's decay rate is 272 % off (0.54 %
+    /// with the default) and the dam-break front 5 points further off, while with the
+    /// re-initialisation on the drop's energy residual grows (68 against 43.5). For energy
+    /// budgets with [`DensityMode::CONTINUITY_ALONE`]. The step whose fluid particles were
     /// removed between the drift and the evaluation (quarantine, domain) takes the end-point
     /// rate.
     Conservative,
