@@ -29,6 +29,10 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // The Akinci-type model's calibration (cohesion energy only) leaves its surface tension
     // about 3x too strong at R/d = 10 (virial pressure 524 Pa: 1.96).
     ("laplace", "pressure_jump_rel_error_akinci_R10d", 2.15),
+    // The 3D Akinci-type drop at R/d = 6 holds 65 % over 2 sigma / R (its curvature term
+    // adds to the calibrated cohesion, as in 2D) and compacts to 1.6 times the lattice's
+    // number density inside R - 2h.
+    ("laplace-3d", "pressure_jump_rel_error_akinci_R6d", 0.71),
     // Pairwise cohesion at h/d = 1.15 holds an elliptical drop in a metastable, solid-like
     // state: no swing back through zero at R/d = 10 (infinite: no period to measure).
     ("oscillating-drop", "period_rel_error_kondo_R10d", f64::INFINITY),

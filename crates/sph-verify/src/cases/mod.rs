@@ -10,6 +10,7 @@ mod momentum;
 mod neighbors;
 pub(crate) mod poiseuille;
 pub(crate) mod surface;
+mod surface_3d;
 pub(crate) mod taylor_green;
 pub(crate) mod viscoplastic;
 
@@ -82,6 +83,12 @@ pub(crate) const ALL: &[Case] = &[
         description: "B.8(a): 2D square drop relaxes to a circle; pressure jump within 10 % of sigma/R at R/d >= 20 (Kondo and Akinci)",
         run: surface::laplace,
         quick: Some(10),
+    },
+    Case {
+        name: surface_3d::CASE_LAPLACE_3D,
+        description: "B.8(a) in 3D: cube relaxes to a sphere; pressure jump within 10 % of 2 sigma/R at R/d = 10 (Kondo and Akinci; Kondo with continuity alone reported)",
+        run: surface_3d::laplace_3d,
+        quick: Some(6),
     },
     Case {
         name: "oscillating-drop",

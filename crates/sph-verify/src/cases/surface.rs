@@ -40,7 +40,7 @@ pub(crate) enum Model {
 
 impl Model {
     const ALL: [Model; 2] = [Model::Kondo, Model::Akinci];
-    fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Model::Kondo => "kondo",
             Model::Akinci => "akinci",
@@ -197,7 +197,13 @@ pub(crate) fn laplace(opts: &RunOptions) -> Vec<CaseResult> {
 pub(crate) const CASE_LAPLACE: &str = "laplace";
 
 /// `|measured - reference| / |reference|` against `tolerance`, with both values recorded.
-fn relative(case: &str, metric: &str, measured: f64, reference: f64, tolerance: f64) -> CaseResult {
+pub(crate) fn relative(
+    case: &str,
+    metric: &str,
+    measured: f64,
+    reference: f64,
+    tolerance: f64,
+) -> CaseResult {
     let mut r = CaseResult::new(case, metric, (measured - reference).abs() / reference.abs(), tolerance);
     r.reference = Some(reference);
     r.measured = Some(measured);
