@@ -37,7 +37,12 @@ pub enum DensityMode {
     /// `reinit_every = 1` (MLS every step, the paper's estimator) with
     /// [`MlsConfig::max_condition`](sph_kernels::MlsConfig::max_condition) = 10 also keeps that
     /// drop at rest (1.2e-9), but not hydrostatic columns (and MLS every step puts the
-    /// Taylor-Green decay 13 % off at 20^2 particles, 2.3 % at 50^2).
+    /// Taylor-Green decay 13 % off at 20^2 particles, 2.3 % at 50^2). The MLS estimate
+    /// reproduces the previous densities (its volumes are `m_j / rho_j`), so it cannot see a
+    /// uniform compression: with `reinit_every = 1` and the default condition bound a 3D
+    /// Kondo drop (the `laplace-3d` cube, R/d = 10) collapses, every particle inside
+    /// `R - 2h` of the centroid by 0.075 s with its interior pressure near zero
+    /// (docs/verification.md).
     Continuity {
         /// Steps between MLS re-initialisations, >= 1.
         reinit_every: u32,
