@@ -39,14 +39,14 @@ const RATIO: f64 = 1.15;
 const SIDE: f64 = 0.01;
 /// Kinematic viscosity, m^2/s (physics.md §B.8(a)).
 const NU: f64 = 1e-4;
-/// Sound speed, m/s: the cohesive compression `sigma / d` is at most 5 kPa at R/d = 40, a
-/// density change of 1.3 % at 20 m/s.
+/// Sound speed, m/s: the cohesive compression, of order `sigma / d`, is 6.5 kPa at R/d = 40,
+/// a density change of 1.6 % at 20 m/s.
 const C: f64 = 20.0;
 
 /// Run time, s: about 20 capillary times `sqrt(rho R^3 / sigma)` (15.5 ms) and four decay
 /// times of the slowest (l = 2) shape mode, `R^2 / (5 nu)` = 77 ms, the same 0.3 s as the 2D
 /// case; the pressure is averaged over the second half.
-pub(crate) const T_END: f64 = 0.3;
+const T_END: f64 = 0.3;
 
 /// Radius of the sphere with the cube's volume, m.
 fn sphere_radius() -> f64 {
