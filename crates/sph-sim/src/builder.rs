@@ -129,7 +129,7 @@ impl<S: Space> SimulationBuilder<S> {
                 sort_every: 0,
                 skin: None,
                 reinit_near_walls: true,
-                reinit_motion: 0.0,
+                reinit_motion: crate::DEFAULT_REINIT_MOTION,
                 diffusion: 0.0,
                 negative: NegativePressure::default(),
                 density: DensityMode::default(),
@@ -286,48 +286,52 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         self
     }
     /// Skips the MLS re-initialisation of [`DensityMode::Continuity`] while the liquid is at
-    /// rest: at each re-initialisation step the densities are re-initialised only if some
-    /// fluid particle has moved more than `fraction` h since the last re-initialisation
-    /// (dimensionless; default 0, off: every `reinit_every`-th step re-initialises whatever
-    /// moved; finite, >= 0; 0.02 is the value measured below). A step that finds no such
-    /// motion puts the liquid at rest ([`Simulation::resting`](crate::Simulation::resting)):
-    /// until a later re-initialisation step finds motion (or the particles are edited or
-    /// added), the continuity equation takes the plain divergence instead of the
-    /// gradient-corrected one.
+    /// rest (dimensionless `fraction` of h; default [`DEFAULT_REINIT_MOTION`](crate::DEFAULT_REINIT_MOTION)
+    /// = 0.02; finite, >= 0; 0 turns the test off: every `reinit_every`-th step then
+    /// re-initialises whatever moved). At each re-initialisation step the liquid counts as
+    /// resting when no fluid particle has moved more than `fraction` h since the last
+    /// re-initialisation and the fluid's kinetic energy is at most
+    /// [`REST_KINETIC_FRACTION`](crate::REST_KINETIC_FRACTION) (0.5) of the largest found at
+    /// any check so far; a resting step skips the re-initialisation
+    /// ([`Simulation::resting`](crate::Simulation::resting)), and until a later
+    /// re-initialisation step finds motion (or the particles are edited or added) the
+    /// continuity equation takes the plain divergence instead of the gradient-corrected one.
     ///
     /// The continuity densities of a cohesive liquid at rest carry its balance with the pair
     /// forces, which the MLS estimate (a function of positions only) does not reproduce, so each
     /// re-initialisation of a settled drop jolts it and the next undoes the rearrangement
     /// (docs/robustness.md). Measured on the `long-run` sessile Kondo drop (R/d = 10, 1e5
-    /// steps after 1 s of settling): kinetic energy 1.3e-11 rho g R^3 and centroid drift
-    /// 8.8e-6 d with 0.02, against 8.9e-3 and 0.29 d with 0. Moving liquid re-initialises as
-    /// before: the last re-initialisation of that drop fired 0.54 s into its settling. The
-    /// test is global (one particle moving re-initialises all), so that a flow keeps the
-    /// filter everywhere. Smaller fractions let the jolts re-trigger (0.005: 3.2e-4 at
-    /// R/d = 5).
+    /// steps after 1 s of settling): kinetic energy 5.5e-12 rho g R^3 and centroid drift
+    /// 5.5e-6 d with 0.02, against 8.9e-3 and 0.29 d with 0. Moving liquid re-initialises as
+    /// before. The test is global (one particle moving re-initialises all), so that a flow
+    /// keeps the filter everywhere. Smaller fractions let the jolts re-trigger (0.005:
+    /// 3.2e-4 rho g R^3 at R/d = 5).
+    ///
+    /// Why the kinetic half: a displacement test alone reads a slow start from rest as rest
+    /// (the quick yield-stress sweep's slag block, released on a ribbed wall at a viscous
+    /// time step of about 4e-6 s, then ran without the filter while it accelerated and lost
+    /// one particle of 24), while a liquid that speeds up is always at its largest kinetic
+    /// energy. With both halves the flows that start from rest (the Bingham and power-law
+    /// slots, the yield-stress sweep, the dam break, Taylor-Green, Couette start-up) end bit
+    /// for bit as with the test off, at the quick tier of the verification cases and the
+    /// stress suite.
     ///
     /// Why the plain divergence at rest: the gradient-corrected divergence is not the adjoint
     /// of the pressure force, so under a background pressure (a cohesive drop's compression,
     /// about 3 kPa here) it can feed an acoustic mode. Skipping the re-initialisation alone
     /// let the free resting drop of `cohesion-stability` (Kondo, R/d = 10, from its lattice
     /// start) decay to 4.3e-9 of its surface energy by step 25,000 and then grow by a factor
-    /// of about 16 per 5,000 steps to 2.0e-2 (over the second half of 1e5 steps: 2.1e-2,
-    /// against 3.1e-5 with the re-initialisation every 100 steps); with the plain divergence
-    /// at rest it keeps 1.4e-10 (Akinci-type: 3.3e-5, against 9.85e-5), the
-    /// `_after_motion` rows of that case. The corrected divergence is what moving disordered
-    /// liquid needs (Taylor-Green, docs/verification.md), and moving liquid keeps it.
+    /// of about 16 per 5,000 steps to 2.0e-2; with the plain divergence at rest it keeps
+    /// 1.4e-10 (Akinci-type: 3.3e-5), against 3.1e-5 (9.85e-5) with the test off. The
+    /// corrected divergence is what moving disordered liquid needs (Taylor-Green,
+    /// docs/verification.md), and moving liquid keeps it.
     ///
-    /// Not the default: measured as the default (0.02) in every quick case, it leaves the dam
-    /// break, the Taylor-Green vortex and Couette start-up bit for bit as they were, but it
-    /// moves the flows that start slowly, come to rest or creep: the Bingham slot at H/8 from
-    /// 3.33 to 3.56 % (profile) and 1.92 to 2.19 % (plug velocity), the quick yield-stress
-    /// sweep loses one particle of 24 at tau_B = 0.2 Pa (retained 0.875 -> 0.833, below the
-    /// Newtonian 0.875: a miss of its monotonicity check; a slow start from rest reads as
-    /// rest to a displacement test), the Kondo contact angles move further off (60 deg: error 44 -> 57 deg; 150
-    /// deg: 12.5 -> 16.3 deg) while the Laplace jump at R/d = 10 comes closer (20.7 -> 4.4 %),
-    /// and creeping viscoplastic liquid (a coke bed's retained slag) would run on the
-    /// continuity equation alone between rare re-initialisations, which no reference case
-    /// covers. Use it for liquid that is meant to settle and stay (docs/robustness.md).
+    /// What the default changes (measured at the quick tier against the test off): liquid
+    /// that comes to rest runs on the continuity equation alone. The hydrostatic columns'
+    /// spurious speeds fall (2D 2.4e-6 -> 1.3e-6 sqrt(gH), 3D 3.2e-6 -> 1.5e-7), the Laplace
+    /// jump at R/d = 10 comes closer (+20.7 % -> +4.4 %), and the Kondo contact angles, pinned
+    /// either way, move (60 deg: error 44 -> 57 deg; 150 deg: 12.5 -> 16.3 deg). Creeping
+    /// liquid is re-initialised once per `fraction` h of travel.
     pub fn reinit_after_motion(mut self, fraction: f64) -> Self {
         self.core.reinit_motion = fraction;
         self

@@ -7,10 +7,11 @@
 //! version 2), the fluid positions at the last MLS re-initialisation (kept for
 //! [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion);
 //! format version 3), whether the liquid was found at rest by that test
-//! ([`Simulation::resting`]; format version 4), and every wall's columns. Version 1 to 3
-//! files, without those columns, are still read (without positions, the next
-//! re-initialisation runs whatever moved; without the flag, the liquid is not at rest until
-//! the next check finds it so). To restart, build the same scene again with the same
+//! ([`Simulation::resting`]; format version 4) and the largest kinetic energy that test has
+//! found (format version 5), and every wall's columns. Version 1 to 4 files, without those
+//! columns, are still read (without positions, the next re-initialisation runs whatever
+//! moved; without the flag, the liquid is not at rest until the next check finds it so;
+//! without the largest kinetic energy, the largest is counted from the restart on). To restart, build the same scene again with the same
 //! [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings, the kernel, the
 //! rheology and the surface-tension model are code, not data), then call
 //! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
@@ -40,11 +41,12 @@ use sph_surface_tension::SurfaceTension;
 
 use crate::{Limits, Simulation};
 
-/// The checkpoint format version this build writes (4: after the external forces, the
+/// The checkpoint format version this build writes (5: after the external forces, the
 /// continuity rate column (since version 2), the positions at the last MLS
-/// re-initialisation (since version 3) and the at-rest flag (since version 4, a u64 0 or 1)).
-/// It also reads versions 1 to 3.
-pub const CHECKPOINT_VERSION: u32 = 4;
+/// re-initialisation (since version 3), the at-rest flag (since version 4, a u64 0 or 1) and
+/// the largest kinetic energy of the rest test (since version 5, the bits of an f64)).
+/// It also reads versions 1 to 4.
+pub const CHECKPOINT_VERSION: u32 = 5;
 
 const MAGIC: &[u8; 8] = b"SPHCKPT\0";
 
@@ -98,6 +100,14 @@ pub enum CheckpointError {
         file: u64,
         /// The scene's value.
         scene: u64,
+    },
+    /// A stored value is outside its range (e.g. a negative or non-finite energy).
+    #[error("checkpoint holds an invalid {what}: {value:e}")]
+    Invalid {
+        /// What is out of range, and its range.
+        what: &'static str,
+        /// The stored value.
+        value: f64,
     },
     /// Restoring the state failed in the neighbour search (e.g. a position outside the grid).
     #[error("restored state: {0}")]
@@ -201,6 +211,7 @@ where
         put64(&mut out, self.reinit_ref.len() as u64);
         out.extend_from_slice(bytemuck::cast_slice(&self.reinit_ref));
         put64(&mut out, u64::from(self.resting));
+        put64(&mut out, self.rest_ke_peak.to_bits());
         put64(&mut out, self.walls.len() as u64);
         for w in &self.walls {
             put64(&mut out, w.particles.len() as u64);
@@ -282,6 +293,7 @@ where
         load(&mut self.drho_prev, p.rate);
         load(&mut self.reinit_ref, p.reference);
         self.resting = p.resting;
+        self.rest_ke_peak = p.rest_ke_peak;
         for (w, cols) in self.walls.iter_mut().zip(&p.walls) {
             let c = w.particles.split_mut();
             fill(c.pos, cols[0]);
@@ -334,6 +346,7 @@ struct Parsed<'a> {
     reference: &'a [u8],
     /// The at-rest flag (false before version 4).
     resting: bool,
+    rest_ke_peak: f64,
     walls: Vec<Vec<&'a [u8]>>,
 }
 
@@ -399,21 +412,7 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
     } else {
         &[][..]
     };
-    let resting = if version >= 4 {
-        match r.u64()? {
-            0 => false,
-            1 => true,
-            other => {
-                return Err(CheckpointError::Mismatch {
-                    what: "at-rest flag (at most 1)",
-                    file: other,
-                    scene: 1,
-                });
-            }
-        }
-    } else {
-        false
-    };
+    let (resting, rest_ke_peak) = rest_test(&mut r, version)?;
     check("wall sets", r.u64()?, wall_counts.len() as u64)?;
     let mut walls = Vec::new();
     for &count in wall_counts {
@@ -433,7 +432,54 @@ fn parse<'a, S: Space>(bytes: &'a [u8], wall_counts: &[usize]) -> Result<Parsed<
             scene: 0,
         });
     }
-    Ok(Parsed { time, steps, initial_dt, fresh, limits, n, fluid, external, rate, reference, resting, walls })
+    Ok(Parsed {
+        time,
+        steps,
+        initial_dt,
+        fresh,
+        limits,
+        n,
+        fluid,
+        external,
+        rate,
+        reference,
+        resting,
+        rest_ke_peak,
+        walls,
+    })
+}
+
+/// The rest test's state: the at-rest flag (format version 4 on; false before) and the
+/// largest kinetic energy it has found (version 5 on; 0 before).
+fn rest_test(r: &mut Reader<'_>, version: u32) -> Result<(bool, f64), CheckpointError> {
+    let resting = if version >= 4 {
+        match r.u64()? {
+            0 => false,
+            1 => true,
+            other => {
+                return Err(CheckpointError::Mismatch {
+                    what: "at-rest flag (at most 1)",
+                    file: other,
+                    scene: 1,
+                });
+            }
+        }
+    } else {
+        false
+    };
+    let rest_ke_peak = if version >= 5 {
+        let peak = f64::from_bits(r.u64()?);
+        if !(peak.is_finite() && peak >= 0.0) {
+            return Err(CheckpointError::Invalid {
+                what: "largest kinetic energy of the rest test (finite, >= 0 J)",
+                value: peak,
+            });
+        }
+        peak
+    } else {
+        0.0
+    };
+    Ok((resting, rest_ke_peak))
 }
 
 /// Writes `bytes` to a temporary file next to `path`, runs `before_rename` (a failure there

@@ -28,12 +28,13 @@ pub enum DensityMode {
     /// compression in a balance that the MLS estimate (a function of positions only) does
     /// not reproduce: a sessile drop that settles to 1e-10 rho g R^3 of kinetic energy with
     /// [`DensityMode::CONTINUITY_ALONE`] (the continuity equation alone) keeps 1e-2 when
-    /// re-initialised every 100 steps (docs/robustness.md, `long-run`). Skipping the
-    /// re-initialisation while no fluid particle has moved 0.02 h since the last one
-    /// ([`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion),
-    /// off by default; the continuity equation then takes the plain divergence while the
-    /// liquid rests) rests that drop at 5.5e-12 and filters moving liquid as before; a free
-    /// resting drop keeps 1.4e-10 of its surface energy with it.
+    /// re-initialised every 100 steps whatever moved (docs/robustness.md, `long-run`). So by
+    /// default the re-initialisation is skipped while the liquid rests (no fluid particle has
+    /// moved 0.02 h since the last one and the kinetic energy is at most half the largest
+    /// found; [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion),
+    /// where 0 turns the test off; the continuity equation then takes the plain divergence
+    /// while the liquid rests): that drop rests at 5.5e-12, a free resting drop keeps 1.4e-10
+    /// of its surface energy, and moving liquid is filtered as before.
     /// `reinit_every = 1` (MLS every step, the paper's estimator) with
     /// [`MlsConfig::max_condition`](sph_kernels::MlsConfig::max_condition) = 10 also keeps that
     /// drop at rest (1.2e-9), but not hydrostatic columns (and MLS every step puts the
@@ -58,12 +59,38 @@ impl Default for DensityMode {
 impl DensityMode {
     /// The continuity equation alone: [`DensityMode::Continuity`] with `reinit_every =
     /// u32::MAX`, i.e. no MLS re-initialisation within 4.29e9 steps (a sessile cohesive drop
-    /// keeps 1e-10 rho g R^3 of kinetic energy with it, against 1e-2 with the default and
-    /// 5.5e-12 with the default's re-initialisation skipped at rest,
-    /// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion);
+    /// keeps 1e-10 rho g R^3 of kinetic energy with it, against 5.5e-12 with the default,
+    /// whose re-initialisation is skipped at rest, and 1e-2 with the re-initialisation every
+    /// 100 steps whatever moved,
+    /// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion)`(0.0)`;
     /// docs/robustness.md). Moving free-surface flows need the default's filter.
     pub const CONTINUITY_ALONE: DensityMode = DensityMode::Continuity { reinit_every: u32::MAX };
 }
+
+/// The default motion fraction of
+/// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion),
+/// in h: the MLS re-initialisation is skipped while the liquid rests, i.e. while no fluid
+/// particle has moved more than 0.02 h since the last one and the kinetic energy is at most
+/// [`REST_KINETIC_FRACTION`] of the largest found so far.
+pub const DEFAULT_REINIT_MOTION: f64 = 0.02;
+
+/// The kinetic half of the rest test of
+/// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion):
+/// the liquid counts as resting only while its kinetic energy `sum m v^2 / 2` is at most this
+/// fraction of the largest found at any re-initialisation check so far (and no particle has
+/// moved the set fraction of h), i.e. only once it has slowed down. A displacement test alone
+/// cannot tell a slow start from rest (a slag block released on a wall at a viscous time step
+/// of 4e-6 s moves far less than 0.02 h in its first hundred steps), while a liquid that is
+/// speeding up is always at its largest kinetic energy. Measured (the fraction scanned on
+/// the full-tier free resting drops of `cohesion-stability`, 1e5 steps): 0.5 leaves the
+/// Akinci-type drop at 3.3e-5 of its surface energy, as without the kinetic half, where 0.1
+/// gives 1.2e-4 and 0.01 4.1e-4 (bound 1e-4): that drop rings at a few tenths of its start-up
+/// energy while its particles stay within 0.02 h, and a check that keeps re-initialising it
+/// keeps it ringing. With 0.5 (and with 0.01) the flows of the quick verification and stress
+/// tiers that start from rest (the Bingham and power-law slots, the yield-stress sweep, the
+/// dam break, Couette start-up) end bit for bit as with the test off, and the sessile and
+/// free resting drops rest (docs/robustness.md).
+pub const REST_KINETIC_FRACTION: f64 = 0.5;
 
 /// Largest Frobenius condition number of the moment matrix `M_i` for which the continuity
 /// equation uses the gradient-corrected divergence; above it the plain divergence is used.

@@ -72,9 +72,9 @@ mod wall;
 
 pub use builder::SimulationBuilder;
 pub use config::{
-    BlowUp, CONTINUITY_MAX_CONDITION, CONTINUITY_MIN_SUPPORT, ContinuityForm, DEFAULT_SKIN_OVER_H,
-    DensityMode, Limit, Limits, NegativePressure, Quarantined, Shifting, TimeScheme, TimeStep,
-    VISCOUS_SAFETY, VelocityGradient, ViscosityMean, ViscousIntegration,
+    BlowUp, CONTINUITY_MAX_CONDITION, CONTINUITY_MIN_SUPPORT, ContinuityForm, DEFAULT_REINIT_MOTION,
+    DEFAULT_SKIN_OVER_H, DensityMode, Limit, Limits, NegativePressure, Quarantined, REST_KINETIC_FRACTION,
+    Shifting, TimeScheme, TimeStep, VISCOUS_SAFETY, VelocityGradient, ViscosityMean, ViscousIntegration,
 };
 pub use energy::{Dissipation, Energy};
 pub use error::{BuildError, StepError};

@@ -114,6 +114,10 @@ pub struct Simulation<
     /// at rest (the re-initialisation skipped; the continuity equation then takes the plain
     /// divergence until the next check finds motion). Saved in checkpoints.
     pub(crate) resting: bool,
+    /// The largest fluid kinetic energy found by a re-initialisation check of
+    /// [`Params::reinit_motion`], J (J/m in 2D); the kinetic half of its rest test. Saved in
+    /// checkpoints.
+    pub(crate) rest_ke_peak: f64,
     pub(crate) drho: Vec<S::Real>,
     /// [`TimeScheme::SecondOrder`](crate::TimeScheme::SecondOrder): the previous step's
     /// continuity rate `D^n` (empty or of another length: none), and scratch for `v^{n+1/2}`.
@@ -272,6 +276,7 @@ where
             reinit_ref: Vec::new(),
             reinitialised: false,
             resting: false,
+            rest_ke_peak: 0.0,
             drho: Vec::new(),
             drho_prev: Vec::new(),
             drho_start: Vec::new(),
@@ -527,10 +532,12 @@ where
     /// Whether the liquid is at rest by the test of
     /// [`SimulationBuilder::reinit_after_motion`](crate::SimulationBuilder::reinit_after_motion):
     /// the last re-initialisation step found no fluid particle moved more than the set
-    /// fraction of h since the last MLS re-initialisation. While it is, the densities are not
-    /// re-initialised and the continuity equation takes the plain divergence; the next
-    /// re-initialisation step that finds motion (or an edit, or added particles) ends it.
-    /// Always false with the test off (the default).
+    /// fraction of h since the last MLS re-initialisation and the kinetic energy at most
+    /// [`REST_KINETIC_FRACTION`](crate::REST_KINETIC_FRACTION) of the largest found at any
+    /// check. While it is, the densities are not re-initialised and the continuity equation
+    /// takes the plain divergence; the next re-initialisation step that finds motion (or an
+    /// edit, or added particles) ends it. Always false with the test off
+    /// (`reinit_after_motion(0.0)`) or with [`DensityMode::Summation`](crate::DensityMode::Summation).
     pub fn resting(&self) -> bool {
         self.resting
     }

@@ -79,7 +79,10 @@ where
                     self.update_dynamic_walls(dt, false);
                     return;
                 }
-                if !self.moved_since_reinit() {
+                // The kinetic test runs first: it keeps the largest kinetic energy of every
+                // check, moving or not.
+                let settled = self.kinetic_settled();
+                if settled && !self.moved_since_reinit() {
                     // At rest (SimulationBuilder::reinit_after_motion): no re-initialisation,
                     // and the plain divergence until motion is found (integrate_continuity).
                     self.resting = true;
@@ -129,6 +132,35 @@ where
             self.reinit_ref.extend_from_slice(self.fluid.pos());
         }
         self.update_dynamic_walls(dt, mls);
+    }
+
+    /// The kinetic half of the rest test of [`Params::reinit_motion`]: the fluid's kinetic
+    /// energy `sum m v^2 / 2` is at most [`REST_KINETIC_FRACTION`](crate::REST_KINETIC_FRACTION)
+    /// of the largest found at any check so far (kept in `rest_ke_peak`, which this updates).
+    /// A liquid that is speeding up is at its largest, so a slow start from rest never counts
+    /// as rest; one that has settled is far below it. Motion at round-off (an rms speed below
+    /// 10 machine epsilons of the reference sound speed) counts as settled. True when the test
+    /// is off.
+    fn kinetic_settled(&mut self) -> bool {
+        if self.params.reinit_motion <= 0.0 {
+            return true;
+        }
+        let fluid = &self.fluid;
+        let (mut ke, mut mass) = (0.0f64, 0.0f64);
+        for (v, m) in fluid.vel().iter().zip(fluid.mass()) {
+            ke += 0.5 * m.to_f64() * v.length_squared().to_f64();
+            mass += m.to_f64();
+        }
+        // A non-finite energy is never settled (and is left out of the peak).
+        if !ke.is_finite() {
+            return false;
+        }
+        self.rest_ke_peak = self.rest_ke_peak.max(ke);
+        // Round-off: an rms speed below 10 machine epsilons of the sound speed is still
+        // (a liquid started in exact equilibrium only ever gains round-off, so its kinetic
+        // energy grows from zero and stays at its largest).
+        let still = 10.0 * S::Real::EPSILON.to_f64() * self.eos.reference_sound_speed().to_f64();
+        ke <= (crate::REST_KINETIC_FRACTION * self.rest_ke_peak).max(0.5 * mass * still * still)
     }
 
     /// Whether some fluid particle has moved more than [`Params::reinit_motion`] h since the

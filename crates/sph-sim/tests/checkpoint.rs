@@ -215,29 +215,30 @@ fn an_implicit_viscosity_run_restarts_to_the_solver_tolerance() {
 /// 2D f64 scene without external forces: magic, version, dimension, real width; time, steps,
 /// initial dt, fresh; five limits; n; the fluid columns (3 vectors, 3 reals); the
 /// external-force count. The re-initialisation positions' count follows, then (both columns
-/// empty) the at-rest flag.
+/// empty) the at-rest flag and the largest kinetic energy of the rest test.
 pub(crate) fn rate_count_at(n: usize) -> usize {
     let (vector, real) = (std::mem::size_of::<DVec2>(), std::mem::size_of::<f64>());
     8 + 4 + 4 + 4 + 4 * 8 + 5 * 8 + 8 + n * (3 * vector + 3 * real) + 8
 }
 
 #[test]
-fn version_1_to_3_checkpoints_are_still_read() {
-    // Version 1 had no continuity-rate column, version 2 no re-initialisation positions and
-    // version 3 no at-rest flag: rebuild each from a version 4 file of the default scheme
-    // before its first re-initialisation (both columns empty, the flag 0) by dropping those
-    // columns' counts and the flag.
+fn version_1_to_4_checkpoints_are_still_read() {
+    // Version 1 had no continuity-rate column, version 2 no re-initialisation positions,
+    // version 3 no at-rest flag and version 4 no largest kinetic energy of the rest test:
+    // rebuild each from a version 5 file of the default scheme before its first
+    // re-initialisation (both columns empty, the flag 0, no energy yet) by dropping those
+    // columns' counts, the flag and the energy.
     let sim = collapse_after(5);
-    let v4 = sim.checkpoint_bytes();
+    let v5 = sim.checkpoint_bytes();
     let rate_count_at = rate_count_at(sim.fluid().len());
-    assert_eq!(&v4[rate_count_at..rate_count_at + 24], &[0u8; 24], "both columns empty, not at rest");
-    // Version 3 keeps both counts (16 bytes), version 2 the rate column's (8), version 1
-    // neither; none has the flag.
-    for (version, counts_kept) in [(1u32, 0), (2, 8), (3, 16)] {
+    assert_eq!(&v5[rate_count_at..rate_count_at + 32], &[0u8; 32], "both columns empty, not at rest");
+    // Version 4 keeps both counts and the flag (24 bytes), version 3 both counts (16),
+    // version 2 the rate column's (8), version 1 neither.
+    for (version, kept) in [(1u32, 0), (2, 8), (3, 16), (4, 24)] {
         let mut old = [
-            &v4[..rate_count_at],
-            &v4[rate_count_at..rate_count_at + counts_kept],
-            &v4[rate_count_at + 24..v4.len() - 8],
+            &v5[..rate_count_at],
+            &v5[rate_count_at..rate_count_at + kept],
+            &v5[rate_count_at + 32..v5.len() - 8],
         ]
         .concat();
         old[8..12].copy_from_slice(&version.to_le_bytes());
@@ -273,4 +274,26 @@ fn an_at_rest_flag_other_than_0_or_1_is_refused() {
         "{err}"
     );
     assert_eq!(target.state_hash(), before, "a refused file changes nothing");
+}
+
+#[test]
+fn a_negative_or_non_finite_largest_kinetic_energy_is_refused() {
+    let sim = collapse_after(5);
+    let bytes = sim.checkpoint_bytes();
+    // The energy follows the flag.
+    let at = rate_count_at(sim.fluid().len()) + 24;
+    for bad in [-1e-3, f64::NAN, f64::INFINITY] {
+        let mut file = bytes[..bytes.len() - 8].to_vec();
+        file[at..at + 8].copy_from_slice(&bad.to_le_bytes());
+        let sum = sph_sim::core::Fnv1a::hash(&file);
+        file.extend_from_slice(&sum.to_le_bytes());
+        let mut target = collapse();
+        let before = target.state_hash();
+        let err = target.restore_checkpoint_bytes(&file).unwrap_err();
+        assert!(
+            matches!(err, CheckpointError::Invalid { what, value } if what.contains("kinetic energy") && value.to_bits() == bad.to_bits()),
+            "{bad}: {err}"
+        );
+        assert_eq!(target.state_hash(), before, "a refused file changes nothing");
+    }
 }

@@ -569,8 +569,10 @@ fn a_resting_liquid_skips_the_re_initialisation_until_it_moves() {
     // At rest nothing moves 0.02 h: only the first re-initialisation (no reference positions
     // yet) runs.
     assert_eq!(reinit_steps(&mut periodic_block(0.0, on), 20), vec![5]);
-    // With the test off (the default) every fifth step re-initialises.
-    assert_eq!(reinit_steps(&mut periodic_block(0.0, None), 20), vec![5, 10, 15, 20]);
+    // The default is that test (0.02 h).
+    assert_eq!(sph_sim::DEFAULT_REINIT_MOTION, 0.02);
+    assert_eq!(reinit_steps(&mut periodic_block(0.0, None), 20), vec![5]);
+    // With the test off every fifth step re-initialises.
     assert_eq!(reinit_steps(&mut periodic_block(0.0, Some(0.0)), 20), vec![5, 10, 15, 20]);
     // A uniform drift at 1 m/s moves every particle far more than 0.02 h = 2.3e-4 m in five
     // steps (dt ~ 1e-4 s at c0 = 10 m/s): every fifth step re-initialises.
@@ -582,58 +584,92 @@ fn a_resting_liquid_skips_the_re_initialisation_until_it_moves() {
     let _ = sim.fluid_columns_mut();
     assert!(!sim.resting(), "an edit ends the rest");
     assert_eq!(reinit_steps(&mut sim, 8), vec![15]);
-    // The moving block and the default never rest.
-    for (u, fraction) in [(1.0, on), (0.0, None)] {
+    // The moving block and the test off never rest.
+    for (u, fraction) in [(1.0, on), (0.0, Some(0.0))] {
         let mut sim = periodic_block(u, fraction);
         let _ = reinit_steps(&mut sim, 20);
         assert!(!sim.resting(), "u = {u}, fraction {fraction:?}");
     }
 }
 
-/// The resting block of [`periodic_block`] with a small compressional velocity field
-/// `u = 1e-4 sin(2 pi x / L)` m/s: its particles move about 1e-8 m in 20 steps, far below
-/// 0.02 h, but its densities change.
-fn breathing_block() -> sph_sim::Simulation<S> {
-    let mut sim = periodic_block(0.0, Some(0.02));
+/// Sets the compressional velocity field `u = amplitude sin(2 pi x / L)` m/s on `sim`, with
+/// the densities back at 1000 kg/m^3 (an edit: the next check re-initialises).
+fn breathe(sim: &mut sph_sim::Simulation<S>, amplitude: f64) {
     let length = 8.0 * crate::D;
     let cols = sim.fluid_columns_mut();
-    for (v, x) in cols.vel.iter_mut().zip(cols.pos.iter()) {
-        *v = DVec2::new(1e-4 * (2.0 * std::f64::consts::PI * x.x / length).sin(), 0.0);
+    for ((v, x), rho) in cols.vel.iter_mut().zip(cols.pos.iter()).zip(cols.density.iter_mut()) {
+        *v = DVec2::new(amplitude * (2.0 * std::f64::consts::PI * x.x / length).sin(), 0.0);
+        *rho = 1000.0;
     }
+}
+
+/// The resting block of [`periodic_block`] breathing: 5 steps with the compressional field at
+/// 0.1 m/s (the check at step 5 keeps its kinetic energy as the largest), then the field at
+/// 1e-4 m/s, whose particles move about 1e-8 m in 20 steps, far below 0.02 h, but whose
+/// densities change. The check at step 10 re-initialises (the edit); the one at step 15
+/// finds the block at rest (its kinetic energy far under half the largest). Returned after 17
+/// steps.
+fn breathing_block() -> sph_sim::Simulation<S> {
+    let mut sim = periodic_block(0.0, Some(0.02));
+    breathe(&mut sim, 0.1);
+    assert_eq!(reinit_steps(&mut sim, 5), vec![5]);
+    breathe(&mut sim, 1e-4);
+    assert_eq!(reinit_steps(&mut sim, 12), vec![10]);
     sim
 }
 
 #[test]
+fn a_slow_start_from_rest_is_not_rest() {
+    // The resting block pushed along x by a body force of 1e-3 m/s^2: in 20 steps (dt about
+    // 1e-4 s) its particles move about 2e-9 m, far below 0.02 h, but it speeds up, so its
+    // kinetic energy is always the largest found: every check re-initialises and the block
+    // never rests. Without the push it rests after its first check.
+    for (push, expected, rests) in [(1e-3, vec![5, 10, 15, 20], false), (0.0, vec![5], true)] {
+        let mut sim = periodic_block(0.0, Some(0.02));
+        let forces: Vec<DVec2> = sim.fluid().mass().iter().map(|m| DVec2::new(push * m, 0.0)).collect();
+        sim.set_external_forces(&forces).unwrap();
+        assert_eq!(reinit_steps(&mut sim, 20), expected, "push {push}");
+        assert_eq!(sim.resting(), rests, "push {push}");
+        let moved = sim.fluid().vel().iter().map(|v| v.x).fold(0.0f64, f64::max) * sim.time();
+        assert!(moved < 0.02 * 1.15 * crate::D, "moved {moved:e} m");
+    }
+}
+
+#[test]
 fn a_restart_keeps_the_at_rest_flag_and_resting_liquid_takes_the_plain_divergence() {
-    // Split at step 12, after the check at step 10 found the block at rest.
+    // Split at step 17, after the check at step 15 found the block at rest.
     let mut first = breathing_block();
-    assert_eq!(reinit_steps(&mut first, 12), vec![5]);
     assert!(first.resting());
     let bytes = first.checkpoint_bytes();
-    let mut second = breathing_block();
+    let mut second = periodic_block(0.0, Some(0.02));
     second.restore_checkpoint_bytes(&bytes).unwrap();
     assert!(second.resting(), "the flag is restored");
-    let _ = reinit_steps(&mut first, 8);
-    let _ = reinit_steps(&mut second, 8);
+    // The check at step 20 finds the block still at rest in both (the largest kinetic energy
+    // is restored too: without it the restored run would count its own as the largest).
+    assert_eq!(reinit_steps(&mut first, 8), Vec::<u64>::new());
+    assert_eq!(reinit_steps(&mut second, 8), Vec::<u64>::new());
     assert_eq!(first.state_hash(), second.state_hash(), "split and unsplit runs agree");
-    // The same bytes as a version 3 file (no flag: not at rest until the check at step 15):
-    // steps 13-15 then take the gradient-corrected divergence, so the densities differ. On
-    // the lattice the corrected divergence is the plain one over the lattice's gradient
-    // consistency (0.968), so the density changes of those steps differ by about 3 %.
-    // After the rate count (empty column), the positions' count and the 64 positions.
+    // The same bytes as a version 3 file (no flag, no largest kinetic energy: not at rest
+    // until a check finds it so): step 18 then takes the gradient-corrected divergence, so
+    // the densities differ. On the lattice the corrected divergence is the plain one over the
+    // lattice's gradient consistency (0.968), so the density changes differ by about 3 %.
+    // After the rate count (empty column), the positions' count and the 64 positions come
+    // the flag and the largest kinetic energy.
     let n = 64;
     let flag_at = crate::checkpoint::rate_count_at(n) + 16 + n * std::mem::size_of::<DVec2>();
     assert_eq!(&bytes[flag_at..flag_at + 8], &1u64.to_le_bytes(), "the flag sits after the positions");
-    let mut v3 = [&bytes[..flag_at], &bytes[flag_at + 8..bytes.len() - 8]].concat();
+    let peak = f64::from_le_bytes(bytes[flag_at + 8..flag_at + 16].try_into().unwrap());
+    assert!(peak > 0.0 && peak.is_finite(), "the largest kinetic energy follows it: {peak}");
+    let mut v3 = [&bytes[..flag_at], &bytes[flag_at + 16..bytes.len() - 8]].concat();
     v3[8..12].copy_from_slice(&3u32.to_le_bytes());
     let sum = sph_sim::core::Fnv1a::hash(&v3);
     v3.extend_from_slice(&sum.to_le_bytes());
-    let mut third = breathing_block();
+    let mut third = periodic_block(0.0, Some(0.02));
     third.restore_checkpoint_bytes(&v3).unwrap();
     assert!(!third.resting(), "a version 3 file carries no flag");
     let rho_before: Vec<f64> = third.fluid().density().to_vec();
     let _ = reinit_steps(&mut third, 1);
-    let mut fourth = breathing_block();
+    let mut fourth = periodic_block(0.0, Some(0.02));
     fourth.restore_checkpoint_bytes(&bytes).unwrap();
     let _ = reinit_steps(&mut fourth, 1);
     let (mut corrected, mut plain) = (0.0f64, 0.0f64);

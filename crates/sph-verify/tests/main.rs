@@ -51,10 +51,11 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     ("contact-angle", "angle_error_deg_akinci_theta120_R8d", 41.9),
     ("contact-angle", "angle_error_deg_akinci_theta150_R8d", 30.0),
     ("contact-angle", "angle_error_deg_akinci_theta160_R8d", 20.0),
-    // The Akinci-type drop still rings at 4.4e-3 of its surface energy after 2e4 steps (4.8e-3
-    // with the re-initialisation skipped at rest: the start-up transient, not the rest).
+    // The Akinci-type drop still rings at 4.4e-3 of its surface energy after 2e4 steps, with
+    // the re-initialisation skipped at rest (the default) or not: the start-up transient, not
+    // the rest.
     ("cohesion-stability", "resting_ke_over_surface_energy_akinci_R8d_20000_steps", 4.8e-3),
-    ("cohesion-stability", "resting_ke_over_surface_energy_akinci_R8d_20000_steps_after_motion", 5.3e-3),
+    ("cohesion-stability", "resting_ke_over_surface_energy_akinci_R8d_20000_steps_reinit_always", 4.8e-3),
     // The energy audit does not close in the default scheme (docs/verification.md, `energy`):
     // the Kondo drop at R/d = 10 loses 43.5 (viscous) and 60.3 (inviscid) times the ellipse's
     // excess surface energy beyond its dissipation, mostly to the MLS re-initialisations; the
@@ -108,16 +109,7 @@ fn every_case_passes() {
 
 /// Stress tests that miss their bound at the quick resolution, with the measured value they
 /// must not get worse than (docs/robustness.md explains each).
-const STRESS_KNOWN_MISSES: &[(&str, &str, f64)] = &[
-    // The sessile Kondo drop (R/d = 5, sigma = 1 N/m, gravity, settled 1 s) with the default
-    // MLS re-initialisation every 100 steps: each re-initialisation moves the drop's densities
-    // by 0.03-0.2 % (against the cohesive balance the continuity densities had reached), and
-    // the jolts keep it stirred: kinetic energy 1.9e-4 rho g R^3, last quarter 1.4 times the
-    // first. With the continuity equation alone (the `_no_reinit` rows) it settles to 1.3e-8,
-    // and with the re-initialisation skipped at rest (the `_after_motion` rows) to 6.3e-13.
-    ("long-run", "ke_max_over_rho_g_H3_resting_drop_R5d_20000_steps", 2.2e-4),
-    ("long-run", "ke_last_over_first_quarter_resting_drop_R5d_20000_steps", 1.55),
-];
+const STRESS_KNOWN_MISSES: &[(&str, &str, f64)] = &[];
 
 #[test]
 fn the_stress_suite_passes_at_its_quick_tier() {

@@ -11,7 +11,6 @@ use sph_sim::surface_tension::{Akinci, Kondo, SurfaceTension};
 use sph_sim::{Simulation, SimulationBuilder};
 
 use super::flow::{failure, stamp};
-use crate::stress::AFTER_MOTION;
 use crate::{CaseResult, RunOptions};
 
 pub(crate) type S = D2<f64>;
@@ -464,7 +463,7 @@ fn strong_one<T: SurfaceTension<S>>(model: T, n: usize) -> Result<(f64, f64, usi
 }
 
 /// A circular drop (sigma = 1 N/m, R/d = n) at rest for `steps` steps, with the
-/// re-initialisation skipped at rest by the motion fraction `motion` (0: the default): the
+/// re-initialisation skipped at rest by the motion fraction `motion` (0: never skipped): the
 /// largest kinetic energy over the second half, over the surface energy `2 pi R sigma` (J/m
 /// in 2D).
 fn resting_one<T: SurfaceTension<S>>(
@@ -499,8 +498,9 @@ const RESTING_KE_BOUND: f64 = 1e-4;
 /// smallest pair distance stays above 0.5 d and under 1 % of the particles have a neighbour
 /// closer than 0.8 d (no pairing); a resting drop's kinetic energy stays below 1e-4 of its
 /// surface energy over the second half of 1e5 steps (below 2e-3 over the second half of 2e4
-/// steps at the quick resolution, R/d < 10), with the default scheme and (the `_after_motion`
-/// rows) with the re-initialisation skipped at rest.
+/// steps at the quick resolution, R/d < 10), with the default scheme (its re-initialisation
+/// skipped while the drop rests) and (the `_reinit_always` rows) with the re-initialisation
+/// every 100 steps whatever moved (`reinit_after_motion(0.0)`).
 pub(crate) fn stability(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(10).clamp(5, 40);
     // The quick tier checks that the start-up transient has decayed by 2e4 steps.
@@ -531,7 +531,7 @@ pub(crate) fn stability(opts: &RunOptions) -> Vec<CaseResult> {
             }
             Err(e) => out.extend(failure(CASE_STABILITY, &format!("{} strong cohesion", model.name()), &*e)),
         }
-        for (motion, suffix) in [(0.0, ""), (AFTER_MOTION, "_after_motion")] {
+        for (motion, suffix) in [(sph_sim::DEFAULT_REINIT_MOTION, ""), (0.0, "_reinit_always")] {
             let rest =
                 (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| resting_one(m, n, steps, motion)) })(
                 );

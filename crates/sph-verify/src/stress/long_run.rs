@@ -42,13 +42,9 @@ const TANK_SETTLE: f64 = 50.0;
 /// round-off means is noise, not heating.
 const HEATING_FLOOR: f64 = 1e-20;
 
-/// Motion fraction of the `_after_motion` drop rows
-/// ([`sph_sim::SimulationBuilder::reinit_after_motion`]), in h; also those of
-/// `cohesion-stability`.
-pub(crate) const AFTER_MOTION: f64 = 0.02;
-
 /// The density schemes each scene runs with, and the suffix of their metrics: the default
-/// (continuity with MLS re-initialisation every 100 steps) and the continuity equation alone.
+/// (continuity with MLS re-initialisation every 100 steps, skipped while the liquid rests,
+/// [`sph_sim::SimulationBuilder::reinit_after_motion`]) and the continuity equation alone.
 fn schemes() -> [(&'static str, DensityMode); 2] {
     [("", DensityMode::default()), ("_no_reinit", DensityMode::CONTINUITY_ALONE)]
 }
@@ -143,19 +139,29 @@ fn settle_and_watch<T: SurfaceTension<S>>(
 }
 
 /// The resting drop (the `contact-angle` scene at 90 degrees, R/d = `m`, Kondo, gravity) with
-/// `mode` and the motion fraction `motion` of `reinit_after_motion`, settled and watched.
-fn resting_drop(m: usize, steps: u64, mode: DensityMode, motion: f64) -> Result<(Window, u64), Error> {
-    let mut sim = surface::cap_scene(m, 90.0)?
+/// `mode` and the motion fraction `motion` of `reinit_after_motion` (`None`: the default),
+/// settled and watched.
+fn resting_drop(
+    m: usize,
+    steps: u64,
+    mode: DensityMode,
+    motion: Option<f64>,
+) -> Result<(Window, u64), Error> {
+    let mut builder = surface::cap_scene(m, 90.0)?
         .gravity(DVec2::new(0.0, -hydrostatic::G))
         .surface_tension(Kondo::new(surface::SIGMA)?)
-        .density_mode(mode)
-        .reinit_after_motion(motion)
-        .build()?;
+        .density_mode(mode);
+    if let Some(motion) = motion {
+        builder = builder.reinit_after_motion(motion);
+    }
+    let mut sim = builder.build()?;
     settle_and_watch(&mut sim, DROP_SETTLE, surface::CAP_R, steps)
 }
 
 /// The three results of one window, and the settling's largest kinetic energy (reported).
-fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
+/// With `bounded` false every row is reported (`..._reported`, no bound).
+fn results(scene: &str, w: &Window, steps: u64, bounded: bool) -> Vec<CaseResult> {
+    let (tail, bound) = if bounded { ("", 1.0) } else { ("_reported", f64::INFINITY) };
     // Reported: the value is the figure, with no bound.
     let settling = CaseResult::new(
         CASE,
@@ -164,10 +170,25 @@ fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
         f64::INFINITY,
     );
     vec![
-        CaseResult::new(CASE, &format!("ke_max_over_rho_g_H3_{scene}_{steps}_steps"), w.ke_max, KE_BOUND),
-        CaseResult::new(CASE, &format!("centroid_drift_over_d_{scene}_{steps}_steps"), w.drift, DRIFT_BOUND),
+        CaseResult::new(
+            CASE,
+            &format!("ke_max_over_rho_g_H3_{scene}_{steps}_steps{tail}"),
+            w.ke_max,
+            KE_BOUND * bound,
+        ),
+        CaseResult::new(
+            CASE,
+            &format!("centroid_drift_over_d_{scene}_{steps}_steps{tail}"),
+            w.drift,
+            DRIFT_BOUND * bound,
+        ),
         // The kinetic energy of the last quarter may not exceed that of the first: no heating.
-        CaseResult::new(CASE, &format!("ke_last_over_first_quarter_{scene}_{steps}_steps"), w.heating, 1.0),
+        CaseResult::new(
+            CASE,
+            &format!("ke_last_over_first_quarter_{scene}_{steps}_steps{tail}"),
+            w.heating,
+            bound,
+        ),
         settling,
     ]
 }
@@ -183,9 +204,9 @@ fn results(scene: &str, w: &Window, steps: u64) -> Vec<CaseResult> {
 /// depth (H the depth or the drop radius), the fluid centroid moves less than 0.1 d, and the
 /// kinetic energy of the last quarter is not above that of the first (no slow heating; means
 /// below [`HEATING_FLOOR`] count as the floor). The largest kinetic energy while settling is
-/// reported beside them. The drop runs a third time with the default's re-initialisation
-/// skipped while no particle has moved 0.02 h since the last one (metrics
-/// `..._after_motion_...`).
+/// reported beside them. The drop runs a third time with the re-initialisation every 100
+/// steps whatever moved (`reinit_after_motion(0.0)`, the default until the rest test became
+/// one; metrics `..._reinit_always_..._reported`, reported: that schedule stirs the drop).
 pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(20).clamp(6, 100);
     // The quick tier (resolution below the default) runs 2e4 steps unless told otherwise.
@@ -195,31 +216,33 @@ pub(crate) fn long_run(opts: &RunOptions) -> Vec<CaseResult> {
     let (mut particles, mut total_steps) = (0, 0);
     let m = (n / 2).max(4);
     // One scene's rows (or its failure), and its particles and steps into the totals.
-    let mut record = |scene: String, label: String, run: Result<(Window, u64), Error>| match run {
-        Ok((w, s)) => {
-            out.extend(results(&scene, &w, steps));
-            particles = usize::max(particles, w.particles);
-            total_steps += s;
-        }
-        Err(e) => out.extend(failure(CASE, &label, &*e)),
-    };
+    let mut record =
+        |scene: String, label: String, bounded: bool, run: Result<(Window, u64), Error>| match run {
+            Ok((w, s)) => {
+                out.extend(results(&scene, &w, steps, bounded));
+                particles = usize::max(particles, w.particles);
+                total_steps += s;
+            }
+            Err(e) => out.extend(failure(CASE, &label, &*e)),
+        };
     for (suffix, mode) in schemes() {
         let tank = (|| -> Result<(Window, u64), Error> {
             let (builder, _) = hydrostatic::column::<S>(n, hydrostatic::WIDTH_2D)?;
             let mut sim = builder.density_mode(mode).build()?;
             settle_and_watch(&mut sim, TANK_SETTLE, hydrostatic::DEPTH, steps)
         })();
-        record(format!("tank_n{n}{suffix}"), format!("tank{suffix}"), tank);
+        record(format!("tank_n{n}{suffix}"), format!("tank{suffix}"), true, tank);
         record(
             format!("resting_drop_R{m}d{suffix}"),
             format!("resting drop{suffix}"),
-            resting_drop(m, steps, mode, 0.0),
+            true,
+            resting_drop(m, steps, mode, None),
         );
     }
-    // The drop again with the default's re-initialisation skipped while no particle has moved
-    // 0.02 h since the last one (`reinit_after_motion`, off by default).
-    let after_motion = resting_drop(m, steps, DensityMode::default(), AFTER_MOTION);
-    record(format!("resting_drop_R{m}d_after_motion"), "resting drop after motion".into(), after_motion);
+    // The drop again with the re-initialisation every 100 steps whatever moved (the rest test
+    // off), reported.
+    let always = resting_drop(m, steps, DensityMode::default(), Some(0.0));
+    record(format!("resting_drop_R{m}d_reinit_always"), "resting drop reinit always".into(), false, always);
     stamp(out, particles, total_steps)
 }
 
@@ -233,8 +256,15 @@ mod tests {
             "x",
             &super::Window { ke_max: 0.0, drift: 0.0, heating: f64::NAN, settling_ke_max: 0.0, particles: 1 },
             10,
+            true,
         );
         assert!(r[0].passed && r[1].passed && !r[2].passed && r[3].passed);
+        // Reported rows: no bound, whatever the figure; the names say so.
+        let w = super::Window { ke_max: 1.0, drift: 5.0, heating: 2.0, settling_ke_max: 1.0, particles: 1 };
+        let r = super::results("x", &w, 10, false);
+        assert!(r.iter().all(|r| r.passed && r.metric.ends_with("_reported")), "{r:?}");
+        let bounded = super::results("x", &w, 10, true);
+        assert!(bounded[..3].iter().all(|r| !r.passed), "the same figures miss every bound");
     }
 
     #[test]

@@ -4,7 +4,6 @@
 mod determinism;
 mod isolated;
 mod long_run;
-pub(crate) use long_run::AFTER_MOTION;
 mod penetration;
 mod sensitivity;
 
