@@ -22,10 +22,6 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // The plug edge (gdot = 0.01 tau_B / eta_B, eta0 = 1e4 eta_B) sits 1.5 d inside
     // tau_B / G at every resolution: the shear-rate stencil spreads the yield surface.
     ("bingham-poiseuille", "plug_half_width_error_over_d_n8_r10000_implicit", 1.65),
-    // The relaxed Kondo drop at R/d = 10 holds 214 Pa against sigma/R = 177 Pa (virial
-    // pressure over 0.15-0.3 s; 174 Pa over 0.05-0.1 s, before a late rearrangement): the
-    // arrangement's residual stress, which its film shows too (docs/verification.md).
-    ("laplace", "pressure_jump_rel_error_kondo_R10d", 0.23),
     // The Akinci-type model's calibration (cohesion energy only) leaves its surface tension
     // about 3x too strong at R/d = 10 (virial pressure 524 Pa: 1.96).
     ("laplace", "pressure_jump_rel_error_akinci_R10d", 2.15),
@@ -37,14 +33,16 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // state: no swing back through zero at R/d = 10 (infinite: no period to measure).
     ("oscillating-drop", "period_rel_error_kondo_R10d", f64::INFINITY),
     ("oscillating-drop", "period_rel_error_akinci_R10d", f64::INFINITY),
-    // Static angles at R/d = 8 from a square start: 104, 120, 130, 162, 180 deg (Kondo) and 119,
+    // Static angles at R/d = 8 from a square start: 117, 122, 130, 166, 180 deg (Kondo) and 120,
     // 128, 158, 180, 180 deg (Akinci) for 60, 90, 120, 150, 160 requested; contact lines pin.
     // The pinned angles move by a few degrees with round-off (the continuity sweep's reordered
-    // products moved Akinci's 120 deg case from 153 to 158 deg).
-    ("contact-angle", "angle_error_deg_kondo_theta60_R8d", 48.6),
-    ("contact-angle", "angle_error_deg_kondo_theta90_R8d", 32.9),
+    // products moved Akinci's 120 deg case from 153 to 158 deg) and with the density schedule
+    // (skipping the re-initialisation at rest, the default since, moved Kondo's 60 deg case
+    // from 104 to 117 deg and its 150 deg case from 162 to 166 deg).
+    ("contact-angle", "angle_error_deg_kondo_theta60_R8d", 61.5),
+    ("contact-angle", "angle_error_deg_kondo_theta90_R8d", 34.0),
     ("contact-angle", "angle_error_deg_kondo_theta120_R8d", 11.0),
-    ("contact-angle", "angle_error_deg_kondo_theta150_R8d", 13.8),
+    ("contact-angle", "angle_error_deg_kondo_theta150_R8d", 17.5),
     ("contact-angle", "angle_error_deg_kondo_theta160_R8d", 20.0),
     ("contact-angle", "angle_error_deg_akinci_theta60_R8d", 66.0),
     ("contact-angle", "angle_error_deg_akinci_theta90_R8d", 42.0),
