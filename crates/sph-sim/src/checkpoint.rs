@@ -11,7 +11,8 @@
 //! found (format version 5), and every wall's columns. Version 1 to 4 files, without those
 //! columns, are still read (without positions, the next re-initialisation runs whatever
 //! moved; without the flag, the liquid is not at rest until the next check finds it so;
-//! without the largest kinetic energy, the largest is counted from the restart on). To restart, build the same scene again with the same
+//! without the largest kinetic energy, the largest is counted from the restart on). To
+//! restart, build the same scene again with the same
 //! [`SimulationBuilder`](crate::SimulationBuilder) settings (the settings, the kernel, the
 //! rheology and the surface-tension model are code, not data), then call
 //! [`Simulation::restore_checkpoint`]: the run continues bit for bit as if it had not stopped
@@ -346,6 +347,7 @@ struct Parsed<'a> {
     reference: &'a [u8],
     /// The at-rest flag (false before version 4).
     resting: bool,
+    /// The largest kinetic energy of the rest test, J (J/m in 2D; 0 before version 5).
     rest_ke_peak: f64,
     walls: Vec<Vec<&'a [u8]>>,
 }

@@ -254,6 +254,16 @@ fn version_1_to_4_checkpoints_are_still_read() {
     }
 }
 
+/// `bytes` (a checkpoint) with the 8 bytes at `at` replaced by `word` and the checksum made
+/// to match, so that the parser behind the checksum sees the change.
+fn with_word(bytes: &[u8], at: usize, word: [u8; 8]) -> Vec<u8> {
+    let mut file = bytes[..bytes.len() - 8].to_vec();
+    file[at..at + 8].copy_from_slice(&word);
+    let sum = sph_sim::core::Fnv1a::hash(&file);
+    file.extend_from_slice(&sum.to_le_bytes());
+    file
+}
+
 #[test]
 fn an_at_rest_flag_other_than_0_or_1_is_refused() {
     let sim = collapse_after(5);
@@ -262,10 +272,7 @@ fn an_at_rest_flag_other_than_0_or_1_is_refused() {
     // re-initialisation) comes the flag.
     let flag_at = rate_count_at(sim.fluid().len()) + 16;
     assert_eq!(&bytes[flag_at..flag_at + 8], &[0u8; 8], "not at rest");
-    let mut bad = bytes[..bytes.len() - 8].to_vec();
-    bad[flag_at..flag_at + 8].copy_from_slice(&2u64.to_le_bytes());
-    let sum = sph_sim::core::Fnv1a::hash(&bad);
-    bad.extend_from_slice(&sum.to_le_bytes());
+    let bad = with_word(&bytes, flag_at, 2u64.to_le_bytes());
     let mut target = collapse();
     let before = target.state_hash();
     let err = target.restore_checkpoint_bytes(&bad).unwrap_err();
@@ -283,10 +290,7 @@ fn a_negative_or_non_finite_largest_kinetic_energy_is_refused() {
     // The energy follows the flag.
     let at = rate_count_at(sim.fluid().len()) + 24;
     for bad in [-1e-3, f64::NAN, f64::INFINITY] {
-        let mut file = bytes[..bytes.len() - 8].to_vec();
-        file[at..at + 8].copy_from_slice(&bad.to_le_bytes());
-        let sum = sph_sim::core::Fnv1a::hash(&file);
-        file.extend_from_slice(&sum.to_le_bytes());
+        let file = with_word(&bytes, at, bad.to_le_bytes());
         let mut target = collapse();
         let before = target.state_hash();
         let err = target.restore_checkpoint_bytes(&file).unwrap_err();
