@@ -328,8 +328,9 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
     ///
     /// What the default changes (measured at the quick tier against the test off): liquid
     /// that comes to rest runs on the continuity equation alone. The hydrostatic columns'
-    /// spurious speeds fall (2D 2.4e-6 -> 1.3e-6 sqrt(gH), 3D 3.2e-6 -> 1.5e-7), the Laplace
-    /// jump at R/d = 10 comes closer (+20.7 % -> +4.4 %), and the Kondo contact angles, pinned
+    /// spurious speeds fall (2D 2.4e-6 -> 1.3e-6 sqrt(gH), 3D 3.2e-6 -> 3.3e-7), the Laplace
+    /// jump at R/d = 10 comes closer (+20.7 % -> +4.4 %) but at R/d = 20 moves further off
+    /// (-10.9 % -> -23.0 %, full tier), and the Kondo contact angles, pinned
     /// either way, move (60 deg: error 44 -> 57 deg; 150 deg: 12.5 -> 16.3 deg). Creeping
     /// liquid is re-initialised once per `fraction` h of travel.
     pub fn reinit_after_motion(mut self, fraction: f64) -> Self {
