@@ -5,6 +5,7 @@ mod energy;
 pub(crate) mod flow;
 pub(crate) mod hydrostatic;
 mod kernels;
+mod kolmogorov;
 mod mls;
 mod momentum;
 mod neighbors;
@@ -59,6 +60,12 @@ pub(crate) const ALL: &[Case] = &[
         description: "B.6: periodic Taylor-Green vortex at Re = 100, fitted decay rate within 5 % of -8 pi^2 nu/L^2",
         run: taylor_green::run,
         quick: Some(20),
+    },
+    Case {
+        name: "kolmogorov",
+        description: "periodic Kolmogorov flow start-up under tau0 = 1 Pa, within 2 % of u0 of the analytic A(t); reported: does it flow under 100 Pa - 10 kPa of background pressure, and with the Kondo cohesion?",
+        run: kolmogorov::run,
+        quick: Some(16),
     },
     Case {
         name: "hydrostatic",
