@@ -16,8 +16,10 @@
 //! The cases: the kernel and operator checks of §B.1 (no time stepping), and the flow cases
 //! of the WCSPH solver: `poiseuille`, `couette` (§B.3), `taylor-green` (§B.6), `hydrostatic`
 //! and `hydrostatic-3d` (§B.2), `dam-break` against Martin & Moyce 1952 (§B.7) and
-//! `momentum` (§B.10). Each case is a plain function, so the tests run the quick tier with the
-//! same code as the binary.
+//! `momentum` (§B.10); `kolmogorov`, the viscous start-up of a periodic Kolmogorov flow, with
+//! reported rows that show whether a particle arrangement under pressure or cohesion flows
+//! under a small shear stress. Each case is a plain function, so the tests run the quick
+//! tier with the same code as the binary.
 //!
 //! Also: the stress tests of §C (`sph-verify stress`), the throughput bench of the peers'
 //! scene ([`throughput`], `sph-verify throughput`), and run time against error
