@@ -101,6 +101,15 @@ fn drive<T: SurfaceTension<S>>(sim: &mut Sim<T>, t_end: f64) -> Result<Vec<(f64,
     Ok(samples)
 }
 
+/// Drives the plain box (no cohesion) with background pressure `background` (Pa) to `t_end`
+/// (s); adds its steps to `steps`.
+fn plain(n: usize, background: f64, t_end: f64, steps: &mut u64) -> Result<Vec<(f64, f64)>, Error> {
+    let mut sim = scene(n, background)?.build()?;
+    let samples = drive(&mut sim, t_end)?;
+    *steps += sim.steps();
+    Ok(samples)
+}
+
 /// Mean amplitude over the last quarter of the samples, over `u0`.
 fn last_quarter(samples: &[(f64, f64)]) -> f64 {
     let q = &samples[samples.len() * 3 / 4..];
@@ -122,12 +131,7 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     let (mut steps, mut particles) = (0u64, n * n);
     let mut out = Vec::new();
     // The bounded start-up.
-    let plain = scene(n, 0.0).and_then(|b| Ok(b.build()?)).and_then(|mut sim| {
-        let samples = drive(&mut sim, 3.0 * tv)?;
-        steps += sim.steps();
-        Ok(samples)
-    });
-    match plain {
+    match plain(n, 0.0, 3.0 * tv, &mut steps) {
         Ok(samples) => {
             let e = samples.iter().map(|(t, a)| (a - u0 * (1.0 - (-t / tv).exp())).abs()).fold(0.0, f64::max)
                 / u0;
@@ -142,12 +146,7 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     // run at the default resolution only (the full tier).
     let backgrounds: &[f64] = if opts.resolution.is_none() { &BACKGROUNDS } else { &[] };
     for &pb in backgrounds {
-        let res = scene(n, pb).and_then(|b| Ok(b.build()?)).and_then(|mut sim| {
-            let samples = drive(&mut sim, 10.0 * tv)?;
-            steps += sim.steps();
-            Ok(samples)
-        });
-        match res {
+        match plain(n, pb, 10.0 * tv, &mut steps) {
             Ok(samples) => out.push(CaseResult::reported(
                 CASE,
                 &format!("amplitude_over_u0_background_{pb}Pa_n{n}_reported"),
