@@ -20,7 +20,7 @@ use sph_sim::glam::DVec2;
 use sph_sim::surface_tension::{Kondo, SurfaceTension};
 
 use super::flow::{failure, stamp};
-use super::surface::Sim;
+use super::surface::{SIGMA, Sim};
 use crate::{CaseResult, RunOptions};
 
 type S = D2<f64>;
@@ -35,8 +35,6 @@ const SOUND: f64 = 20.0;
 const ETA: f64 = 0.1;
 /// Steady shear stress amplitude tau0 = f0 / k, Pa.
 const TAU0: f64 = 1.0;
-/// Surface tension of the Kondo row, N/m (that of the drop cases).
-const SIGMA: f64 = 1.0;
 /// Background pressures of the reported plain rows, Pa.
 const BACKGROUNDS: [f64; 3] = [100.0, 1000.0, 10_000.0];
 /// The bounded row's tolerance on `max_t |A(t) - A_exact(t)| / u0`.
