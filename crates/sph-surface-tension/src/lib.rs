@@ -165,7 +165,9 @@ impl<'a, S: Space> SurfaceContext<'a, S> {
 ///
 /// A solver calls [`calibrate`](Self::calibrate) once when it knows the particle spacing, cut-off
 /// and rest density, then [`accelerate`](Self::accelerate) every time it evaluates forces, and
-/// adds [`limits`](Self::limits) to its time-step control. Implementing a model is one `impl`.
+/// adds [`limits`](Self::limits) to its time-step control. Implementing a model is one `impl`;
+/// the workspace's `examples/custom_surface_tension.rs` writes a 2D line tension along the
+/// free-surface particles this way and measures its Laplace pressure.
 pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
     /// False for [`NoSurfaceTension`]: a solver then skips the sweep and its limits.
     const ACTIVE: bool = true;
