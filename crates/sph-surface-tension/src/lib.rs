@@ -11,6 +11,22 @@
 //!   calibrated from sigma by the same lattice-energy argument, for comparison.
 //! - [`NoSurfaceTension`]: nothing; a solver skips the sweep entirely.
 //!
+//! ## How accurate the pairwise models are
+//!
+//! Measured in docs/verification.md (2D, h/d = 1.15, Wendland C4, the default density scheme):
+//! the Kondo potential's Laplace jump is +4.4 % / -23 % / -48 % off `sigma / R` at R/d = 10 /
+//! 20 / 40 and 22 % off `2 sigma / R` in 3D at R/d = 10; its mode-2 drop at R/d = 20 does not
+//! oscillate, and its contact lines pin (15-47 deg off the requested angle). The Akinci-type
+//! model is further off. Both are elastoplastic solids at these resolutions, not liquids: a
+//! pairwise cohesion has to be balanced in the bulk by a pressure of order `sigma / d`, and a
+//! particle arrangement under such a pressure holds shear stresses far above the capillary
+//! `sigma / R` (the `kolmogorov` verification case measures this). The workspace's
+//! `examples/custom_surface_tension.rs` is the positive control: a force on the surface
+//! particles only gives the Laplace jump within 1.1 % and Rayleigh's period within 0.7 % in
+//! the same scheme, but is not yet robust enough to be a model here. So Kondo's capillary
+//! pressure is good to about 5 % where drops are about ten spacings in radius; at finer
+//! resolution read the pairwise cohesions as qualitative.
+//!
 //! How a liquid wets each wall is a property of the wall
 //! ([`Wetting`], set with `WallSet::with_wetting`); each model maps it
 //! to its fluid-wall coefficient.
