@@ -24,8 +24,8 @@
 //! `examples/custom_surface_tension.rs` is the positive control: a force on the surface
 //! particles only gives the Laplace jump within 1.1 % and Rayleigh's period within 0.7 % in
 //! the same scheme, but is not yet robust enough to be a model here. So Kondo's capillary
-//! pressure is good to about 5 % where drops are about ten spacings in radius; at finer
-//! resolution read the pairwise cohesions as qualitative.
+//! pressure is within 5 % only for 2D drops about ten spacings in radius (22 % in 3D); read
+//! the pairwise cohesions as qualitative elsewhere.
 //!
 //! How a liquid wets each wall is a property of the wall
 //! ([`Wetting`], set with `WallSet::with_wetting`); each model maps it
