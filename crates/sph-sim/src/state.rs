@@ -425,7 +425,8 @@ where
             &walls,
             &self.params.periodic,
             self.params.par,
-        );
+        )
+        .with_velocities(fl.vel());
         f(&mut self.surface, &self.kernel, &ctx)
     }
 
@@ -521,7 +522,8 @@ where
                 &walls,
                 &self.params.periodic,
                 self.params.par,
-            );
+            )
+            .with_velocities(&*cols.vel);
             self.surface.accelerate(&self.kernel, &ctx, cols.acc);
         }
     }

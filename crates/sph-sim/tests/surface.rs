@@ -304,3 +304,56 @@ fn an_f32_resting_drop_comes_to_rest() {
     let surface = 2.0 * std::f64::consts::PI * 10.0 * d;
     assert!(ke / surface < 1e-4, "kinetic energy {:e} of the surface energy", ke / surface);
 }
+
+/// A model that applies no force and records the velocities the solver hands it.
+#[derive(Debug, Default)]
+struct VelocityProbe {
+    seen: Option<Vec<DVec2>>,
+}
+
+impl sph_sim::surface_tension::SurfaceTension<S> for VelocityProbe {
+    fn name(&self) -> &'static str {
+        "velocity-probe"
+    }
+    fn sigma(&self) -> f64 {
+        0.0
+    }
+    fn calibrate(
+        &mut self,
+        _lattice: &sph_sim::surface_tension::Calibration,
+    ) -> Result<(), sph_sim::surface_tension::SurfaceTensionError> {
+        Ok(())
+    }
+    fn accelerate<K: sph_sim::kernels::Kernel<S>>(
+        &mut self,
+        _kernel: &K,
+        ctx: &sph_sim::surface_tension::SurfaceContext<'_, S>,
+        _acc: &mut [DVec2],
+    ) {
+        self.seen = ctx.vel.map(<[DVec2]>::to_vec);
+    }
+    fn limits(&self) -> sph_sim::surface_tension::SurfaceLimits {
+        sph_sim::surface_tension::SurfaceLimits::NONE
+    }
+}
+
+#[test]
+fn a_surface_model_sees_the_fluid_velocities() {
+    // A drop translating uniformly in zero gravity feels no force: at every evaluation the
+    // model must be handed each particle's velocity, (0.3, -0.1) m/s, exactly.
+    let d = 5e-4;
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .sound_speed(20.0)
+        .fluid_positions(&drop_positions(d))
+        .surface_tension(VelocityProbe::default())
+        .build()
+        .unwrap();
+    let u = DVec2::new(0.3, -0.1);
+    sim.fluid_columns_mut().vel.fill(u);
+    for _ in 0..3 {
+        sim.step().unwrap();
+        let seen = sim.surface_tension().seen.as_ref().expect("the solver passes velocities");
+        assert_eq!(seen.len(), sim.fluid().len());
+        assert!(seen.iter().all(|v| *v == u), "a velocity other than {u}");
+    }
+}

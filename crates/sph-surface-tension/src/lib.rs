@@ -160,6 +160,10 @@ pub struct SurfaceContext<'a, S: Space> {
     pub periodic: &'a Periodicity<S>,
     /// How sweeps run.
     pub par: Par,
+    /// Fluid velocities, m/s, for models with dissipative (velocity-dependent) forces: set by
+    /// [`with_velocities`](Self::with_velocities); the `sph-sim` solver sets them in every
+    /// evaluation. `None` where the caller has none.
+    pub vel: Option<&'a [S::Vector]>,
 }
 
 impl<'a, S: Space> SurfaceContext<'a, S> {
@@ -173,7 +177,13 @@ impl<'a, S: Space> SurfaceContext<'a, S> {
         periodic: &'a Periodicity<S>,
         par: Par,
     ) -> Self {
-        Self { pos, mass, density, neighbors, walls, periodic, par }
+        Self { pos, mass, density, neighbors, walls, periodic, par, vel: None }
+    }
+
+    /// The context with the fluid velocities `vel` (m/s, one per fluid particle).
+    pub fn with_velocities(mut self, vel: &'a [S::Vector]) -> Self {
+        self.vel = Some(vel);
+        self
     }
 }
 
