@@ -1,11 +1,13 @@
 //! A surface-tension model that is not in the crate, in one `impl SurfaceTension`: a constant
-//! line tension `sigma` along the chain of free-surface particles (2D), run on the Laplace drop
-//! of physics.md §B.8(a) and, with `--oscillate`, on a mode-2 drop oscillation (§B.8(b)).
+//! line tension `sigma` along the chain of free-surface particles, with a surface viscosity
+//! along the chain (2D), run on the Laplace drop of physics.md §B.8(a) and, with `--oscillate`,
+//! on the mode-2 drop of the `oscillating-drop` case (§B.8(b)).
 //!
 //! ```sh
 //! cargo run --release --example custom_surface_tension                 # Laplace, R/d = 10, ~15 s
 //! cargo run --release --example custom_surface_tension -- --resolution 20
-//! cargo run --release --example custom_surface_tension -- --oscillate  # mode-2 period
+//! cargo run --release --example custom_surface_tension -- --oscillate  # mode-2 period, ~5 s
+//! cargo run --release --example custom_surface_tension -- --oscillate --resolution 20 --damping 0
 //! ```
 //!
 //! **The model.** Each step, a fluid particle is a surface particle when its colour gradient
@@ -13,33 +15,36 @@
 //! its outward normal `n_i = -g_i / |g_i|`. Each surface particle picks its nearest surface
 //! neighbour on either side along the tangent; a pair that picks each other is an edge, and
 //! each edge pulls its two ends together with the force `sigma` (N/m in 2D, the force per unit
-//! depth). So, between changes of the chain, the model is the potential `U = sigma L` of the
-//! chain's length `L`: central, equal and opposite pair forces (momentum and angular momentum
-//! are conserved exactly), and over a closed chain the inward pull adds up to `2 sigma` across
-//! any diameter, so the interior carries `sigma / R` whatever the particle arrangement inside.
-//! There is no force between bulk particles, unlike the crate's pairwise cohesions
-//! ([`Kondo`](sph_sim::prelude::Kondo) and [`Akinci`](sph_sim::prelude::Akinci)), whose bulk
-//! tension of order sigma/d the pressure must carry.
+//! depth). So, between changes of the chain, the tension is the potential `U = sigma L` of the
+//! chain's length `L`: central, equal and opposite pair forces, and over a closed chain the
+//! inward pull adds up to `2 sigma` across any diameter, so the interior carries `sigma / R`
+//! whatever the particle arrangement inside. There is no force between bulk particles, unlike
+//! the crate's pairwise cohesions ([`Kondo`](sph_sim::prelude::Kondo) and
+//! [`Akinci`](sph_sim::prelude::Akinci)), whose bulk tension of order sigma/d the pressure must
+//! carry. The surface viscosity (`LineTension::damp`, ratio `--damping`, default 3) damps the
+//! chain's particle-scale modes and leaves rigid motion alone; it reads the velocities the
+//! solver hands the model (`SurfaceContext::vel`).
 //!
 //! **What it shows** (docs/verification.md, the surface-tension findings; 2D, f64, h/d = 1.15,
-//! Wendland C4, the crate's default density scheme, c = 20 m/s):
+//! Wendland C4, the crate's default density scheme, c = 20 m/s; Kondo's figures from the
+//! verification cases):
 //! - Laplace drop (L = 10 mm square, sigma = 1 N/m, nu = 1e-4, 0.3 s, interior virial pressure
-//!   over the second half): -0.7 % of sigma/R at R/d = 10 and -1.1 % at R/d = 20, where the Kondo
-//!   potential reads +4.4 % and -23.0 %.
-//! - Mode-2 oscillation (R = 10 mm, e = 0.1, nu = 1e-5) from a smooth start (the Laplace square
-//!   relaxed for 0.1 s at nu = 1e-3, then stretched to the ellipse): the period is 0.7 % short of
-//!   Rayleigh's at R/d = 20 (1.4 % at R/d = 10); the crate's cohesions freeze or ring elastically
-//!   there.
+//!   over the second half): -4.1 / -2.3 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (without
+//!   the surface viscosity -0.7 / -1.1 % and a blow-up at step 5,814); Kondo +4.4 / -23.0 /
+//!   -47.9 %.
+//! - Mode-2 drop (R = 10 mm, e = 0.1, nu = 1e-5, the ellipse cut from the lattice at rest): the
+//!   period is 0.2 % short of Rayleigh's at R/d = 20 and 1.3 % long at R/d = 10, swinging
+//!   through the circle to -0.76 / +0.66 / -0.56 / +0.53 of its starting moment at R/d = 20;
+//!   both Kondo and Akinci freeze there (no period). Without the surface viscosity the run
+//!   stops at step 481 with a particle at 0.5 rho0: the chain is 2.9 % longer than the ellipse,
+//!   the released energy agitates the surface, the surface test drops particles and the broken
+//!   chain's ends are pulled along it by an unbalanced sigma.
 //!
-//! **What it does not do** (why it is an example, not a crate model): it is 2D only (a 3D
-//! version needs a surface triangulation); it has no wall adhesion; and it is not robust. On
-//! the ellipse cut from a lattice, the `oscillating-drop` case's start (its chain is 2.9 %
-//! longer than the ellipse), the kinetic energy outgrows that excess surface energy within 80
-//! steps and the run stops at step 481 with a particle at 0.5 rho0; the Laplace square at
-//! R/d = 40 stops at step 5,814 the same way. The surface particles are neutral along the chain (a
-//! constant tension has no tangential stiffness) and the pressure near the free surface is
-//! close to zero, so nothing keeps them apart or submerges the ones a shrinking perimeter no
-//! longer needs.
+//! **What it does not do** (why it is an example, not a crate model yet): it is 2D only (a 3D
+//! version needs a surface triangulation or a network of surface pairs); it has no wall
+//! adhesion, so no contact angles; its surface test and chain are rebuilt from scratch every
+//! evaluation and have no fallback where the chain breaks; and the bending part of the surface
+//! viscosity conserves angular momentum only to `O(d^2 / R)`.
 
 use clap::Parser;
 use sph_sim::core::{D2, NeighborList, lattice};
@@ -61,13 +66,48 @@ struct LineTension {
     sigma: f64,
     /// The lattice the solver calibrated the model on (spacing, cut-off, rest density).
     lattice: Option<Calibration>,
-    /// The chain's edges `(i, j)`, rebuilt at every evaluation.
+    /// Damping ratio beta of the surface viscosity (dimensionless, >= 0; 3 here, 0 for none).
+    damping: f64,
+    /// The chain's edges `(i, j)` (`j` follows `i`), rebuilt at every evaluation.
     edges: Vec<(usize, usize)>,
 }
 
 impl LineTension {
-    fn new(sigma: f64) -> Self {
-        Self { sigma, lattice: None, edges: Vec::new() }
+    fn new(sigma: f64, damping: f64) -> Self {
+        Self { sigma, damping, lattice: None, edges: Vec::new() }
+    }
+
+    /// The surface viscosity's forces, added to `acc` (m/s^2): on every edge
+    /// `F_i = -gamma ((v_i - v_j) . e_ij) e_ij` (central: a rigid motion feels nothing), and on
+    /// every chain particle `k` between `a` and `b`, `F_k = -gamma (v_k - (v_a + v_b) / 2)`
+    /// with `-F_k / 2` on each of `a` and `b` (bending: a rigid rotation feels `O(d^2 / R)`).
+    /// Both conserve linear momentum and only dissipate. `gamma = beta sqrt(2 sigma rho0 d)`
+    /// (kg/(m s) in 2D) makes `gamma / m = beta omega_d`, with `omega_d = sqrt(2 sigma /
+    /// (rho0 d^3))` the frequency of one chain particle's normal oscillation: the
+    /// particle-scale modes are damped within a period, the drop's modes hardly at all.
+    fn damp(&self, ctx: &SurfaceContext<'_, S>, acc: &mut [DVec2]) {
+        let (Some(vel), Some(lattice)) = (ctx.vel, self.lattice) else { return };
+        if self.damping == 0.0 {
+            return;
+        }
+        let gamma = self.damping * (2.0 * self.sigma * lattice.rest_density * lattice.spacing).sqrt();
+        let n = ctx.pos.len();
+        let (mut before, mut after) = (vec![None; n], vec![None; n]);
+        for &(i, j) in &self.edges {
+            let e = ctx.periodic.displacement(ctx.pos[i], ctx.pos[j]).normalize();
+            let f = e * (-gamma * (vel[i] - vel[j]).dot(e));
+            acc[i] += f / ctx.mass[i];
+            acc[j] -= f / ctx.mass[j];
+            (after[i], before[j]) = (Some(j), Some(i));
+        }
+        for k in 0..n {
+            if let (Some(a), Some(b)) = (before[k], after[k]) {
+                let f = (vel[k] - (vel[a] + vel[b]) * 0.5) * (-gamma);
+                acc[k] += f / ctx.mass[k];
+                acc[a] -= f * 0.5 / ctx.mass[a];
+                acc[b] -= f * 0.5 / ctx.mass[b];
+            }
+        }
     }
 
     /// Outward unit normal of each surface particle, `None` for the others.
@@ -159,6 +199,7 @@ impl SurfaceTension<S> for LineTension {
             acc[i] += f / ctx.mass[i];
             acc[j] -= f / ctx.mass[j];
         }
+        self.damp(ctx, acc);
     }
     fn limits(&self) -> SurfaceLimits {
         // The capillary-wave limit; a constant tension has no pair stiffness.
@@ -197,9 +238,13 @@ struct Args {
     /// Drop radius over particle spacing, R/d (5 to 40).
     #[arg(long, default_value_t = 10)]
     resolution: usize,
-    /// Run the mode-2 oscillation from a relaxed, stretched drop instead of the Laplace drop.
+    /// Run the mode-2 oscillation (the `oscillating-drop` case's ellipse) instead of the
+    /// Laplace drop.
     #[arg(long)]
     oscillate: bool,
+    /// Damping ratio beta of the surface viscosity (>= 0; 0 switches it off).
+    #[arg(long, default_value_t = 3.0)]
+    damping: f64,
 }
 
 /// The drop simulation: the crate's defaults with the line tension as the surface model.
@@ -212,15 +257,16 @@ fn centroid(p: &[DVec2]) -> DVec2 {
     p.iter().copied().sum::<DVec2>() / p.len() as f64
 }
 
-/// A zero-gravity 2D drop of `fluid` particles at spacing `d` (m) with viscosity `eta` (Pa s).
-fn drop(d: f64, eta: f64, fluid: &[DVec2]) -> Result<Drop, BuildError> {
+/// A zero-gravity 2D drop of `fluid` particles at spacing `d` (m) with viscosity `eta` (Pa s)
+/// and the line tension's surface-viscosity ratio `damping`.
+fn drop(d: f64, eta: f64, damping: f64, fluid: &[DVec2]) -> Result<Drop, BuildError> {
     SimulationBuilder::<S>::new(d)
         .smoothing_ratio(1.15)
         .reference_density(RHO0)
         .sound_speed(20.0)
         .viscosity(eta)
         .fluid_positions(fluid)
-        .surface_tension(LineTension::new(SIGMA))
+        .surface_tension(LineTension::new(SIGMA, damping))
         .build()
 }
 
@@ -233,11 +279,11 @@ fn square(radius: f64, n: usize) -> (Vec<DVec2>, f64) {
 }
 
 /// The Laplace drop of physics.md §B.8(a): interior virial pressure against sigma / R.
-fn laplace(n: usize) -> Result<(), Box<dyn std::error::Error>> {
+fn laplace(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
     let radius = 0.01 / core::f64::consts::PI.sqrt();
     let (fluid, d) = square(radius, n);
     let h = 1.15 * d;
-    let mut sim = drop(d, 0.1, &fluid)?;
+    let mut sim = drop(d, 0.1, damping, &fluid)?;
     let (t_end, want) = (0.3, SIGMA / radius);
     println!(
         "Laplace drop: R = {:.2} mm, R/d = {n}, {} particles; sigma/R = {want:.1} Pa",
@@ -282,31 +328,40 @@ fn laplace(n: usize) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 /// The mode-2 oscillation of physics.md §B.8(b) from a smooth start.
-fn oscillate(n: usize) -> Result<(), Box<dyn std::error::Error>> {
+fn oscillate(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
     let (radius, e) = (0.01, 0.1);
-    let (fluid, d) = square(radius, n);
-    // Relax the square into a disc at a high viscosity, then stretch it to the ellipse.
-    let mut relax = drop(d, 1.0, &fluid)?;
-    relax.run_until(0.1, |_, _| core::ops::ControlFlow::Continue(()))?;
-    let c = centroid(relax.fluid().pos());
+    // The ellipse a = R (1 + e), b = R / (1 + e) cut from the lattice at R/d = n, at rest.
+    let d = radius / n as f64;
+    let (a, b) = (radius * (1.0 + e), radius / (1.0 + e));
+    let m = (a / d).ceil() as usize + 1;
+    let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
     let ellipse: Vec<DVec2> =
-        relax.fluid().pos().iter().map(|x| (*x - c) * DVec2::new(1.0 + e, 1.0 / (1.0 + e))).collect();
-    let mut sim = drop(d, 0.01, &ellipse)?;
+        block.into_iter().filter(|x| (x.x / a).powi(2) + (x.y / b).powi(2) < 1.0).collect();
+    let mut sim = drop(d, 0.01, damping, &ellipse)?;
     let period = 2.0 * core::f64::consts::PI / (6.0 * SIGMA / (RHO0 * radius.powi(3))).sqrt();
     println!("Mode-2 drop: R = 10 mm, R/d = {n}, e = {e}; Rayleigh period {:.2} ms", 1e3 * period);
     let moment = |x: &[DVec2]| {
         let c = centroid(x);
         x.iter().map(|x| (x.x - c.x).powi(2) - (x.y - c.y).powi(2)).sum::<f64>()
     };
-    let (mut t_prev, mut q_prev) = (0.0, moment(sim.fluid().pos()));
+    let q0 = moment(sim.fluid().pos());
+    let (mut t_prev, mut q_prev, mut extreme) = (0.0, q0, 0.0f64);
     let mut crossings = Vec::new();
     while sim.time() < 2.3 * period {
         sim.step()?;
         let q = moment(sim.fluid().pos());
         if q.signum() != q_prev.signum() {
             let t = t_prev + (sim.time() - t_prev) * q_prev / (q_prev - q);
-            println!("mode-2 moment crosses zero at t = {:.3} T", t / period);
+            println!(
+                "mode-2 moment crosses zero at t = {:.3} T (extreme since the last crossing: {:+.2} of the start)",
+                t / period,
+                extreme / q0
+            );
             crossings.push(t);
+            extreme = 0.0;
+        }
+        if q.abs() > extreme.abs() {
+            extreme = q;
         }
         (t_prev, q_prev) = (sim.time(), q);
     }
@@ -329,5 +384,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if !(5..=40).contains(&args.resolution) {
         return Err(format!("--resolution {} must be within 5..=40", args.resolution).into());
     }
-    if args.oscillate { oscillate(args.resolution) } else { laplace(args.resolution) }
+    if !(args.damping.is_finite() && args.damping >= 0.0) {
+        return Err(format!("--damping {} must be finite and >= 0", args.damping).into());
+    }
+    if args.oscillate {
+        oscillate(args.resolution, args.damping)
+    } else {
+        laplace(args.resolution, args.damping)
+    }
 }

@@ -22,8 +22,9 @@
 //! particle arrangement under such a pressure holds shear stresses far above the capillary
 //! `sigma / R` (the `kolmogorov` verification case measures this). The workspace's
 //! `examples/custom_surface_tension.rs` is the positive control: a force on the surface
-//! particles only gives the Laplace jump within 1.1 % and Rayleigh's period within 0.7 % in
-//! the same scheme, but is not yet robust enough to be a model here. So Kondo's capillary
+//! particles only (a 2D line tension with a surface viscosity) gives the Laplace jump within
+//! 4.1 % and Rayleigh's period within 1.3 % in the same scheme and cases, but is 2D only and
+//! has no wall adhesion, so it is not a model here yet. So Kondo's capillary
 //! pressure is within 5 % only for 2D drops about ten spacings in radius (22 % in 3D); read
 //! the pairwise cohesions as qualitative elsewhere.
 //!
@@ -193,7 +194,8 @@ impl<'a, S: Space> SurfaceContext<'a, S> {
 /// and rest density, then [`accelerate`](Self::accelerate) every time it evaluates forces, and
 /// adds [`limits`](Self::limits) to its time-step control. Implementing a model is one `impl`;
 /// the workspace's `examples/custom_surface_tension.rs` writes a 2D line tension along the
-/// free-surface particles this way and measures its Laplace pressure.
+/// free-surface particles this way (with a surface viscosity that reads
+/// [`SurfaceContext::vel`]) and measures its Laplace pressure and mode-2 period.
 pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
     /// False for [`NoSurfaceTension`]: a solver then skips the sweep and its limits.
     const ACTIVE: bool = true;
