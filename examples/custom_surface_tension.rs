@@ -29,22 +29,22 @@
 //! Wendland C4, the crate's default density scheme, c = 20 m/s; Kondo's figures from the
 //! verification cases):
 //! - Laplace drop (L = 10 mm square, sigma = 1 N/m, nu = 1e-4, 0.3 s, interior virial pressure
-//!   over the second half): -4.1 / -2.3 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (without
-//!   the surface viscosity -0.7 / -1.1 % and a blow-up at step 5,814); Kondo +4.4 / -23.0 /
-//!   -47.9 %.
+//!   over the second half): -4.1 / -2.3 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (without the
+//!   surface viscosity -0.7 / -1.1 % and a blow-up at step 5,814); Kondo +4.4 / -23.0 / -47.9 %.
 //! - Mode-2 drop (R = 10 mm, e = 0.1, nu = 1e-5, the ellipse cut from the lattice at rest): the
-//!   period is 0.2 % short of Rayleigh's at R/d = 20 and 1.3 % long at R/d = 10, swinging
-//!   through the circle to -0.76 / +0.66 / -0.56 / +0.53 of its starting moment at R/d = 20;
-//!   both Kondo and Akinci freeze there (no period). Without the surface viscosity the run
-//!   stops at step 481 with a particle at 0.5 rho0: the chain is 2.9 % longer than the ellipse,
-//!   the released energy agitates the surface, the surface test drops particles and the broken
-//!   chain's ends are pulled along it by an unbalanced sigma.
+//!   period is 0.2 % short of Rayleigh's at R/d = 20 and 1.3 % long at R/d = 10, swinging through
+//!   the circle to -0.76 / +0.66 / -0.56 / +0.53 of its starting moment at R/d = 20; both Kondo
+//!   and Akinci freeze there (no period). At R/d = 40 the run still stops early (step 659 with
+//!   beta = 3; steps 688-1,039 with beta = 6-20). Without the surface viscosity the R/d = 20 run
+//!   stops at step 481 with a particle at 0.5 rho0: the chain is 2.9 % longer than the ellipse, the released
+//!   energy agitates the surface, the surface test drops particles and the broken chain's ends
+//!   are pulled along it by an unbalanced sigma.
 //!
 //! **What it does not do** (why it is an example, not a crate model yet): it is 2D only (a 3D
 //! version needs a surface triangulation or a network of surface pairs); it has no wall
 //! adhesion, so no contact angles; its surface test and chain are rebuilt from scratch every
-//! evaluation and have no fallback where the chain breaks; and the bending part of the surface
-//! viscosity conserves angular momentum only to `O(d^2 / R)`.
+//! evaluation and have no fallback where the chain breaks (the R/d = 40 ellipse); and the
+//! bending part of the surface viscosity conserves angular momentum only to `O(d^2 / R)`.
 
 use clap::Parser;
 use sph_sim::core::{D2, NeighborList, lattice};

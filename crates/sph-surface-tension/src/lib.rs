@@ -23,10 +23,10 @@
 //! `sigma / R` (the `kolmogorov` verification case measures this). The workspace's
 //! `examples/custom_surface_tension.rs` is the positive control: a force on the surface
 //! particles only (a 2D line tension with a surface viscosity) gives the Laplace jump within
-//! 4.1 % and Rayleigh's period within 1.3 % in the same scheme and cases, but is 2D only and
-//! has no wall adhesion, so it is not a model here yet. So Kondo's capillary
-//! pressure is within 5 % only for 2D drops about ten spacings in radius (22 % in 3D); read
-//! the pairwise cohesions as qualitative elsewhere.
+//! 4.1 % and Rayleigh's period within 1.3 % at R/d = 10 and 20 in the same scheme and cases,
+//! but is 2D only, has no wall adhesion and still blows up at R/d = 40, so it is not a model
+//! here yet. So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings
+//! in radius (22 % in 3D); read the pairwise cohesions as qualitative elsewhere.
 //!
 //! How a liquid wets each wall is a property of the wall
 //! ([`Wetting`], set with `WallSet::with_wetting`); each model maps it
