@@ -51,6 +51,7 @@ use sph_sim::core::{D2, NeighborList, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::prelude::*;
 use sph_sim::surface_tension::{Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError};
+use sph_verify::cases::{DROP_ETA, drop_period, ellipse_scene};
 
 type S = D2<f64>;
 
@@ -329,16 +330,11 @@ fn laplace(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
 
 /// The mode-2 oscillation of physics.md §B.8(b) from a smooth start.
 fn oscillate(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
-    let (radius, e) = (0.01, 0.1);
-    // The ellipse a = R (1 + e), b = R / (1 + e) cut from the lattice at R/d = n, at rest.
-    let d = radius / n as f64;
-    let (a, b) = (radius * (1.0 + e), radius / (1.0 + e));
-    let m = (a / d).ceil() as usize + 1;
-    let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
-    let ellipse: Vec<DVec2> =
-        block.into_iter().filter(|x| (x.x / a).powi(2) + (x.y / b).powi(2) < 1.0).collect();
-    let mut sim = drop(d, 0.01, damping, &ellipse)?;
-    let period = 2.0 * core::f64::consts::PI / (6.0 * SIGMA / (RHO0 * radius.powi(3))).sqrt();
+    // The case's own scene: the ellipse a = R (1 + e), b = R / (1 + e) (R = 10 mm, e = 0.1) cut
+    // from the lattice at R/d = n, at rest, with the case's viscosity.
+    let e = 0.1;
+    let mut sim = ellipse_scene(n, DROP_ETA).surface_tension(LineTension::new(SIGMA, damping)).build()?;
+    let period = drop_period();
     println!("Mode-2 drop: R = 10 mm, R/d = {n}, e = {e}; Rayleigh period {:.2} ms", 1e3 * period);
     let moment = |x: &[DVec2]| {
         let c = centroid(x);

@@ -17,6 +17,11 @@ pub(crate) mod viscoplastic;
 
 use crate::Case;
 
+/// The `oscillating-drop` case's scene, for checking a surface-tension model of one's own
+/// against the same start: the lattice-cut ellipse ([`ellipse_scene`]), its viscosity
+/// ([`DROP_ETA`], Pa s) and Rayleigh's mode-2 period ([`drop_period`], s).
+pub use surface::{DROP_ETA, drop_period, ellipse_scene};
+
 /// Every case, in report order.
 pub(crate) const ALL: &[Case] = &[
     Case {

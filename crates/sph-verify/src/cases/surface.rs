@@ -223,14 +223,14 @@ fn rayleigh_period(sigma: f64, rho: f64, r: f64) -> f64 {
 }
 
 /// Rayleigh's mode-2 period of the `oscillating-drop` case's drop, s (0.0811 s).
-pub(crate) fn drop_period() -> f64 {
+pub fn drop_period() -> f64 {
     rayleigh_period(SIGMA, RHO0, DROP_R)
 }
 
 /// The `oscillating-drop` scene without its surface tension: the ellipse `a = R(1+e)`,
 /// `b = R/(1+e)` (R = 10 mm, e = 0.1) cut from a lattice at R/d = `n`, at rest, zero gravity,
 /// c = 20 m/s, viscosity `eta` (Pa s; the case's 0.01).
-pub(crate) fn ellipse_scene(n: usize, eta: f64) -> SimulationBuilder<S> {
+pub fn ellipse_scene(n: usize, eta: f64) -> SimulationBuilder<S> {
     let d = DROP_R / n as f64;
     let (a, b) = (DROP_R * (1.0 + DROP_E), DROP_R / (1.0 + DROP_E));
     let m = (a / d).ceil() as usize + 1;
@@ -249,7 +249,7 @@ pub(crate) fn drop_excess_surface_energy() -> f64 {
 }
 
 /// The `oscillating-drop` case's viscosity, Pa s.
-pub(crate) const DROP_ETA: f64 = DROP_NU * RHO0;
+pub const DROP_ETA: f64 = DROP_NU * RHO0;
 
 /// Measured mode-2 period (s) of an ellipse `a = R(1+e)`, `b = R/(1+e)` released at rest,
 /// from the zero crossings of `Q = sum (x - x_c)^2 - (y - y_c)^2` over 2.3 Rayleigh periods
