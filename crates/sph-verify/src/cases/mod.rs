@@ -19,8 +19,13 @@ use crate::Case;
 
 /// The `oscillating-drop` case's scene, for checking a surface-tension model of one's own
 /// against the same start: the lattice-cut ellipse ([`ellipse_scene`]), its viscosity
-/// ([`DROP_ETA`], Pa s) and Rayleigh's mode-2 period ([`drop_period`], s).
-pub use surface::{DROP_ETA, drop_period, ellipse_scene};
+/// ([`DROP_ETA`], Pa s) and Rayleigh's mode-2 period ([`drop_period`], s); and the
+/// `contact-angle` case's scene ([`cap_scene`], or [`cap_scene_on`] on other walls: the block
+/// on a wetting floor, radius [`CAP_R`], run for [`CAP_T`] at each of the requested
+/// [`ANGLES`]) and its measure ([`cap_angle`]).
+pub use surface::{
+    ANGLES, CAP_R, CAP_T, DROP_ETA, cap_angle, cap_scene, cap_scene_on, drop_period, ellipse_scene,
+};
 
 /// Every case, in report order.
 pub(crate) const ALL: &[Case] = &[

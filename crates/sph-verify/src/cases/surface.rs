@@ -4,7 +4,7 @@
 
 use core::ops::ControlFlow;
 
-use sph_sim::boundary::{WallSet, Wetting};
+use sph_sim::boundary::{WallSet, WallTreatment, Wetting};
 use sph_sim::core::{D2, Periodicity, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::surface_tension::{Akinci, Kondo, SurfaceTension};
@@ -333,12 +333,13 @@ pub(crate) fn oscillating_drop(opts: &RunOptions) -> Vec<CaseResult> {
 
 pub(crate) const CASE_CONTACT: &str = "contact-angle";
 /// Requested angles, degrees (physics.md §B.8(c)).
-pub(crate) const ANGLES: [f64; 5] = [60.0, 90.0, 120.0, 150.0, 160.0];
+pub const ANGLES: [f64; 5] = [60.0, 90.0, 120.0, 150.0, 160.0];
 /// Radius of the initial half-disc, m.
-pub(crate) const CAP_R: f64 = 0.005;
+pub const CAP_R: f64 = 0.005;
 const CAP_NU: f64 = 1e-4;
 const CAP_C: f64 = 20.0;
-const CAP_T: f64 = 0.15;
+/// The `contact-angle` case's run time, s.
+pub const CAP_T: f64 = 0.15;
 
 /// Measured static angle (degrees) of a half-disc of radius R (R/d = n) released on a flat
 /// no-slip wall with wetting `theta` (degrees), zero gravity, from the cap height `h_c` and the
@@ -357,7 +358,13 @@ fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<(
 /// The contact-angle scene without its surface-tension model: a block of the half-disc's area
 /// (radius [`CAP_R`], R/d = n, water density, c = 20 m/s, nu = 1e-4 m^2/s) on a dynamic-boundary
 /// floor (y < 0, 4 R either side) with wetting `theta` (degrees), zero gravity.
-pub(crate) fn cap_scene(n: usize, theta: f64) -> Result<SimulationBuilder<S>, Error> {
+pub fn cap_scene(n: usize, theta: f64) -> Result<SimulationBuilder<S>, Error> {
+    cap_scene_on(n, theta, WallTreatment::Dynamic)
+}
+
+/// [`cap_scene`] with the floor's wall treatment `treatment` (the case's is
+/// [`WallTreatment::Dynamic`]).
+pub fn cap_scene_on(n: usize, theta: f64, treatment: WallTreatment) -> Result<SimulationBuilder<S>, Error> {
     let d = CAP_R / n as f64;
     let h = RATIO * d;
     let layers = (2.0 * h / d).ceil() as usize;
@@ -372,15 +379,16 @@ pub(crate) fn cap_scene(n: usize, theta: f64) -> Result<SimulationBuilder<S>, Er
         [2 * wide, layers, 1],
         d,
     );
-    let wall = WallSet::new(floor)?
-        .with_wetting(Wetting::ContactAngle(theta))?
-        .with_treatment(sph_sim::boundary::WallTreatment::Dynamic);
+    let wall = WallSet::new(floor)?.with_wetting(Wetting::ContactAngle(theta))?.with_treatment(treatment);
     Ok(scene(d, CAP_C, CAP_NU * RHO0, &fluid).wall(wall))
 }
 
-/// `2 atan(h_c / b)`, degrees, of particles resting on the wall y = 0 (see [`contact_one`]);
-/// 180 when no particle is within d of the wall (the drop let go).
-fn cap_angle(pos: &[DVec2], d: f64) -> f64 {
+/// The static contact angle `2 atan(h_c / b)`, degrees, of particles at spacing `d` (m)
+/// resting on the wall y = 0 (exact for a circular cap): the cap height `h_c` is the top
+/// particle's centre plus d/2, the base half-width `b` half the spread of the particles
+/// within d of the wall plus d/2; 180 when no particle is within d of the wall (the drop let
+/// go).
+pub fn cap_angle(pos: &[DVec2], d: f64) -> f64 {
     let top = pos.iter().map(|x| x.y).fold(f64::MIN, f64::max) + 0.5 * d;
     let base: Vec<f64> = pos.iter().filter(|x| x.y < d).map(|x| x.x).collect();
     if base.is_empty() {
