@@ -1,13 +1,17 @@
 //! A surface-tension model that is not in the crate, in one `impl SurfaceTension`: a constant
 //! line tension `sigma` along the chain of free-surface particles, with a surface viscosity
-//! along the chain (2D), run on the Laplace drop of physics.md §B.8(a) and, with `--oscillate`,
-//! on the mode-2 drop of the `oscillating-drop` case (§B.8(b)).
+//! along the chain and a Young force where the chain meets a wall (2D), run on the Laplace
+//! drop of physics.md §B.8(a), with `--oscillate` on the mode-2 drop of the `oscillating-drop`
+//! case (§B.8(b)), and with `--contact` on the `contact-angle` case's drop on a wetting floor
+//! (§B.8(c)).
 //!
 //! ```sh
 //! cargo run --release --example custom_surface_tension                 # Laplace, R/d = 10, ~15 s
 //! cargo run --release --example custom_surface_tension -- --resolution 20
 //! cargo run --release --example custom_surface_tension -- --oscillate  # mode-2 period, ~5 s
 //! cargo run --release --example custom_surface_tension -- --oscillate --resolution 20 --damping 0
+//! cargo run --release --example custom_surface_tension -- --contact   # five angles, R/d = 10, ~2 min
+//! cargo run --release --example custom_surface_tension -- --contact --angle 150 --resolution 20
 //! ```
 //!
 //! **The model.** Each step, a fluid particle is a surface particle when its colour gradient
@@ -23,7 +27,23 @@
 //! [`Akinci`](sph_sim::prelude::Akinci)), whose bulk tension of order sigma/d the pressure must
 //! carry. The surface viscosity (`LineTension::damp`, ratio `--damping`, default 3) damps the
 //! chain's particle-scale modes and leaves rigid motion alone; it reads the velocities the
-//! solver hands the model (`SurfaceContext::vel`).
+//! solver hands the model (`SurfaceContext::vel`). An edge of the previous evaluation whose
+//! two ends both lack an edge now, and are still within 2h, is kept, so a particle the surface
+//! test drops for a step (hidden by a pair closer than 0.6 d, say) does not break the chain;
+//! the model thus keeps state by particle index (the solver must not reorder the fluid,
+//! `SimulationBuilder::sort_every` at its default 0).
+//!
+//! **At a wall** (`LineTension::contact_line`). The surface test takes the fluid's colour
+//! gradient alone and drops a particle touching a wall whose normal lies within 30 deg of the
+//! wall (the liquid's bottom row), and an edge between two particles touching a wall and
+//! running along it is no edge. A chain end touching a wall is a contact line: it feels the
+//! Young force `sigma cos(theta) t` along the wall, away from the liquid (`theta` the wall's
+//! `Wetting::ContactAngle`), the wall's hold (the normal part of the end edge's pull taken up,
+//! and a stiff spring keeping the end one spacing above the first wall row, so that it does
+//! not creep into an Adami wall), and a contact-line friction `-gamma_l (v . t) t` with
+//! `gamma_l = beta_l sqrt(2 sigma rho0 d)` (`--line-friction`, beta_l = 6). So the end feels
+//! `sigma (cos theta - cos phi)` along the wall, `phi` the angle of the end edge inside the
+//! liquid, and the line moves until Young's equation holds.
 //!
 //! **What it shows** (docs/verification.md, the surface-tension findings; 2D, f64, h/d = 1.15,
 //! Wendland C4, the crate's default density scheme, c = 20 m/s; Kondo's figures from the
@@ -38,20 +58,32 @@
 //!   beta = 3; steps 688-1,039 with beta = 6-20). Without the surface viscosity the R/d = 20 run
 //!   stops at step 481 with a particle at 0.5 rho0: the chain is 2.9 % longer than the ellipse, the released
 //!   energy agitates the surface, the surface test drops particles and the broken chain's ends
-//!   are pulled along it by an unbalanced sigma.
+//!   are pulled along it by an unbalanced sigma. Keeping the previous edges moves the R/d = 40
+//!   stop from step 659 to step 8,848, past the first zero crossing (0.261 T).
+//! - Contact angle (the case's half-disc block, R = 5 mm, released on an Adami floor, 0.15 s,
+//!   the case's cap-height measure), requested 60 / 90 / 120 / 150 / 160 deg: 64.8 / 90.9 /
+//!   120.0 / 148.5 / 157.1 deg at R/d = 20 and 60.8 / 92.2 / 121.1 / 145.4 / 152.7 deg at
+//!   R/d = 10, all within the issue's 10 deg; Kondo at R/d = 20 is 47 / 29 / 15 deg off at
+//!   60 / 90 / 120 deg and lets go of the wall at 150 and 160.
 //!
 //! **What it does not do** (why it is an example, not a crate model yet): it is 2D only (a 3D
-//! version needs a surface triangulation or a network of surface pairs); it has no wall
-//! adhesion, so no contact angles; its surface test and chain are rebuilt from scratch every
-//! evaluation and have no fallback where the chain breaks (the R/d = 40 ellipse); and the
-//! bending part of the surface viscosity conserves angular momentum only to `O(d^2 / R)`.
+//! version needs a surface triangulation or a network of surface pairs); the R/d = 40 ellipse
+//! still stops early; the contact line is fragile where it must travel far: the 60 deg drop,
+//! which spreads from the block's 90 deg, blows up at R/d = 20 with a line friction of 10
+//! (the four other angles pass, +1.1 / -0.1 / -2.9 / -4.8 deg), and without the kept edges
+//! the 60 and 150 deg drops blow up with 6 or 15 (they pass with 10); the bending part of the
+//! surface viscosity conserves angular momentum only to `O(d^2 / R)`; and the wall terms
+//! are left out of `virial_pressure_into` and `potential_energy` (the free surface only).
 
 use clap::Parser;
+use sph_sim::boundary::{WallTreatment, Wetting};
 use sph_sim::core::{D2, NeighborList, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::prelude::*;
 use sph_sim::surface_tension::{Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError};
-use sph_verify::cases::{DROP_ETA, drop_period, ellipse_scene};
+use sph_verify::cases::{
+    ANGLES, CAP_R, CAP_T, DROP_ETA, cap_angle, cap_scene_on, drop_period, ellipse_scene,
+};
 
 type S = D2<f64>;
 
@@ -59,6 +91,65 @@ type S = D2<f64>;
 const GRADIENT_GATE: f64 = 0.2;
 /// Half-angle of the cone about the outward normal that must be free of neighbours, rad.
 const CONE: f64 = core::f64::consts::FRAC_PI_4;
+
+/// Neighbours closer than this many spacings do not cover a particle in the cone test: a
+/// pair that close sits in one place (a pair at 0.2 d on a contact line otherwise hides the
+/// line's particles and breaks the chain).
+const COVER_MIN: f64 = 0.6;
+/// A particle whose nearest wall particle is closer than this many spacings touches the wall.
+const WALL_TOUCH: f64 = 1.5;
+/// `|e . n|` below which an edge between two particles touching a wall runs along it.
+const ALONG_WALL: f64 = 0.5;
+/// A particle touching a wall whose outward normal lies within this angle of the inward wall
+/// normal (rad) faces the wall, not the gas: the liquid's bottom row, not a free surface.
+const INTO_WALL: f64 = core::f64::consts::FRAC_PI_6;
+/// Stiffness of the wall's hold on a contact-line particle, sigma/d per spacing of height
+/// off its resting height d above the first wall row.
+const HOLD_STIFFNESS: f64 = 10.0;
+
+/// Where a fluid particle meets the walls.
+struct WallContact {
+    /// Unit normal out of the walls (from their colour gradient).
+    normal: DVec2,
+    /// Distance to the nearest wall particle, m.
+    distance: f64,
+    /// Cosine of the contact angle of the wall set with the most particles near it.
+    cos_theta: f64,
+    /// Height above the nearest wall particle along `normal`, m.
+    height: f64,
+}
+
+/// The walls near fluid particle `i`, `None` when none is within the kernel support.
+fn wall_contact<K: Kernel<S>>(
+    kernel: &K,
+    ctx: &SurfaceContext<'_, S>,
+    lattice: &Calibration,
+    i: usize,
+) -> Option<WallContact> {
+    let wall_volume = lattice.mass() / lattice.rest_density;
+    let (mut g_wall, mut wetting, mut most, mut distance) = (DVec2::ZERO, None, 0, f64::INFINITY);
+    let mut nearest = DVec2::ZERO;
+    for w in ctx.walls {
+        let near = w.neighbors.neighbors(i);
+        for &k in near {
+            let x = ctx.periodic.displacement(ctx.pos[i], w.pos[k as usize]);
+            g_wall += x * (kernel.grad_factor(x.length()) * wall_volume);
+            if x.length() < distance {
+                (distance, nearest) = (x.length(), x);
+            }
+        }
+        if near.len() > most {
+            (most, wetting) = (near.len(), Some(w.wetting));
+        }
+    }
+    let wetting: Wetting = wetting?;
+    (g_wall.length() > 0.0).then(|| WallContact {
+        normal: -g_wall.normalize(),
+        height: nearest.dot(-g_wall.normalize()),
+        distance,
+        cos_theta: (2.0 * wetting.young_factor() - 1.0).clamp(-1.0, 1.0),
+    })
+}
 
 /// Constant line tension along the chain of surface particles (2D).
 #[derive(Clone, Debug)]
@@ -69,13 +160,19 @@ struct LineTension {
     lattice: Option<Calibration>,
     /// Damping ratio beta of the surface viscosity (dimensionless, >= 0; 3 here, 0 for none).
     damping: f64,
+    /// Damping ratio of the contact line's friction along the wall (dimensionless, >= 0; 6
+    /// here).
+    line_friction: f64,
     /// The chain's edges `(i, j)` (`j` follows `i`), rebuilt at every evaluation.
     edges: Vec<(usize, usize)>,
+    /// The previous evaluation's edges (by particle index: the model assumes the solver does
+    /// not reorder the fluid, `SimulationBuilder::sort_every` left at 0).
+    previous: Vec<(usize, usize)>,
 }
 
 impl LineTension {
-    fn new(sigma: f64, damping: f64) -> Self {
-        Self { sigma, damping, lattice: None, edges: Vec::new() }
+    fn new(sigma: f64, damping: f64, line_friction: f64) -> Self {
+        Self { sigma, damping, line_friction, lattice: None, edges: Vec::new(), previous: Vec::new() }
     }
 
     /// The surface viscosity's forces, added to `acc` (m/s^2): on every edge
@@ -111,35 +208,106 @@ impl LineTension {
         }
     }
 
-    /// Outward unit normal of each surface particle, `None` for the others.
+    /// The wall's part at a contact line, added to `acc` (m/s^2). On every chain end touching
+    /// a wall (its nearest wall particle within [`WALL_TOUCH`] d), with `n` the wall normal
+    /// (from the walls' colour gradient), `t` the wall tangent pointing away from the liquid
+    /// and `e` the unit vector along the end edge:
+    /// - the Young force `sigma cos(theta) t`, the solid-gas less the solid-liquid tension,
+    ///   with `theta` the wall's contact angle (`cos theta = 2 f - 1` from its Young factor
+    ///   `f`, so `Wetting::ContactAngle(theta)` gives theta back);
+    /// - the wall's hold on the line: `-sigma (e . n) n`, which takes up the normal part of
+    ///   the end edge's pull, plus a stiff spring `HOLD_STIFFNESS sigma (1 - z/d) n` on the
+    ///   end's height `z` above the first wall row, with damping `-gamma (v . n) n`, so that
+    ///   the end rests one spacing above that row instead of creeping into the wall;
+    /// - the contact line's friction along the wall, `-gamma_l (v . t) t`, with `gamma_l =
+    ///   line_friction sqrt(2 sigma rho0 d)` (the surface viscosity's scale).
+    ///
+    /// So the end feels `sigma (cos theta - cos phi) t` plus the friction, with `phi` the angle
+    /// between the end edge and the wall inside the liquid: the line moves until `phi = theta`
+    /// (Young's equation), and the drop is held on the wall.
+    fn contact_line<K: Kernel<S>>(&self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [DVec2]) {
+        let Some(lattice) = self.lattice else { return };
+        let n = ctx.pos.len();
+        let (mut degree, mut partner) = (vec![0u8; n], vec![0usize; n]);
+        for &(i, j) in &self.edges {
+            (degree[i], degree[j]) = (degree[i] + 1, degree[j] + 1);
+            (partner[i], partner[j]) = (j, i);
+        }
+        let d = lattice.spacing;
+        let scale = (2.0 * self.sigma * lattice.rest_density * d).sqrt();
+        for i in (0..n).filter(|&i| degree[i] == 1) {
+            let x_i = ctx.pos[i];
+            let Some(contact) = wall_contact(kernel, ctx, &lattice, i) else { continue };
+            if contact.distance >= WALL_TOUCH * d {
+                continue;
+            }
+            let normal = contact.normal;
+            // The fluid colour gradient points into the liquid; t points away from it.
+            let g_fluid: DVec2 = ctx
+                .neighbors
+                .neighbors(i)
+                .iter()
+                .map(|&j| j as usize)
+                .filter(|&j| j != i)
+                .map(|j| {
+                    let x = ctx.periodic.displacement(x_i, ctx.pos[j]);
+                    x * (kernel.grad_factor(x.length()) * ctx.mass[j] / ctx.density[j])
+                })
+                .sum();
+            let mut t = DVec2::new(-normal.y, normal.x);
+            if g_fluid.dot(t) > 0.0 {
+                t = -t;
+            }
+            let e = ctx.periodic.displacement(ctx.pos[partner[i]], x_i).normalize();
+            let hold = -self.sigma * e.dot(normal) + HOLD_STIFFNESS * self.sigma * (1.0 - contact.height / d);
+            let mut f = t * (self.sigma * contact.cos_theta) + normal * hold;
+            if let Some(vel) = ctx.vel {
+                f -= normal * (self.damping * scale * vel[i].dot(normal));
+                f -= t * (self.line_friction * scale * vel[i].dot(t));
+            }
+            acc[i] += f / ctx.mass[i];
+        }
+    }
+
+    /// Outward unit normal of each surface particle, `None` for the others: the fluid colour
+    /// gradient `g` has `|g| h >= GRADIENT_GATE`, no fluid neighbour farther than `COVER_MIN` d
+    /// lies in the cone `CONE` about `n = -g / |g|`, and a particle touching a wall does not face it (`n` not within
+    /// `INTO_WALL` of the inward wall normal: the liquid's bottom row is solid-liquid
+    /// interface).
     fn surface_normals<K: Kernel<S>>(
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         lattice: &Calibration,
     ) -> Vec<Option<DVec2>> {
-        let cos_cone = CONE.cos();
-        let (h, wall_volume) = (lattice.smoothing_length(), lattice.mass() / lattice.rest_density);
+        let (cos_cone, cos_into) = (CONE.cos(), INTO_WALL.cos());
+        let h = lattice.smoothing_length();
         (0..ctx.pos.len())
             .map(|i| {
                 let x_i = ctx.pos[i];
-                let fluid = ctx.neighbors.neighbors(i).iter().map(|&j| j as usize).filter(|&j| j != i);
-                let fluid =
-                    fluid.map(|j| (ctx.periodic.displacement(x_i, ctx.pos[j]), ctx.mass[j] / ctx.density[j]));
-                // Wall particles (of the lattice's volume) count as liquid: no surface along a wall.
-                let walls = ctx.walls.iter().flat_map(|w| {
-                    w.neighbors
-                        .neighbors(i)
-                        .iter()
-                        .map(move |&j| (ctx.periodic.displacement(x_i, w.pos[j as usize]), wall_volume))
-                });
-                let all: Vec<(DVec2, f64)> = fluid.chain(walls).collect();
-                let g: DVec2 = all.iter().map(|(x, v)| *x * (kernel.grad_factor(x.length()) * v)).sum();
+                let fluid: Vec<(DVec2, f64)> = ctx
+                    .neighbors
+                    .neighbors(i)
+                    .iter()
+                    .map(|&j| j as usize)
+                    .filter(|&j| j != i)
+                    .map(|j| (ctx.periodic.displacement(x_i, ctx.pos[j]), ctx.mass[j] / ctx.density[j]))
+                    .collect();
+                let g: DVec2 = fluid.iter().map(|&(x, v)| x * (kernel.grad_factor(x.length()) * v)).sum();
                 if g.length() * h < GRADIENT_GATE {
                     return None;
                 }
                 let n = -g / g.length();
+                // The liquid's bottom row along a wall faces the wall, not the gas.
+                if let Some(c) = wall_contact(kernel, ctx, lattice, i)
+                    && c.distance < WALL_TOUCH * lattice.spacing
+                    && n.dot(c.normal) < -cos_into
+                {
+                    return None;
+                }
                 // x is x_i - x_j: a neighbour in the cone has -x . n > |x| cos(cone).
-                let covered = all.iter().any(|(x, _)| -x.dot(n) > x.length() * cos_cone);
+                let near = COVER_MIN * lattice.spacing;
+                let covered =
+                    fluid.iter().any(|(x, _)| x.length() > near && -x.dot(n) > x.length() * cos_cone);
                 (!covered).then_some(n)
             })
             .collect()
@@ -147,7 +315,7 @@ impl LineTension {
 
     /// Rebuilds the chain: the mutual nearest surface neighbours along the tangent.
     fn rebuild<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>) {
-        self.edges.clear();
+        self.previous = core::mem::take(&mut self.edges);
         let Some(lattice) = self.lattice else { return };
         let normals = Self::surface_normals(kernel, ctx, &lattice);
         // The nearest surface neighbour of i with a positive (side = 1) or negative tangential
@@ -170,11 +338,51 @@ impl LineTension {
         };
         let n = ctx.pos.len();
         let left: Vec<Option<usize>> = (0..n).map(|i| pick(i, -1.0)).collect();
+        // A pair along a wall, both ends touching it, is solid-liquid interface, not free surface.
+        let along_wall = |i: usize, j: usize| {
+            let touching = |k| {
+                wall_contact(kernel, ctx, &lattice, k).filter(|c| c.distance < WALL_TOUCH * lattice.spacing)
+            };
+            match (touching(i), touching(j)) {
+                (Some(c), Some(_)) => {
+                    ctx.periodic.displacement(ctx.pos[j], ctx.pos[i]).normalize().dot(c.normal).abs()
+                        < ALONG_WALL
+                }
+                _ => false,
+            }
+        };
         for i in 0..n {
             if let Some(j) = pick(i, 1.0)
                 && left[j] == Some(i)
+                && !along_wall(i, j)
             {
                 self.edges.push((i, j));
+            }
+        }
+        if self.previous.len() <= 4 * n {
+            // Bridge a dropout: an edge of the previous evaluation whose ends both lack one now
+            // (neither has two edges) and are still within the support comes back, so a
+            // particle the surface test drops for a step (hidden by a close pair, say) does
+            // not break the chain.
+            let mut degree = vec![0u8; n];
+            for &(i, j) in &self.edges {
+                degree[i] += 1;
+                degree[j] += 1;
+            }
+            let reach = lattice.cutoff;
+            for k in 0..self.previous.len() {
+                let (i, j) = self.previous[k];
+                if i < n
+                    && j < n
+                    && degree[i] < 2
+                    && degree[j] < 2
+                    && !self.edges.iter().any(|&e| e == (i, j) || e == (j, i))
+                    && ctx.periodic.displacement(ctx.pos[j], ctx.pos[i]).length() < reach
+                {
+                    self.edges.push((i, j));
+                    degree[i] += 1;
+                    degree[j] += 1;
+                }
             }
         }
     }
@@ -200,6 +408,7 @@ impl SurfaceTension<S> for LineTension {
             acc[i] += f / ctx.mass[i];
             acc[j] -= f / ctx.mass[j];
         }
+        self.contact_line(kernel, ctx, acc);
         self.damp(ctx, acc);
     }
     fn limits(&self) -> SurfaceLimits {
@@ -246,6 +455,21 @@ struct Args {
     /// Damping ratio beta of the surface viscosity (>= 0; 0 switches it off).
     #[arg(long, default_value_t = 3.0)]
     damping: f64,
+    /// Run the static contact angle (the `contact-angle` case's block on a wetting floor, for
+    /// each of its requested angles) instead of the Laplace drop.
+    #[arg(long, conflicts_with = "oscillate")]
+    contact: bool,
+    /// With `--contact`: run this one contact angle, degrees (0 to 180), instead of the
+    /// case's five.
+    #[arg(long, requires = "contact")]
+    angle: Option<f64>,
+    /// With `--contact`: damping ratio of the contact line's friction along the wall (>= 0).
+    #[arg(long, default_value_t = 6.0)]
+    line_friction: f64,
+    /// With `--contact`: the case's own floor of dynamic boundary particles instead of Adami
+    /// walls.
+    #[arg(long, requires = "contact")]
+    dynamic_walls: bool,
 }
 
 /// The drop simulation: the crate's defaults with the line tension as the surface model.
@@ -259,15 +483,15 @@ fn centroid(p: &[DVec2]) -> DVec2 {
 }
 
 /// A zero-gravity 2D drop of `fluid` particles at spacing `d` (m) with viscosity `eta` (Pa s)
-/// and the line tension's surface-viscosity ratio `damping`.
-fn drop(d: f64, eta: f64, damping: f64, fluid: &[DVec2]) -> Result<Drop, BuildError> {
+/// and the surface model `tension`.
+fn drop(d: f64, eta: f64, tension: &LineTension, fluid: &[DVec2]) -> Result<Drop, BuildError> {
     SimulationBuilder::<S>::new(d)
         .smoothing_ratio(1.15)
         .reference_density(RHO0)
         .sound_speed(20.0)
         .viscosity(eta)
         .fluid_positions(fluid)
-        .surface_tension(LineTension::new(SIGMA, damping))
+        .surface_tension(tension.clone())
         .build()
 }
 
@@ -280,11 +504,11 @@ fn square(radius: f64, n: usize) -> (Vec<DVec2>, f64) {
 }
 
 /// The Laplace drop of physics.md §B.8(a): interior virial pressure against sigma / R.
-fn laplace(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
+fn laplace(n: usize, tension: &LineTension) -> Result<(), Box<dyn std::error::Error>> {
     let radius = 0.01 / core::f64::consts::PI.sqrt();
     let (fluid, d) = square(radius, n);
     let h = 1.15 * d;
-    let mut sim = drop(d, 0.1, damping, &fluid)?;
+    let mut sim = drop(d, 0.1, tension, &fluid)?;
     let (t_end, want) = (0.3, SIGMA / radius);
     println!(
         "Laplace drop: R = {:.2} mm, R/d = {n}, {} particles; sigma/R = {want:.1} Pa",
@@ -329,11 +553,11 @@ fn laplace(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 /// The mode-2 oscillation of physics.md §B.8(b) from a smooth start.
-fn oscillate(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
+fn oscillate(n: usize, tension: &LineTension) -> Result<(), Box<dyn std::error::Error>> {
     // The case's own scene: the ellipse a = R (1 + e), b = R / (1 + e) (R = 10 mm, e = 0.1) cut
     // from the lattice at R/d = n, at rest, with the case's viscosity.
     let e = 0.1;
-    let mut sim = ellipse_scene(n, DROP_ETA).surface_tension(LineTension::new(SIGMA, damping)).build()?;
+    let mut sim = ellipse_scene(n, DROP_ETA).surface_tension(tension.clone()).build()?;
     let period = drop_period();
     println!("Mode-2 drop: R = 10 mm, R/d = {n}, e = {e}; Rayleigh period {:.2} ms", 1e3 * period);
     let moment = |x: &[DVec2]| {
@@ -375,6 +599,42 @@ fn oscillate(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
+/// The static contact angle of physics.md §B.8(c) on the `contact-angle` case's scene (its
+/// block on a floor, R = 5 mm, 0.15 s, and its measure), on the walls `walls`; each angle's
+/// run is reported, a blow-up included, and with one angle the angle every 0.025 s too.
+fn contact(
+    n: usize,
+    tension: &LineTension,
+    walls: WallTreatment,
+    angles: &[f64],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let d = CAP_R / n as f64;
+    println!(
+        "Contact angle: half-disc R = {:.1} mm at R/d = {n} on {walls:?} walls, {CAP_T} s (the contact-angle case's scene)",
+        1e3 * CAP_R
+    );
+    println!("{:>10} {:>10} {:>10} {:>8}", "requested", "measured", "error", "steps");
+    for &theta in angles {
+        let mut sim = cap_scene_on(n, theta, walls)?.surface_tension(tension.clone()).build()?;
+        let mut next_print = 0.0;
+        while sim.time() < CAP_T {
+            if let Err(e) = sim.step() {
+                println!("{theta:>10.0} {:>10} {:>10} {:>8}  ({e})", "-", "-", sim.steps());
+                break;
+            }
+            if angles.len() == 1 && sim.time() >= next_print {
+                println!("    t = {:.3} s: {:.1} deg", sim.time(), cap_angle(sim.fluid().pos(), d));
+                next_print += 0.025;
+            }
+        }
+        if sim.time() >= CAP_T {
+            let angle = cap_angle(sim.fluid().pos(), d);
+            println!("{theta:>10.0} {angle:>10.1} {:>+10.1} {:>8}", angle - theta, sim.steps());
+        }
+    }
+    Ok(())
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
     if !(5..=40).contains(&args.resolution) {
@@ -383,9 +643,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if !(args.damping.is_finite() && args.damping >= 0.0) {
         return Err(format!("--damping {} must be finite and >= 0", args.damping).into());
     }
-    if args.oscillate {
-        oscillate(args.resolution, args.damping)
+    if !(args.line_friction.is_finite() && args.line_friction >= 0.0) {
+        return Err(format!("--line-friction {} must be finite and >= 0", args.line_friction).into());
+    }
+    let tension = LineTension::new(SIGMA, args.damping, args.line_friction);
+    if args.contact {
+        let angles = args.angle.map_or(ANGLES.to_vec(), |a| vec![a]);
+        if angles.iter().any(|a| !(0.0..=180.0).contains(a)) {
+            return Err(format!("--angle {:?} must be within 0..=180 degrees", args.angle).into());
+        }
+        let walls = if args.dynamic_walls { WallTreatment::Dynamic } else { WallTreatment::Adami2012 };
+        contact(args.resolution, &tension, walls, &angles)
+    } else if args.oscillate {
+        oscillate(args.resolution, &tension)
     } else {
-        laplace(args.resolution, args.damping)
+        laplace(args.resolution, &tension)
     }
 }
