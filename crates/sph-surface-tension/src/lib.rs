@@ -22,10 +22,11 @@
 //! particle arrangement under such a pressure holds shear stresses far above the capillary
 //! `sigma / R` (the `kolmogorov` verification case measures this). The workspace's
 //! `examples/custom_surface_tension.rs` is the positive control: a force on the surface
-//! particles only (a 2D line tension with a surface viscosity) gives the Laplace jump within
-//! 4.1 % and Rayleigh's period within 1.3 % at R/d = 10 and 20 in the same scheme and cases,
-//! but is 2D only, has no wall adhesion and still blows up at R/d = 40, so it is not a model
-//! here yet. So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings
+//! particles only (a 2D line tension with a surface viscosity, and a Young force where it
+//! meets a wall) gives the Laplace jump within 4.1 %, Rayleigh's period within 1.3 % at
+//! R/d = 10 and 20 and the five contact angles within 5 deg at R/d = 20 in the same scheme and
+//! cases, but is 2D only, still blows up at R/d = 40 and its contact line is sensitive to its
+//! friction, so it is not a model here yet. So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings
 //! in radius (22 % in 3D); read the pairwise cohesions as qualitative elsewhere.
 //!
 //! How a liquid wets each wall is a property of the wall
@@ -195,7 +196,8 @@ impl<'a, S: Space> SurfaceContext<'a, S> {
 /// adds [`limits`](Self::limits) to its time-step control. Implementing a model is one `impl`;
 /// the workspace's `examples/custom_surface_tension.rs` writes a 2D line tension along the
 /// free-surface particles this way (with a surface viscosity that reads
-/// [`SurfaceContext::vel`]) and measures its Laplace pressure and mode-2 period.
+/// [`SurfaceContext::vel`]) and a Young force at walls, and measures its Laplace pressure,
+/// mode-2 period and contact angles.
 pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
     /// False for [`NoSurfaceTension`]: a solver then skips the sweep and its limits.
     const ACTIVE: bool = true;
