@@ -271,9 +271,9 @@ impl LineTension {
 
     /// Outward unit normal of each surface particle, `None` for the others: the fluid colour
     /// gradient `g` has `|g| h >= GRADIENT_GATE`, no fluid neighbour farther than `COVER_MIN` d
-    /// lies in the cone `CONE` about `n = -g / |g|`, and a particle touching a wall does not face it (`n` not within
-    /// `INTO_WALL` of the inward wall normal: the liquid's bottom row is solid-liquid
-    /// interface).
+    /// lies in the cone `CONE` about `n = -g / |g|`, and a particle touching a wall does not
+    /// face it (`n` not within `INTO_WALL` of the inward wall normal: the liquid's bottom row
+    /// is solid-liquid interface).
     fn surface_normals<K: Kernel<S>>(
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
@@ -359,30 +359,28 @@ impl LineTension {
                 self.edges.push((i, j));
             }
         }
-        if self.previous.len() <= 4 * n {
-            // Bridge a dropout: an edge of the previous evaluation whose ends both lack one now
-            // (neither has two edges) and are still within the support comes back, so a
-            // particle the surface test drops for a step (hidden by a close pair, say) does
-            // not break the chain.
-            let mut degree = vec![0u8; n];
-            for &(i, j) in &self.edges {
+        // Bridge a dropout: an edge of the previous evaluation whose ends both lack one now
+        // (neither has two edges) and are still within the support comes back, so a
+        // particle the surface test drops for a step (hidden by a close pair, say) does
+        // not break the chain.
+        let mut degree = vec![0u8; n];
+        for &(i, j) in &self.edges {
+            degree[i] += 1;
+            degree[j] += 1;
+        }
+        let reach = lattice.cutoff;
+        for k in 0..self.previous.len() {
+            let (i, j) = self.previous[k];
+            if i < n
+                && j < n
+                && degree[i] < 2
+                && degree[j] < 2
+                && !self.edges.iter().any(|&e| e == (i, j) || e == (j, i))
+                && ctx.periodic.displacement(ctx.pos[j], ctx.pos[i]).length() < reach
+            {
+                self.edges.push((i, j));
                 degree[i] += 1;
                 degree[j] += 1;
-            }
-            let reach = lattice.cutoff;
-            for k in 0..self.previous.len() {
-                let (i, j) = self.previous[k];
-                if i < n
-                    && j < n
-                    && degree[i] < 2
-                    && degree[j] < 2
-                    && !self.edges.iter().any(|&e| e == (i, j) || e == (j, i))
-                    && ctx.periodic.displacement(ctx.pos[j], ctx.pos[i]).length() < reach
-                {
-                    self.edges.push((i, j));
-                    degree[i] += 1;
-                    degree[j] += 1;
-                }
             }
         }
     }
