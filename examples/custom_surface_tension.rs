@@ -49,7 +49,8 @@
 //! Wendland C4, the crate's default density scheme, c = 20 m/s; Kondo's figures from the
 //! verification cases):
 //! - Laplace drop (L = 10 mm square, sigma = 1 N/m, nu = 1e-4, 0.3 s, interior virial pressure
-//!   over the second half): -4.1 / -2.3 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (without the
+//!   over the second half): -4.1 / -2.1 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (the last
+//!   measured before the kept edges and the cone test's 0.6 d floor; without the
 //!   surface viscosity -0.7 / -1.1 % and a blow-up at step 5,814); Kondo +4.4 / -23.0 / -47.9 %.
 //! - Mode-2 drop (R = 10 mm, e = 0.1, nu = 1e-5, the ellipse cut from the lattice at rest): the
 //!   period is 0.2 % short of Rayleigh's at R/d = 20 and 1.3 % long at R/d = 10, swinging through
