@@ -49,16 +49,17 @@
 //! Wendland C4, the crate's default density scheme, c = 20 m/s; Kondo's figures from the
 //! verification cases):
 //! - Laplace drop (L = 10 mm square, sigma = 1 N/m, nu = 1e-4, 0.3 s, interior virial pressure
-//!   over the second half): -4.1 / -2.1 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (the last
-//!   measured before the kept edges and the cone test's 0.6 d floor; without the
-//!   surface viscosity -0.7 / -1.1 % and a blow-up at step 5,814); Kondo +4.4 / -23.0 / -47.9 %.
+//!   over the second half): -4.1 / -2.1 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (R/d = 40
+//!   measured before the kept edges and the cone test's 0.6 d floor; without the surface
+//!   viscosity -0.7 / -1.1 % and a blow-up at step 5,814); Kondo +4.4 / -23.0 / -47.9 %.
 //! - Mode-2 drop (R = 10 mm, e = 0.1, nu = 1e-5, the ellipse cut from the lattice at rest): the
 //!   period is 0.2 % short of Rayleigh's at R/d = 20 and 1.3 % long at R/d = 10, swinging through
 //!   the circle to -0.76 / +0.66 / -0.56 / +0.53 of its starting moment at R/d = 20; both Kondo
 //!   and Akinci freeze there (no period). At R/d = 40 the run still stops early (step 659 with
-//!   beta = 3; steps 688-1,039 with beta = 6-20). Without the surface viscosity the R/d = 20 run
-//!   stops at step 481 with a particle at 0.5 rho0: the chain is 2.9 % longer than the ellipse, the released
-//!   energy agitates the surface, the surface test drops particles and the broken chain's ends
+//!   beta = 3, before the kept edges; steps 688-1,039 with beta = 6-20). Without the surface
+//!   viscosity the R/d = 20 run stops at step 481 with a particle at 0.5 rho0: the chain is
+//!   2.9 % longer than the ellipse, the released energy agitates the surface, the surface test
+//!   drops particles and the broken chain's ends
 //!   are pulled along it by an unbalanced sigma. Keeping the previous edges moves the R/d = 40
 //!   stop from step 659 to step 8,848, past the first zero crossing (0.261 T).
 //! - Contact angle (the case's half-disc block, R = 5 mm, released on an Adami floor, 0.15 s,
