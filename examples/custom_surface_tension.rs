@@ -110,6 +110,7 @@ const INTO_WALL: f64 = core::f64::consts::FRAC_PI_6;
 const HOLD_STIFFNESS: f64 = 10.0;
 
 /// Where a fluid particle meets the walls.
+#[derive(Clone, Copy, Debug)]
 struct WallContact {
     /// Unit normal out of the walls (from their colour gradient).
     normal: DVec2,
@@ -170,11 +171,22 @@ struct LineTension {
     /// The previous evaluation's edges (by particle index: the model assumes the solver does
     /// not reorder the fluid, `SimulationBuilder::sort_every` left at 0).
     previous: Vec<(usize, usize)>,
+    /// Each fluid particle's wall contact where it touches a wall (nearest wall particle
+    /// within `WALL_TOUCH` d), rebuilt with the chain.
+    touching: Vec<Option<WallContact>>,
 }
 
 impl LineTension {
     fn new(sigma: f64, damping: f64, line_friction: f64) -> Self {
-        Self { sigma, damping, line_friction, lattice: None, edges: Vec::new(), previous: Vec::new() }
+        Self {
+            sigma,
+            damping,
+            line_friction,
+            lattice: None,
+            edges: Vec::new(),
+            previous: Vec::new(),
+            touching: Vec::new(),
+        }
     }
 
     /// The surface viscosity's forces, added to `acc` (m/s^2): on every edge
@@ -239,10 +251,7 @@ impl LineTension {
         let scale = (2.0 * self.sigma * lattice.rest_density * d).sqrt();
         for i in (0..n).filter(|&i| degree[i] == 1) {
             let x_i = ctx.pos[i];
-            let Some(contact) = wall_contact(kernel, ctx, &lattice, i) else { continue };
-            if contact.distance >= WALL_TOUCH * d {
-                continue;
-            }
+            let Some(contact) = self.touching[i] else { continue };
             let normal = contact.normal;
             // The fluid colour gradient points into the liquid; t points away from it.
             let g_fluid: DVec2 = ctx
@@ -280,6 +289,7 @@ impl LineTension {
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         lattice: &Calibration,
+        touching: &[Option<WallContact>],
     ) -> Vec<Option<DVec2>> {
         let (cos_cone, cos_into) = (CONE.cos(), INTO_WALL.cos());
         let h = lattice.smoothing_length();
@@ -300,8 +310,7 @@ impl LineTension {
                 }
                 let n = -g / g.length();
                 // The liquid's bottom row along a wall faces the wall, not the gas.
-                if let Some(c) = wall_contact(kernel, ctx, lattice, i)
-                    && c.distance < WALL_TOUCH * lattice.spacing
+                if let Some(c) = touching[i]
                     && n.dot(c.normal) < -cos_into
                 {
                     return None;
@@ -319,7 +328,11 @@ impl LineTension {
     fn rebuild<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>) {
         self.previous = core::mem::take(&mut self.edges);
         let Some(lattice) = self.lattice else { return };
-        let normals = Self::surface_normals(kernel, ctx, &lattice);
+        let touch = WALL_TOUCH * lattice.spacing;
+        self.touching = (0..ctx.pos.len())
+            .map(|i| wall_contact(kernel, ctx, &lattice, i).filter(|c| c.distance < touch))
+            .collect();
+        let normals = Self::surface_normals(kernel, ctx, &lattice, &self.touching);
         // The nearest surface neighbour of i with a positive (side = 1) or negative tangential
         // coordinate.
         let pick = |i: usize, side: f64| -> Option<usize> {
@@ -341,17 +354,11 @@ impl LineTension {
         let n = ctx.pos.len();
         let left: Vec<Option<usize>> = (0..n).map(|i| pick(i, -1.0)).collect();
         // A pair along a wall, both ends touching it, is solid-liquid interface, not free surface.
-        let along_wall = |i: usize, j: usize| {
-            let touching = |k| {
-                wall_contact(kernel, ctx, &lattice, k).filter(|c| c.distance < WALL_TOUCH * lattice.spacing)
-            };
-            match (touching(i), touching(j)) {
-                (Some(c), Some(_)) => {
-                    ctx.periodic.displacement(ctx.pos[j], ctx.pos[i]).normalize().dot(c.normal).abs()
-                        < ALONG_WALL
-                }
-                _ => false,
+        let along_wall = |i: usize, j: usize| match (self.touching[i], self.touching[j]) {
+            (Some(c), Some(_)) => {
+                ctx.periodic.displacement(ctx.pos[j], ctx.pos[i]).normalize().dot(c.normal).abs() < ALONG_WALL
             }
+            _ => false,
         };
         for i in 0..n {
             if let Some(j) = pick(i, 1.0)
