@@ -1,0 +1,672 @@
+//! The line tension of `custom_surface_tension.rs` in 3D: a constant surface tension `sigma`
+//! on a triangulated free surface (a membrane of surface particles), in one
+//! `impl SurfaceTension`, run on the `laplace-3d` case's cube of liquid relaxing to a sphere
+//! (physics.md §B.8(a) in 3D).
+//!
+//! ```sh
+//! cargo run --release --example surface_tension_3d                    # R/d = 10, ~3 min
+//! cargo run --release --example surface_tension_3d -- --resolution 6  # ~20 s
+//! ```
+//!
+//! **The model.** Each step, a fluid particle is a surface particle when its colour gradient
+//! `g_i = sum_j V_j grad_i W_ij` has `|g_i| h >= 0.2` and no neighbour farther than 0.6 d lies
+//! within 45 deg of its outward normal `n_i = -g_i / |g_i|` (the 2D example's test). Each
+//! surface particle `i` builds its umbrella: the surface neighbours within the support,
+//! projected on its tangent plane, and among them its Delaunay neighbours there (the vertices
+//! of the convex hull of the projections inverted in the unit circle, in angular order); the
+//! fan of triangles `(i, a, b)` over consecutive neighbours is its share of the surface. The
+//! surface energy is
+//!
+//! `U = sigma sum_i (1/3) sum_{(i, a, b) in fan(i)} A(i, a, b)`,
+//!
+//! which is `sigma` times the area of the surface triangulation wherever the umbrellas agree
+//! (each triangle lies in its three vertices' fans), and the force is `-grad U` between
+//! changes of the umbrellas, with `grad_i A = (x_a - x_b) x n / 2` for the triangle's unit
+//! normal `n`. So the force is a function of a translation- and rotation-invariant energy:
+//! linear and angular momentum are conserved between changes, the interior feels no force at
+//! all, and a closed surface pulls its interior to `2 sigma / R` whatever the arrangement
+//! inside, as the chain does in 2D. An umbrella needs no agreement with its neighbours' to be
+//! whole, so a surface particle the test drops for a step leaves no hole: its neighbours'
+//! umbrellas bridge it. The topology is found on positions moved by 1e-3 d in a fixed
+//! pseudo-random direction per particle, so that a square lattice (the cube's faces) is cut
+//! into triangles the same way by every umbrella instead of into overlapping diagonals.
+//!
+//! The surface viscosity (ratio `--damping`, default 3) damps the membrane's particle-scale
+//! modes and leaves rigid motion alone: on every umbrella edge `-gamma ((v_i - v_j) . e) e`,
+//! and on every surface particle with a full umbrella `-gamma (v_i - <v>_ring)`, with the
+//! reaction spread evenly over the ring; `gamma = beta sqrt(4 sigma rho0 d^3)`, so that
+//! `gamma / m = beta omega_d` for the normal frequency `omega_d = sqrt(4 sigma / (rho0 d^3))` of
+//! one particle of a square membrane.
+//!
+//! **What it does not do** (why it is an example): walls (no contact line); periodic wrap of
+//! the umbrella is handled, but a liquid thinner than the support (a film of two rows) is not;
+//! the umbrellas of neighbouring particles can disagree on a near-cocircular quadrilateral, so
+//! the area is the triangulation's only up to such local overlaps.
+
+use clap::Parser;
+use sph_sim::core::{D3, lattice};
+use sph_sim::glam::{DVec2, DVec3};
+use sph_sim::prelude::*;
+use sph_sim::surface_tension::{Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError};
+
+type S = D3<f64>;
+
+/// `|g| h` below which a particle is not a surface candidate.
+const GRADIENT_GATE: f64 = 0.2;
+/// Half-angle of the cone about the outward normal that must be free of neighbours, rad.
+const CONE: f64 = core::f64::consts::FRAC_PI_4;
+/// Neighbours closer than this many spacings do not cover a particle in the cone test.
+const COVER_MIN: f64 = 0.6;
+/// Size of the fixed per-particle displacement the topology is found on, in spacings.
+const JITTER: f64 = 1e-3;
+/// A fan triangle whose normal makes more than this angle's cosine with the particle's normal
+/// is a fold, not surface, and is left out.
+const FOLD_COS: f64 = 0.3;
+
+/// A fixed pseudo-random vector in the unit cube about zero for particle `i` (splitmix64).
+fn jitter(i: usize) -> DVec3 {
+    let mut z = (i as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut next = || {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut x = z;
+        x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        x ^= x >> 31;
+        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    DVec3::new(next(), next(), next())
+}
+
+/// Two unit vectors completing `n` to an orthonormal basis.
+fn tangents(n: DVec3) -> (DVec3, DVec3) {
+    let a = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+    let t1 = n.cross(a).normalize();
+    (t1, n.cross(t1))
+}
+
+/// The convex hull of `points` (counter-clockwise, collinear points left out), as indices
+/// into `points` (Andrew's monotone chain).
+fn hull(points: &[DVec2]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| points[a].x.total_cmp(&points[b].x).then(points[a].y.total_cmp(&points[b].y)));
+    if order.len() < 3 {
+        return order;
+    }
+    let turn = |o: usize, a: usize, b: usize| (points[a] - points[o]).perp_dot(points[b] - points[o]);
+    let mut out: Vec<usize> = Vec::with_capacity(2 * order.len());
+    for pass in 0..2 {
+        let start = out.len();
+        let iter: Box<dyn Iterator<Item = &usize>> =
+            if pass == 0 { Box::new(order.iter()) } else { Box::new(order.iter().rev()) };
+        for &p in iter {
+            while out.len() >= start + 2 && turn(out[out.len() - 2], out[out.len() - 1], p) <= 0.0 {
+                out.pop();
+            }
+            out.push(p);
+        }
+        out.pop();
+    }
+    out
+}
+
+/// The forces `-tension grad_v A` (N) on the vertices `(i, a, b)` of a triangle with `x_a -
+/// x_i = xa` and `x_b - x_i = xb` (m), `tension` in N/m: `grad_i A = (x_a - x_b) x n / 2` and
+/// cyclically, `n` the triangle's unit normal. They sum to zero and, as the gradient of a
+/// rotation-invariant area, have no net torque.
+fn fan_forces(tension: f64, xa: DVec3, xb: DVec3) -> [DVec3; 3] {
+    let normal = xa.cross(xb).normalize();
+    let k = -0.5 * tension;
+    [(xa - xb).cross(normal) * k, xb.cross(normal) * k, -xa.cross(normal) * k]
+}
+
+/// Constant surface tension on the triangulated free surface (3D).
+#[derive(Clone, Debug)]
+struct AreaTension {
+    /// Surface tension, N/m.
+    sigma: f64,
+    /// The lattice the solver calibrated the model on (spacing, cut-off, rest density).
+    lattice: Option<Calibration>,
+    /// Damping ratio beta of the surface viscosity (dimensionless, >= 0; 3 here, 0 for none).
+    damping: f64,
+    /// The fan triangles `[i, a, b]` of every surface particle `i`'s umbrella, rebuilt at
+    /// every evaluation.
+    fans: Vec<[usize; 3]>,
+    /// Each surface particle's ring `(i, first, count)` into `ring` (its umbrella
+    /// neighbours), for the surface viscosity; only particles with a closed umbrella.
+    rings: Vec<(usize, usize, usize)>,
+    /// The ring neighbours, concatenated.
+    ring: Vec<usize>,
+    /// How many particles the last evaluation found on the surface.
+    surface: usize,
+}
+
+impl AreaTension {
+    fn new(sigma: f64, damping: f64) -> Self {
+        Self {
+            sigma,
+            damping,
+            lattice: None,
+            fans: Vec::new(),
+            rings: Vec::new(),
+            ring: Vec::new(),
+            surface: 0,
+        }
+    }
+
+    /// Outward unit normal of each surface particle, `None` for the others.
+    fn surface_normals<K: Kernel<S>>(
+        kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        lattice: &Calibration,
+    ) -> Vec<Option<DVec3>> {
+        let cos_cone = CONE.cos();
+        let h = lattice.smoothing_length();
+        let near = COVER_MIN * lattice.spacing;
+        (0..ctx.pos.len())
+            .map(|i| {
+                let x_i = ctx.pos[i];
+                let fluid: Vec<(DVec3, f64)> = ctx
+                    .neighbors
+                    .neighbors(i)
+                    .iter()
+                    .map(|&j| j as usize)
+                    .filter(|&j| j != i)
+                    .map(|j| (ctx.periodic.displacement(x_i, ctx.pos[j]), ctx.mass[j] / ctx.density[j]))
+                    .collect();
+                let g: DVec3 = fluid.iter().map(|&(x, v)| x * (kernel.grad_factor(x.length()) * v)).sum();
+                if g.length() * h < GRADIENT_GATE {
+                    return None;
+                }
+                let n = -g / g.length();
+                let covered =
+                    fluid.iter().any(|(x, _)| x.length() > near && -x.dot(n) > x.length() * cos_cone);
+                (!covered).then_some(n)
+            })
+            .collect()
+    }
+
+    /// Rebuilds every surface particle's umbrella.
+    fn rebuild<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>) {
+        self.fans.clear();
+        self.rings.clear();
+        self.ring.clear();
+        let Some(lattice) = self.lattice else { return };
+        let normals = Self::surface_normals(kernel, ctx, &lattice);
+        self.surface = normals.iter().flatten().count();
+        let shake = JITTER * lattice.spacing;
+        let mut ids = Vec::new();
+        let mut projected = Vec::new();
+        for i in 0..ctx.pos.len() {
+            let Some(n) = normals[i] else { continue };
+            let (t1, t2) = tangents(n);
+            let x_i = ctx.pos[i] + jitter(i) * shake;
+            ids.clear();
+            projected.clear();
+            for &j in ctx.neighbors.neighbors(i) {
+                let j = j as usize;
+                if j == i || normals[j].is_none() {
+                    continue;
+                }
+                let x = ctx.periodic.displacement(ctx.pos[j] + jitter(j) * shake, x_i);
+                let p = DVec2::new(x.dot(t1), x.dot(t2));
+                let r2 = p.length_squared();
+                if r2 > 0.0 {
+                    ids.push(j);
+                    // Inverted in the unit circle: the hull's vertices are the Delaunay
+                    // neighbours of the origin.
+                    projected.push(p / r2);
+                }
+            }
+            let ring = hull(&projected);
+            if ring.len() < 3 {
+                continue;
+            }
+            let mut closed = true;
+            for k in 0..ring.len() {
+                let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                // The origin must lie inside the edge a -> b, else the gap between a and b
+                // is a boundary of the surface (or a hole), not a triangle.
+                if projected[a].perp_dot(projected[b]) <= 0.0 {
+                    closed = false;
+                    continue;
+                }
+                let (ja, jb) = (ids[a], ids[b]);
+                let xa = ctx.periodic.displacement(ctx.pos[ja], ctx.pos[i]);
+                let xb = ctx.periodic.displacement(ctx.pos[jb], ctx.pos[i]);
+                let normal = xa.cross(xb);
+                if normal.length() == 0.0 || normal.normalize().dot(n).abs() < FOLD_COS {
+                    closed = false;
+                    continue;
+                }
+                self.fans.push([i, ja, jb]);
+            }
+            if closed {
+                self.rings.push((i, self.ring.len(), ring.len()));
+                self.ring.extend(ring.iter().map(|&k| ids[k]));
+            }
+        }
+    }
+
+    /// The fan triangle `[i, a, b]`'s vertices relative to `i` (periodic wrap taken), m.
+    fn triangle(ctx: &SurfaceContext<'_, S>, [i, a, b]: [usize; 3]) -> (DVec3, DVec3) {
+        (ctx.periodic.displacement(ctx.pos[a], ctx.pos[i]), ctx.periodic.displacement(ctx.pos[b], ctx.pos[i]))
+    }
+
+    /// The membrane force `-grad U` on every particle, N (zero off the surface): `-(sigma/3)
+    /// grad_v A` from every fan triangle on each of its vertices `v`, with `grad_i A = (x_a -
+    /// x_b) x n / 2` and cyclically for the triangle `(i, a, b)` with unit normal `n`.
+    fn membrane(&self, ctx: &SurfaceContext<'_, S>) -> Vec<DVec3> {
+        let mut force = vec![DVec3::ZERO; ctx.pos.len()];
+        for &fan in &self.fans {
+            let (xa, xb) = Self::triangle(ctx, fan);
+            for (v, f) in fan.into_iter().zip(fan_forces(self.sigma / 3.0, xa, xb)) {
+                force[v] += f;
+            }
+        }
+        force
+    }
+
+    /// Hands each surface particle `i`'s membrane force `force[i]` (N) to its fluid neighbours
+    /// `j` (itself included) in the Shepard shares `W_ij / sum_k W_ik`: calls `apply(j, i, f)`
+    /// with each share `f` (N). The total force is unchanged.
+    fn spread<K: Kernel<S>>(
+        kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        force: &[DVec3],
+        mut apply: impl FnMut(usize, usize, DVec3),
+    ) {
+        for (i, &f) in force.iter().enumerate() {
+            if f == DVec3::ZERO {
+                continue;
+            }
+            let near = ctx.neighbors.neighbors(i);
+            let weight =
+                |j: u32| kernel.w(ctx.periodic.displacement(ctx.pos[i], ctx.pos[j as usize]).length());
+            let total: f64 = near.iter().map(|&j| weight(j)).sum();
+            for &j in near {
+                apply(j as usize, i, f * (weight(j) / total));
+            }
+        }
+    }
+
+    /// The surface viscosity's forces, added to `acc` (m/s^2); see the module docs.
+    fn damp(&self, ctx: &SurfaceContext<'_, S>, acc: &mut [DVec3]) {
+        let (Some(vel), Some(lattice)) = (ctx.vel, self.lattice) else { return };
+        if self.damping == 0.0 {
+            return;
+        }
+        let gamma = self.damping * (4.0 * self.sigma * lattice.rest_density * lattice.spacing.powi(3)).sqrt();
+        for &(i, first, count) in &self.rings {
+            let ring = &self.ring[first..first + count];
+            for &j in ring {
+                // Each mutual umbrella edge is met twice; half the force each time.
+                let e = ctx.periodic.displacement(ctx.pos[i], ctx.pos[j]).normalize();
+                let f = e * (-0.5 * gamma * (vel[i] - vel[j]).dot(e));
+                acc[i] += f / ctx.mass[i];
+                acc[j] -= f / ctx.mass[j];
+            }
+            let mean = ring.iter().map(|&j| vel[j]).sum::<DVec3>() / count as f64;
+            let f = (vel[i] - mean) * (-gamma);
+            acc[i] += f / ctx.mass[i];
+            for &j in ring {
+                acc[j] -= f / (count as f64 * ctx.mass[j]);
+            }
+        }
+    }
+}
+
+impl SurfaceTension<S> for AreaTension {
+    fn name(&self) -> &'static str {
+        "area-tension"
+    }
+    fn sigma(&self) -> f64 {
+        self.sigma
+    }
+    fn calibrate(&mut self, lattice: &Calibration) -> Result<(), SurfaceTensionError> {
+        // Nothing to fit: the tension is sigma itself.
+        self.lattice = Some(*lattice);
+        Ok(())
+    }
+    fn accelerate<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [DVec3]) {
+        self.rebuild(kernel, ctx);
+        let membrane = self.membrane(ctx);
+        Self::spread(kernel, ctx, &membrane, |j, _, f| acc[j] += f / ctx.mass[j]);
+        self.damp(ctx, acc);
+    }
+    fn limits(&self) -> SurfaceLimits {
+        // The capillary-wave limit; a constant tension has no pair stiffness.
+        self.lattice.map_or(SurfaceLimits::NONE, |l| {
+            SurfaceLimits::evaluate(self.sigma, l.smoothing_length(), l.rest_density, 0.0, l.mass())
+        })
+    }
+    fn virial_pressure_into<K: Kernel<S>>(
+        &mut self,
+        kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        out: &mut [f64],
+    ) -> bool {
+        // sum_k p_v,k V_k = (1/D) sum_k x_k . F_k, and with the spread F_k = sum_i s_ik F_i
+        // that is (1/D) [sum_i x_i . F_i + sum_i sum_k s_ik (x_k - x_i) . F_i]: the first
+        // sum is -(sigma/3) 2 A per fan triangle (A is homogeneous of degree 2 in the
+        // positions), a third of it to each vertex; each term of the second goes to its k.
+        self.rebuild(kernel, ctx);
+        out.fill(0.0);
+        for &fan in &self.fans {
+            let (xa, xb) = Self::triangle(ctx, fan);
+            let area = 0.5 * xa.cross(xb).length();
+            for k in fan {
+                out[k] -= 2.0 * self.sigma * area * ctx.density[k] / (27.0 * ctx.mass[k]);
+            }
+        }
+        let membrane = self.membrane(ctx);
+        Self::spread(kernel, ctx, &membrane, |k, i, f| {
+            out[k] += ctx.periodic.displacement(ctx.pos[k], ctx.pos[i]).dot(f) * ctx.density[k]
+                / (3.0 * ctx.mass[k]);
+        });
+        true
+    }
+    fn potential_energy<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>) -> Option<f64> {
+        self.rebuild(kernel, ctx);
+        let area: f64 = self
+            .fans
+            .iter()
+            .map(|&fan| {
+                let (xa, xb) = Self::triangle(ctx, fan);
+                0.5 * xa.cross(xb).length()
+            })
+            .sum();
+        Some(self.sigma * area / 3.0)
+    }
+}
+
+#[derive(Parser, Debug)]
+#[command(about = "A user-written 3D surface-tension model (membrane area tension) on the 3D Laplace drop")]
+struct Args {
+    /// Sphere radius over particle spacing, R/d (4 to 20).
+    #[arg(long, default_value_t = 10)]
+    resolution: usize,
+    /// Damping ratio of the surface viscosity (>= 0; 0 for none).
+    #[arg(long, default_value_t = 3.0)]
+    damping: f64,
+    /// Run the l = 2 oscillation of a spheroid released at rest instead of the Laplace drop.
+    #[arg(long)]
+    oscillate: bool,
+    /// Print the Laplace drop's end state, its virial pressure in shells of one spacing.
+    #[arg(long)]
+    profile: bool,
+}
+
+const RHO0: f64 = 1000.0;
+const SIGMA: f64 = 1.0;
+/// Side of the starting cube, m (the `laplace-3d` case's).
+const SIDE: f64 = 0.01;
+/// Run time, s (the `laplace-3d` case's); the pressure is averaged over the second half.
+const T_END: f64 = 0.3;
+
+/// A zero-gravity 3D drop of `fluid` particles at spacing `d` (m) with viscosity `eta` (Pa s)
+/// and the area tension with surface-viscosity ratio `damping`: h/d = 1.15, Wendland C4, the
+/// crate's default density scheme, c = 20 m/s.
+fn drop(d: f64, eta: f64, damping: f64, fluid: &[DVec3]) -> Result<Drop, BuildError> {
+    SimulationBuilder::<S>::new(d)
+        .smoothing_ratio(1.15)
+        .reference_density(RHO0)
+        .sound_speed(20.0)
+        .viscosity(eta)
+        .fluid_positions(fluid)
+        .surface_tension(AreaTension::new(SIGMA, damping))
+        .build()
+}
+
+/// The drop simulation: the crate's defaults with the area tension as the surface model.
+type Drop = Simulation<S, WendlandC4<S>, Tait<f64>, (), sph_sim::rheology::Newtonian<f64>, AreaTension>;
+
+/// The l = 2 oscillation of a drop (R = 10 mm at R/d = `n`, sigma = 1 N/m, nu = 1e-5 m^2/s as
+/// in the 2D `oscillating-drop` case): the prolate spheroid `a = R (1 + e)`, `b = c =
+/// R / sqrt(1 + e)` (e = 0.1, the sphere's volume) cut from the lattice and released at rest;
+/// the period from the zero crossings of `Q = sum (x^2 - (y^2 + z^2) / 2)` over 2.3 periods of
+/// Rayleigh's `omega^2 = l (l - 1) (l + 2) sigma / (rho R^3) = 8 sigma / (rho R^3)`.
+fn oscillate(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
+    let (radius, e) = (0.01, 0.1);
+    let d = radius / n as f64;
+    let (a, b) = (radius * (1.0 + e), radius / (1.0 + e).sqrt());
+    let m = (a / d).ceil() as usize + 1;
+    let block = lattice::cell_centred_lattice::<S>(DVec3::splat(-(m as f64) * d), [2 * m, 2 * m, 2 * m], d);
+    let fluid: Vec<DVec3> = block
+        .into_iter()
+        .filter(|x| (x.x / a).powi(2) + (x.y.powi(2) + x.z.powi(2)) / (b * b) < 1.0)
+        .collect();
+    let mut sim = drop(d, 1e-5 * RHO0, damping, &fluid)?;
+    let period = 2.0 * core::f64::consts::PI * (RHO0 * radius.powi(3) / (8.0 * SIGMA)).sqrt();
+    println!(
+        "3D mode-2 drop: R = 10 mm, R/d = {n}, e = {e}, {} particles; Rayleigh period {:.2} ms",
+        fluid.len(),
+        1e3 * period
+    );
+    let moment = |x: &[DVec3]| {
+        let c = x.iter().copied().sum::<DVec3>() / x.len() as f64;
+        x.iter().map(|x| (x.x - c.x).powi(2) - 0.5 * ((x.y - c.y).powi(2) + (x.z - c.z).powi(2))).sum::<f64>()
+    };
+    let q0 = moment(sim.fluid().pos());
+    let (mut t_prev, mut q_prev, mut extreme) = (0.0, q0, 0.0f64);
+    let mut crossings = Vec::new();
+    while sim.time() < 2.3 * period {
+        sim.step()?;
+        let q = moment(sim.fluid().pos());
+        if q.signum() != q_prev.signum() {
+            let t = t_prev + (sim.time() - t_prev) * q_prev / (q_prev - q);
+            println!(
+                "mode-2 moment crosses zero at t = {:.3} T (extreme since the last crossing: {:+.2} of the start)",
+                t / period,
+                extreme / q0
+            );
+            crossings.push(t);
+            extreme = 0.0;
+        }
+        if q.abs() > extreme.abs() {
+            extreme = q;
+        }
+        (t_prev, q_prev) = (sim.time(), q);
+    }
+    if crossings.len() < 2 {
+        println!("fewer than two zero crossings: no period");
+        return Ok(());
+    }
+    let measured = 2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    println!(
+        "period {:.2} ms, {:+.1} % of Rayleigh's ({} steps)",
+        1e3 * measured,
+        100.0 * (measured / period - 1.0),
+        sim.steps()
+    );
+    Ok(())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args = Args::parse();
+    if !(4..=20).contains(&args.resolution) {
+        return Err(format!("--resolution {} must be within 4..=20", args.resolution).into());
+    }
+    if !(args.damping.is_finite() && args.damping >= 0.0) {
+        return Err(format!("--damping {} must be finite and >= 0", args.damping).into());
+    }
+    if args.oscillate {
+        oscillate(args.resolution, args.damping)
+    } else {
+        laplace(args.resolution, args.damping, args.profile)
+    }
+}
+
+/// The `laplace-3d` case's drop with the area tension: the cube of side 10 mm at R/d = `n`
+/// relaxing to a sphere (R = 6.20 mm) over 0.3 s (nu = 1e-4 m^2/s), the virial pressure of the
+/// particles further than 2h inside R averaged over the second half against `2 sigma / R`;
+/// with `profile`, the end state's virial pressure in shells one spacing thick.
+fn laplace(n: usize, damping: f64, profile: bool) -> Result<(), Box<dyn std::error::Error>> {
+    let radius = SIDE * (3.0 / (4.0 * core::f64::consts::PI)).cbrt();
+    let side = (n as f64 * SIDE / radius).round() as usize;
+    let d = SIDE / side as f64;
+    let h = 1.15 * d;
+    let cube = lattice::cell_centred_lattice::<S>(DVec3::ZERO, [side, side, side], d);
+    let mut sim = drop(d, 1e-4 * RHO0, damping, &cube)?;
+    let want = 2.0 * SIGMA / radius;
+    let sphere = 4.0 * core::f64::consts::PI * radius * radius;
+    println!(
+        "3D Laplace drop: cube {side}^3 = {} particles, R = {:.2} mm, R/d = {:.1}; 2 sigma/R = {want:.1} Pa",
+        cube.len(),
+        1e3 * radius,
+        radius / d
+    );
+    println!(
+        "{:>8} {:>16} {:>12} {:>12} {:>8} {:>8}",
+        "t (s)", "interior p (Pa)", "U/(4 pi R^2 sigma)", "kinetic (J)", "surface", "fans"
+    );
+    let (mut sum, mut samples, mut next_print) = (0.0, 0usize, 0.0);
+    while sim.time() < T_END {
+        sim.step()?;
+        if sim.steps() % 10 != 0 {
+            continue;
+        }
+        let p = sim.virial_pressure().ok_or("no virial pressure")?;
+        let x = sim.fluid().pos();
+        let c = x.iter().copied().sum::<DVec3>() / x.len() as f64;
+        let inside: Vec<f64> = x
+            .iter()
+            .zip(&p)
+            .filter(|(x, _)| (**x - c).length() < radius - 2.0 * h)
+            .map(|(_, p)| *p)
+            .collect();
+        let mean = inside.iter().sum::<f64>() / inside.len().max(1) as f64;
+        if sim.time() >= next_print {
+            let e = sim.energy();
+            let m = sim.surface_tension();
+            println!(
+                "{:>8.3} {:>16.1} {:>18.4} {:>12.3e} {:>8} {:>8}",
+                sim.time(),
+                mean,
+                e.surface.unwrap_or(0.0) / (SIGMA * sphere),
+                e.kinetic,
+                m.surface,
+                m.fans.len()
+            );
+            next_print += 0.025;
+        }
+        if sim.time() > 0.5 * T_END {
+            sum += mean;
+            samples += 1;
+        }
+    }
+    if profile {
+        let p = sim.virial_pressure().ok_or("no virial pressure")?;
+        let x = sim.fluid().pos();
+        let c = x.iter().copied().sum::<DVec3>() / x.len() as f64;
+        let shells = (radius / d).ceil() as usize + 3;
+        let mut acc = vec![(0.0, 0usize); shells];
+        for (x, p) in x.iter().zip(&p) {
+            let k = (((*x - c).length() / d) as usize).min(shells - 1);
+            acc[k].0 += p;
+            acc[k].1 += 1;
+        }
+        for (k, (s, n)) in acc.iter().enumerate().filter(|(_, (_, n))| *n > 0) {
+            println!(
+                "r/d in [{k}, {}): {n:>6} particles, mean virial pressure {:>8.1} Pa",
+                k + 1,
+                s / *n as f64
+            );
+        }
+    }
+    let mean = sum / samples.max(1) as f64;
+    println!(
+        "mean over {:.2}-{T_END} s: {mean:.1} Pa, {:+.1} % of 2 sigma/R ({} steps)",
+        0.5 * T_END,
+        100.0 * (mean / want - 1.0),
+        sim.steps()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sph_sim::core::{Csr, Par, Periodicity};
+
+    #[test]
+    fn fan_forces_are_minus_the_area_gradient() {
+        // A scalene triangle off the axes; central differences of its area, step 1e-7 m.
+        let (xi, xa, xb) =
+            (DVec3::new(0.1, -0.2, 0.3), DVec3::new(1.3, 0.1, -0.2), DVec3::new(0.2, 0.9, 0.5));
+        let area = |p: [DVec3; 3]| 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+        let forces = fan_forces(0.7, xa - xi, xb - xi);
+        let (eps, base) = (1e-7, [xi, xa, xb]);
+        for v in 0..3 {
+            for axis in 0..3 {
+                let (mut up, mut down) = (base, base);
+                up[v][axis] += eps;
+                down[v][axis] -= eps;
+                let gradient = (area(up) - area(down)) / (2.0 * eps);
+                assert!((forces[v][axis] + 0.7 * gradient).abs() < 1e-8, "vertex {v}, axis {axis}");
+            }
+        }
+        let torque: DVec3 = base.iter().zip(&forces).map(|(x, f)| x.cross(*f)).sum();
+        assert!(forces.iter().sum::<DVec3>().length() < 1e-15 && torque.length() < 1e-15);
+    }
+
+    #[test]
+    fn inverted_hull_is_the_delaunay_ring() {
+        // A triangular lattice about the origin: the six neighbours at d are its Delaunay
+        // ring; the six at sqrt(3) d, between them, are not.
+        let mut points = Vec::new();
+        for k in 0..6 {
+            let a = k as f64 * core::f64::consts::FRAC_PI_3;
+            points.push(DVec2::from_angle(a));
+            points.push(DVec2::from_angle(a + core::f64::consts::FRAC_PI_6) * 3f64.sqrt());
+        }
+        let inverted: Vec<DVec2> = points.iter().map(|p| *p / p.length_squared()).collect();
+        let ring = hull(&inverted);
+        assert_eq!(ring.len(), 6);
+        assert!(ring.iter().all(|&k| (points[k].length() - 1.0).abs() < 1e-12));
+        // Counter-clockwise: every consecutive pair turns left about the origin.
+        assert!((0..6).all(|k| inverted[ring[k]].perp_dot(inverted[ring[(k + 1) % 6]]) > 0.0));
+    }
+
+    /// A ball of radius 5 d cut from the lattice (d = 1 mm), its fluid neighbour lists within
+    /// 2h (self included), and the model calibrated on it.
+    fn ball() -> (Vec<DVec3>, Csr, AreaTension, WendlandC4<S>) {
+        let d = 1e-3;
+        let block = lattice::cell_centred_lattice::<S>(DVec3::splat(-6.0 * d), [12, 12, 12], d);
+        let pos: Vec<DVec3> = block.into_iter().filter(|x| x.length() < 5.0 * d).collect();
+        let cutoff = 2.3 * d;
+        let lists: Vec<Vec<u32>> = pos
+            .iter()
+            .map(|x| (0..pos.len() as u32).filter(|&j| (pos[j as usize] - *x).length() < cutoff).collect())
+            .collect();
+        let mut model = AreaTension::new(SIGMA, 3.0);
+        model.calibrate(&Calibration::new::<S>(d, cutoff, RHO0).unwrap()).unwrap();
+        (pos, Csr::from_lists(&lists), model, WendlandC4::<S>::new(0.5 * cutoff).unwrap())
+    }
+
+    #[test]
+    fn ball_feels_no_net_force_and_the_virial_matches_the_forces() {
+        let (pos, csr, mut model, kernel) = ball();
+        let n = pos.len();
+        let (mass, density) = (vec![RHO0 * 1e-9; n], vec![RHO0; n]);
+        let periodic = Periodicity::<S>::none();
+        let ctx = SurfaceContext::new(&pos, &mass, &density, &csr, &[], &periodic, Par::Seq);
+        let mut acc = vec![DVec3::ZERO; n];
+        model.accelerate(&kernel, &ctx, &mut acc);
+        let force: Vec<DVec3> = acc.iter().zip(&mass).map(|(a, m)| *a * *m).collect();
+        let scale: f64 = force.iter().map(|f| f.length()).sum();
+        assert!(model.surface > 0 && scale > 0.0);
+        // Linear momentum to round-off: the spread keeps the fan forces' zero sum.
+        assert!(force.iter().sum::<DVec3>().length() < 1e-13 * scale);
+        // The surface pulls the ball in.
+        assert!(pos.iter().zip(&force).map(|(x, f)| x.dot(*f)).sum::<f64>() < 0.0);
+        // The virial pressure hands out (1/3) sum_k x_k . F_k over the volumes V_k.
+        let mut virial = vec![0.0; n];
+        assert!(model.virial_pressure_into(&kernel, &ctx, &mut virial));
+        let from_pressure: f64 = virial.iter().zip(&mass).map(|(p, m)| 3.0 * p * m / RHO0).sum();
+        let from_forces: f64 = pos.iter().zip(&force).map(|(x, f)| x.dot(*f)).sum();
+        assert!(
+            (from_pressure - from_forces).abs() < 1e-10 * from_forces.abs(),
+            "{from_pressure} {from_forces}"
+        );
+    }
+}
