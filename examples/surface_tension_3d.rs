@@ -1,11 +1,13 @@
 //! The line tension of `custom_surface_tension.rs` in 3D: a constant surface tension `sigma`
 //! on a triangulated free surface (a membrane of surface particles), in one
 //! `impl SurfaceTension`, run on the `laplace-3d` case's cube of liquid relaxing to a sphere
-//! (physics.md §B.8(a) in 3D).
+//! (physics.md §B.8(a) in 3D) and, with `--oscillate`, on the l = 2 oscillation of a
+//! spheroid released at rest (§B.8(b) in 3D).
 //!
 //! ```sh
-//! cargo run --release --example surface_tension_3d                    # R/d = 10, ~3 min
-//! cargo run --release --example surface_tension_3d -- --resolution 6  # ~20 s
+//! cargo run --release --example surface_tension_3d                    # Laplace, R/d = 10, ~10 min
+//! cargo run --release --example surface_tension_3d -- --resolution 6  # ~1 min
+//! cargo run --release --example surface_tension_3d -- --oscillate     # l = 2 period, R/d = 10, ~2 min
 //! ```
 //!
 //! **The model.** Each step, a fluid particle is a surface particle when its colour gradient
@@ -20,16 +22,26 @@
 //! `U = sigma sum_i (1/3) sum_{(i, a, b) in fan(i)} A(i, a, b)`,
 //!
 //! which is `sigma` times the area of the surface triangulation wherever the umbrellas agree
-//! (each triangle lies in its three vertices' fans), and the force is `-grad U` between
-//! changes of the umbrellas, with `grad_i A = (x_a - x_b) x n / 2` for the triangle's unit
-//! normal `n`. So the force is a function of a translation- and rotation-invariant energy:
-//! linear and angular momentum are conserved between changes, the interior feels no force at
-//! all, and a closed surface pulls its interior to `2 sigma / R` whatever the arrangement
-//! inside, as the chain does in 2D. An umbrella needs no agreement with its neighbours' to be
-//! whole, so a surface particle the test drops for a step leaves no hole: its neighbours'
-//! umbrellas bridge it. The topology is found on positions moved by 1e-3 d in a fixed
-//! pseudo-random direction per particle, so that a square lattice (the cube's faces) is cut
-//! into triangles the same way by every umbrella instead of into overlapping diagonals.
+//! (each triangle lies in its three vertices' fans). Its gradient between changes of the
+//! umbrellas, `F_v = -(sigma/3) grad_v A` with `grad_i A = (x_a - x_b) x n / 2` for the
+//! triangle's unit normal `n`, is the membrane force: it sums to zero, has no net torque,
+//! leaves the interior alone and pulls a closed surface in with `2 sigma / R` whatever the
+//! arrangement inside, as the chain does in 2D. An umbrella needs no agreement with its
+//! neighbours' to be whole, so a surface particle the test drops for a step leaves no hole:
+//! its neighbours' umbrellas bridge it. The topology is found on positions moved by 1e-3 d in
+//! a fixed pseudo-random direction per particle, so that a square lattice (the cube's faces)
+//! is cut into triangles the same way by every umbrella instead of into overlapping
+//! diagonals.
+//!
+//! **The spread.** Each surface particle's membrane force is handed to its fluid neighbours
+//! (itself included) in Shepard shares `W_ij / sum_k W_ik`, as a continuum surface force is
+//! spread over the interface's band. Applied to the outer row alone, the load compresses that
+//! row against the next (the Hu-Adams pressure pairs of the compressed row, which reach two
+//! rows in, then carry part of it past the interior): at R/d = 6 the outer shell's pressure
+//! rose to 493 Pa against 205 Pa inside, and the Laplace jump read -34.4 % at R/d = 10 (the
+//! l = 2 period +25.4 %, an effective tension of 0.64 sigma). The spread keeps the total force
+//! (linear momentum is conserved to round-off) but moves each share's point of application by
+//! up to 2h, so angular momentum is no longer exact.
 //!
 //! The surface viscosity (ratio `--damping`, default 3) damps the membrane's particle-scale
 //! modes and leaves rigid motion alone: on every umbrella edge `-gamma ((v_i - v_j) . e) e`,
@@ -38,14 +50,24 @@
 //! `gamma / m = beta omega_d` for the normal frequency `omega_d = sqrt(4 sigma / (rho0 d^3))` of
 //! one particle of a square membrane.
 //!
-//! **What it does not do** (why it is an example): walls (no contact line); periodic wrap of
-//! the umbrella is handled, but a liquid thinner than the support (a film of two rows) is not;
-//! the umbrellas of neighbouring particles can disagree on a near-cocircular quadrilateral, so
+//! **What it shows** (docs/verification.md, the surface-tension findings; f64, h/d = 1.15,
+//! Wendland C4, the crate's default density scheme, c = 20 m/s):
+//! - Laplace drop (the `laplace-3d` case's cube, L = 10 mm, R = 6.20 mm, sigma = 1 N/m,
+//!   nu = 1e-4, 0.3 s, interior virial pressure over the second half against 2 sigma/R =
+//!   322.4 Pa): LAPLACE_FIGURES; Kondo +22.0 % at R/d = 10. The deficit is the membrane's
+//!   inset: through the outer particles' centres it encloses 0.857 of the sphere's area at
+//!   R/d = 10 (0.81 at R/d = 6), first order in d/R as the 2D chain's.
+//! - l = 2 drop (R = 10 mm, e = 0.1, nu = 1e-5, the prolate spheroid cut from the lattice at
+//!   rest): OSCILLATION_FIGURES.
+//!
+//! **What it does not do** (why it is an example): walls (no contact line); a liquid thinner
+//! than the support (a film of two rows); exact angular momentum (the spread); and the
+//! umbrellas of neighbouring particles can disagree on a near-cocircular quadrilateral, so
 //! the area is the triangulation's only up to such local overlaps.
 
 use clap::Parser;
 use sph_sim::core::{D3, lattice};
-use sph_sim::glam::{DVec2, DVec3};
+use sph_sim::glam::{DMat3, DVec2, DVec3};
 use sph_sim::prelude::*;
 use sph_sim::surface_tension::{Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError};
 
@@ -267,24 +289,46 @@ impl AreaTension {
     }
 
     /// Hands each surface particle `i`'s membrane force `force[i]` (N) to its fluid neighbours
-    /// `j` (itself included) in the Shepard shares `W_ij / sum_k W_ik`: calls `apply(j, i, f)`
-    /// with each share `f` (N). The total force is unchanged.
+    /// `j` (itself included) in the shares `s_ij = W_ij (alpha + beta . y_ij)`, `y_ij` the part
+    /// of `x_j - x_i` across the force, with `alpha` and `beta` such that `sum_j s_ij = 1` and
+    /// `sum_j s_ij y_ij = 0`: the shares keep the force and its line of action, so they add no
+    /// torque (Shepard shares `W_ij / sum_k W_ik` where that 3x3 system is singular). Calls
+    /// `apply(j, i, f)` with each share `f` (N).
     fn spread<K: Kernel<S>>(
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         force: &[DVec3],
         mut apply: impl FnMut(usize, usize, DVec3),
     ) {
+        let h = kernel.smoothing_length();
         for (i, &f) in force.iter().enumerate() {
             if f == DVec3::ZERO {
                 continue;
             }
+            let (t1, t2) = tangents(f.normalize());
             let near = ctx.neighbors.neighbors(i);
-            let weight =
-                |j: u32| kernel.w(ctx.periodic.displacement(ctx.pos[i], ctx.pos[j as usize]).length());
-            let total: f64 = near.iter().map(|&j| weight(j)).sum();
-            for &j in near {
-                apply(j as usize, i, f * (weight(j) / total));
+            // Weights and the offsets across the force, in units of h.
+            let terms: Vec<(f64, DVec2)> = near
+                .iter()
+                .map(|&j| {
+                    let x = ctx.periodic.displacement(ctx.pos[j as usize], ctx.pos[i]);
+                    (kernel.w(x.length()), DVec2::new(x.dot(t1), x.dot(t2)) / h)
+                })
+                .collect();
+            // [sum w, sum w y^T; sum w y, sum w y y^T] (alpha, beta) = (1, 0).
+            let mut m = DMat3::ZERO;
+            for &(w, y) in &terms {
+                let v = DVec3::new(1.0, y.x, y.y);
+                m += DMat3::from_cols(v * (w * v.x), v * (w * v.y), v * (w * v.z));
+            }
+            let total: f64 = terms.iter().map(|t| t.0).sum();
+            let c = if m.determinant().abs() > 1e-9 * total.powi(3) {
+                m.inverse() * DVec3::X
+            } else {
+                DVec3::new(1.0 / total, 0.0, 0.0)
+            };
+            for (&j, &(w, y)) in near.iter().zip(&terms) {
+                apply(j as usize, i, f * (w * (c.x + c.y * y.x + c.z * y.y)));
             }
         }
     }
@@ -627,12 +671,18 @@ mod tests {
         assert!((0..6).all(|k| inverted[ring[k]].perp_dot(inverted[ring[(k + 1) % 6]]) > 0.0));
     }
 
-    /// A ball of radius 5 d cut from the lattice (d = 1 mm), its fluid neighbour lists within
-    /// 2h (self included), and the model calibrated on it.
-    fn ball() -> (Vec<DVec3>, Csr, AreaTension, WendlandC4<S>) {
+    /// A ball of radius 5 d cut from the lattice (d = 1 mm) with each particle moved by up to
+    /// `shake` d along each axis, its fluid neighbour lists within 2h (self included), and the
+    /// model calibrated on it.
+    fn ball(shake: f64) -> (Vec<DVec3>, Csr, AreaTension, WendlandC4<S>) {
         let d = 1e-3;
         let block = lattice::cell_centred_lattice::<S>(DVec3::splat(-6.0 * d), [12, 12, 12], d);
-        let pos: Vec<DVec3> = block.into_iter().filter(|x| x.length() < 5.0 * d).collect();
+        let pos: Vec<DVec3> = block
+            .into_iter()
+            .enumerate()
+            .map(|(k, x)| x + jitter(k + 1000) * (2.0 * shake * d))
+            .filter(|x| x.length() < 5.0 * d)
+            .collect();
         let cutoff = 2.3 * d;
         let lists: Vec<Vec<u32>> = pos
             .iter()
@@ -645,7 +695,7 @@ mod tests {
 
     #[test]
     fn ball_feels_no_net_force_and_the_virial_matches_the_forces() {
-        let (pos, csr, mut model, kernel) = ball();
+        let (pos, csr, mut model, kernel) = ball(0.0);
         let n = pos.len();
         let (mass, density) = (vec![RHO0 * 1e-9; n], vec![RHO0; n]);
         let periodic = Periodicity::<S>::none();
@@ -668,5 +718,24 @@ mod tests {
             (from_pressure - from_forces).abs() < 1e-10 * from_forces.abs(),
             "{from_pressure} {from_forces}"
         );
+    }
+
+    #[test]
+    fn spread_membrane_forces_have_no_net_torque() {
+        // A disordered ball (each particle moved by up to 0.3 d per axis), no symmetry to help.
+        let (pos, csr, mut model, kernel) = ball(0.3);
+        let n = pos.len();
+        let (mass, density) = (vec![RHO0 * 1e-9; n], vec![RHO0; n]);
+        let periodic = Periodicity::<S>::none();
+        let ctx = SurfaceContext::new(&pos, &mass, &density, &csr, &[], &periodic, Par::Seq);
+        let mut acc = vec![DVec3::ZERO; n];
+        model.accelerate(&kernel, &ctx, &mut acc);
+        let c = pos.iter().copied().sum::<DVec3>() / n as f64;
+        let force: Vec<DVec3> = acc.iter().zip(&mass).map(|(a, m)| *a * *m).collect();
+        let scale: f64 = force.iter().zip(&pos).map(|(f, x)| f.length() * (*x - c).length()).sum();
+        let torque: DVec3 = force.iter().zip(&pos).map(|(f, x)| (*x - c).cross(*f)).sum();
+        assert!(model.fans.len() > 100 && scale > 0.0);
+        assert!(torque.length() < 1e-12 * scale, "torque {:e} of {scale:e}", torque.length());
+        assert!(force.iter().sum::<DVec3>().length() * 5e-3 < 1e-12 * scale);
     }
 }
