@@ -68,9 +68,10 @@
 //!   R/d = 10, all within the 10 deg; Kondo at R/d = 20 is 47 / 29 / 15 deg off at
 //!   60 / 90 / 120 deg and lets go of the wall at 150 and 160.
 //!
-//! **What it does not do** (why it is an example, not a crate model yet): it is 2D only (a 3D
-//! version needs a surface triangulation or a network of surface pairs); the R/d = 40 ellipse
-//! still stops early; the contact line is fragile where it must travel far: the 60 deg drop,
+//! **What it does not do** (why it is an example, not a crate model yet): it is 2D (its 3D
+//! form, a membrane on the triangulated surface, is `surface_tension_3d.rs`, whose contact
+//! line misses at 60, 150 and 160 deg); the R/d = 40 ellipse still stops early; the contact
+//! line is fragile where it must travel far: the 60 deg drop,
 //! which spreads from the block's 90 deg, blows up at R/d = 20 with a line friction of 10
 //! (the four other angles pass, +1.1 / -0.1 / -2.9 / -4.8 deg), and without the kept edges
 //! the 60 and 150 deg drops blow up with 6 or 15 (they pass with 10); the bending part of the

@@ -1,13 +1,15 @@
 //! The line tension of `custom_surface_tension.rs` in 3D: a constant surface tension `sigma`
 //! on a triangulated free surface (a membrane of surface particles), in one
 //! `impl SurfaceTension`, run on the `laplace-3d` case's cube of liquid relaxing to a sphere
-//! (physics.md §B.8(a) in 3D) and, with `--oscillate`, on the l = 2 oscillation of a
-//! spheroid released at rest (§B.8(b) in 3D).
+//! (physics.md §B.8(a) in 3D), with `--oscillate` on the l = 2 oscillation of a spheroid
+//! released at rest (§B.8(b) in 3D), and with `--contact` on a drop on a wetting floor
+//! (§B.8(c) in 3D; a first try, far from the target at high angles).
 //!
 //! ```sh
 //! cargo run --release --example surface_tension_3d                    # Laplace, R/d = 10, ~10 min
 //! cargo run --release --example surface_tension_3d -- --resolution 6  # ~1 min
 //! cargo run --release --example surface_tension_3d -- --oscillate     # l = 2 period, R/d = 10, ~2 min
+//! cargo run --release --example surface_tension_3d -- --contact       # five angles, R/d = 10, ~15 min
 //! ```
 //!
 //! **The model.** Each step, a fluid particle is a surface particle when its colour gradient
@@ -34,14 +36,27 @@
 //! diagonals.
 //!
 //! **The spread.** Each surface particle's membrane force is handed to its fluid neighbours
-//! (itself included) in Shepard shares `W_ij / sum_k W_ik`, as a continuum surface force is
-//! spread over the interface's band. Applied to the outer row alone, the load compresses that
+//! (itself included) in kernel-weighted shares, as a continuum surface force is spread over
+//! the interface's band. Applied to the outer row alone, the load compresses that
 //! row against the next (the Hu-Adams pressure pairs of the compressed row, which reach two
 //! rows in, then carry part of it past the interior): at R/d = 6 the outer shell's pressure
 //! rose to 493 Pa against 205 Pa inside, and the Laplace jump read -34.4 % at R/d = 10 (the
 //! l = 2 period +25.4 %, an effective tension of 0.64 sigma). The spread keeps the total force
-//! (linear momentum is conserved to round-off) but moves each share's point of application by
-//! up to 2h, so angular momentum is no longer exact.
+//! and its line of action: the shares are `W_ij (alpha + beta . y_ij)`, `y_ij` the part of
+//! `x_j - x_i` across the force, with `sum_j s_ij = 1` and `sum_j s_ij y_ij = 0`, so linear and
+//! angular momentum are kept to round-off (plain Shepard shares moved the point of
+//! application and left a net torque of 5e-4 of `sum |F| |x|` on a disordered ball).
+//!
+//! **At a wall** (`--contact`; the 2D example's terms per length of line). A particle touching
+//! a wall (nearest wall particle within 1.5 d) whose normal lies within 30 deg of the wall is
+//! the liquid's bottom layer, not surface, and a fan triangle of three wall-touching particles
+//! lying along the wall (`|n . n_wall| > 0.5`) is none. A wall-touching surface particle whose
+//! umbrella is open is on the contact line, with the share `L` of it (half the distances along
+//! the wall to the ring neighbours either side of the gap): it feels the Young force `sigma
+//! cos(theta) L t` along the wall away from the liquid (spread with its membrane force), the
+//! wall's hold (the normal part of its membrane force taken up, a spring of `10 sigma L / d`
+//! per spacing keeping it one spacing above the first wall row, normal damping) and a line
+//! friction `-beta_l sqrt(2 sigma rho0 d^3) (L / d) (v . t) t` (`--line-friction`, beta_l = 6).
 //!
 //! The surface viscosity (ratio `--damping`, default 3) damps the membrane's particle-scale
 //! modes and leaves rigid motion alone: on every umbrella edge `-gamma ((v_i - v_j) . e) e`,
@@ -54,16 +69,24 @@
 //! Wendland C4, the crate's default density scheme, c = 20 m/s):
 //! - Laplace drop (the `laplace-3d` case's cube, L = 10 mm, R = 6.20 mm, sigma = 1 N/m,
 //!   nu = 1e-4, 0.3 s, interior virial pressure over the second half against 2 sigma/R =
-//!   322.4 Pa): LAPLACE_FIGURES; Kondo +22.0 % at R/d = 10. The deficit is the membrane's
-//!   inset: through the outer particles' centres it encloses 0.857 of the sphere's area at
-//!   R/d = 10 (0.81 at R/d = 6), first order in d/R as the 2D chain's.
+//!   322.4 Pa): -8.4 / -11.8 / -11.1 % at R/d = 6 / 10 / 14 (Kondo +22.0 % at R/d = 10). The
+//!   deficit does not shrink from R/d = 10 to 14. Part of it is the membrane's inset: through
+//!   the outer particles' centres it encloses 0.86 / 0.88 of the sphere's area at R/d = 10 / 14,
+//!   and a membrane of radius `R_s` on a liquid of radius `R` carries `2 sigma R_s / R^2`
+//!   (-7.4 / -6.4 %); the rest, about 4.5 %, is not explained yet.
 //! - l = 2 drop (R = 10 mm, e = 0.1, nu = 1e-5, the prolate spheroid cut from the lattice at
-//!   rest): OSCILLATION_FIGURES.
+//!   rest): period +5.7 % of Rayleigh's at R/d = 10, swinging to -0.53 / +0.35 / -0.26 of the
+//!   starting moment.
+//! - Contact angle (`--contact`, R/d = 10), requested 60 / 90 / 120 / 150 / 160 deg: 49.8 /
+//!   89.8 / 116.0 / 127.3 / 112.8 deg. Only 90 and 120 deg are within the 2D case's 10 deg;
+//!   150 and 160 deg settle far too low (a static balance: 127 deg from 0.05 s on), as if the
+//!   line felt an extra outward pull of about 0.2-0.3 sigma L.
 //!
-//! **What it does not do** (why it is an example): walls (no contact line); a liquid thinner
-//! than the support (a film of two rows); exact angular momentum (the spread); and the
-//! umbrellas of neighbouring particles can disagree on a near-cocircular quadrilateral, so
-//! the area is the triangulation's only up to such local overlaps.
+//! **What it does not do** (why it is an example): a contact line that holds the angle (above);
+//! a Laplace jump within 10 % at R/d >= 10; a liquid thinner than the support (a film of two
+//! rows); the wall terms in `virial_pressure_into` and `potential_energy` (the free surface
+//! only); and the umbrellas of neighbouring particles can disagree on a near-cocircular
+//! quadrilateral, so the area is the triangulation's only up to such local overlaps.
 
 use clap::Parser;
 use sph_sim::core::{D3, lattice};
@@ -84,6 +107,63 @@ const JITTER: f64 = 1e-3;
 /// A fan triangle whose normal makes more than this angle's cosine with the particle's normal
 /// is a fold, not surface, and is left out.
 const FOLD_COS: f64 = 0.3;
+
+/// A particle whose nearest wall particle is closer than this many spacings touches the wall.
+const WALL_TOUCH: f64 = 1.5;
+/// A particle touching a wall whose outward normal lies within this angle of the inward wall
+/// normal (rad) faces the wall, not the gas: the liquid's bottom layer, not a free surface.
+const INTO_WALL: f64 = core::f64::consts::FRAC_PI_6;
+/// `|n_tri . n_wall|` above which a fan triangle of three wall-touching particles lies along
+/// the wall (solid-liquid interface, not free surface).
+const ALONG_WALL: f64 = 0.5;
+/// Stiffness of the wall's hold on a contact-line particle, sigma/d per spacing of height off
+/// its resting height d above the first wall row, per spacing of line.
+const HOLD_STIFFNESS: f64 = 10.0;
+
+/// Where a fluid particle meets the walls.
+#[derive(Clone, Copy, Debug)]
+struct WallContact {
+    /// Unit normal out of the walls (from their colour gradient).
+    normal: DVec3,
+    /// Distance to the nearest wall particle, m.
+    distance: f64,
+    /// Cosine of the contact angle of the wall set with the most particles near it.
+    cos_theta: f64,
+    /// Height above the nearest wall particle along `normal`, m.
+    height: f64,
+}
+
+/// The walls near fluid particle `i`, `None` when none is within the kernel support.
+fn wall_contact<K: Kernel<S>>(
+    kernel: &K,
+    ctx: &SurfaceContext<'_, S>,
+    lattice: &Calibration,
+    i: usize,
+) -> Option<WallContact> {
+    let wall_volume = lattice.mass() / lattice.rest_density;
+    let (mut g_wall, mut wetting, mut most, mut distance) = (DVec3::ZERO, None, 0, f64::INFINITY);
+    let mut nearest = DVec3::ZERO;
+    for w in ctx.walls {
+        let near = w.neighbors.neighbors(i);
+        for &k in near {
+            let x = ctx.periodic.displacement(ctx.pos[i], w.pos[k as usize]);
+            g_wall += x * (kernel.grad_factor(x.length()) * wall_volume);
+            if x.length() < distance {
+                (distance, nearest) = (x.length(), x);
+            }
+        }
+        if near.len() > most {
+            (most, wetting) = (near.len(), Some(w.wetting));
+        }
+    }
+    let wetting: sph_sim::boundary::Wetting = wetting?;
+    (g_wall.length() > 0.0).then(|| WallContact {
+        normal: -g_wall.normalize(),
+        height: nearest.dot(-g_wall.normalize()),
+        distance,
+        cos_theta: (2.0 * wetting.young_factor() - 1.0).clamp(-1.0, 1.0),
+    })
+}
 
 /// A fixed pseudo-random vector in the unit cube about zero for particle `i` (splitmix64).
 fn jitter(i: usize) -> DVec3 {
@@ -150,6 +230,15 @@ struct AreaTension {
     lattice: Option<Calibration>,
     /// Damping ratio beta of the surface viscosity (dimensionless, >= 0; 3 here, 0 for none).
     damping: f64,
+    /// Damping ratio of the contact line's friction along the wall (dimensionless, >= 0; 6
+    /// here, the 2D example's).
+    line_friction: f64,
+    /// Each fluid particle's wall contact where it touches a wall (nearest wall particle
+    /// within `WALL_TOUCH` d), rebuilt with the umbrellas.
+    touching: Vec<Option<WallContact>>,
+    /// The contact line: `(i, a, b)` for every wall-touching surface particle `i` whose
+    /// umbrella is open, `a` and `b` the ring neighbours either side of the gap.
+    lines: Vec<(usize, usize, usize)>,
     /// The fan triangles `[i, a, b]` of every surface particle `i`'s umbrella, rebuilt at
     /// every evaluation.
     fans: Vec<[usize; 3]>,
@@ -163,10 +252,13 @@ struct AreaTension {
 }
 
 impl AreaTension {
-    fn new(sigma: f64, damping: f64) -> Self {
+    fn new(sigma: f64, damping: f64, line_friction: f64) -> Self {
         Self {
             sigma,
             damping,
+            line_friction,
+            touching: Vec::new(),
+            lines: Vec::new(),
             lattice: None,
             fans: Vec::new(),
             rings: Vec::new(),
@@ -180,8 +272,9 @@ impl AreaTension {
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         lattice: &Calibration,
+        touching: &[Option<WallContact>],
     ) -> Vec<Option<DVec3>> {
-        let cos_cone = CONE.cos();
+        let (cos_cone, cos_into) = (CONE.cos(), INTO_WALL.cos());
         let h = lattice.smoothing_length();
         let near = COVER_MIN * lattice.spacing;
         (0..ctx.pos.len())
@@ -200,6 +293,12 @@ impl AreaTension {
                     return None;
                 }
                 let n = -g / g.length();
+                // The liquid's bottom layer along a wall faces the wall, not the gas.
+                if let Some(c) = touching[i]
+                    && n.dot(c.normal) < -cos_into
+                {
+                    return None;
+                }
                 let covered =
                     fluid.iter().any(|(x, _)| x.length() > near && -x.dot(n) > x.length() * cos_cone);
                 (!covered).then_some(n)
@@ -212,8 +311,17 @@ impl AreaTension {
         self.fans.clear();
         self.rings.clear();
         self.ring.clear();
+        self.lines.clear();
         let Some(lattice) = self.lattice else { return };
-        let normals = Self::surface_normals(kernel, ctx, &lattice);
+        let touch = WALL_TOUCH * lattice.spacing;
+        self.touching = if ctx.walls.is_empty() {
+            vec![None; ctx.pos.len()]
+        } else {
+            (0..ctx.pos.len())
+                .map(|i| wall_contact(kernel, ctx, &lattice, i).filter(|c| c.distance < touch))
+                .collect()
+        };
+        let normals = Self::surface_normals(kernel, ctx, &lattice, &self.touching);
         self.surface = normals.iter().flatten().count();
         let shake = JITTER * lattice.spacing;
         let mut ids = Vec::new();
@@ -244,15 +352,17 @@ impl AreaTension {
                 continue;
             }
             let mut closed = true;
+            let mut gap = None;
             for k in 0..ring.len() {
                 let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                let (ja, jb) = (ids[a], ids[b]);
                 // The origin must lie inside the edge a -> b, else the gap between a and b
                 // is a boundary of the surface (or a hole), not a triangle.
                 if projected[a].perp_dot(projected[b]) <= 0.0 {
                     closed = false;
+                    gap.get_or_insert((ja, jb));
                     continue;
                 }
-                let (ja, jb) = (ids[a], ids[b]);
                 let xa = ctx.periodic.displacement(ctx.pos[ja], ctx.pos[i]);
                 let xb = ctx.periodic.displacement(ctx.pos[jb], ctx.pos[i]);
                 let normal = xa.cross(xb);
@@ -260,7 +370,19 @@ impl AreaTension {
                     closed = false;
                     continue;
                 }
+                // Three particles touching a wall, in a triangle along it: solid-liquid
+                // interface, not free surface; the gap it leaves is the contact line.
+                if let (Some(c), Some(_), Some(_)) = (self.touching[i], self.touching[ja], self.touching[jb])
+                    && normal.normalize().dot(c.normal).abs() > ALONG_WALL
+                {
+                    closed = false;
+                    gap.get_or_insert((ja, jb));
+                    continue;
+                }
                 self.fans.push([i, ja, jb]);
+            }
+            if let (Some((a, b)), Some(_)) = (gap, self.touching[i]) {
+                self.lines.push((i, a, b));
             }
             if closed {
                 self.rings.push((i, self.ring.len(), ring.len()));
@@ -333,6 +455,61 @@ impl AreaTension {
         }
     }
 
+    /// The wall's part at the contact line: on every contact-line particle `i` (see `lines`),
+    /// with `n` the wall normal, `t` the direction along the wall away from the liquid (against
+    /// the fluid colour gradient's part along the wall) and `L` its share of the line (half the
+    /// distances along the wall to the ring neighbours either side of its umbrella's gap):
+    /// - the Young force `sigma cos(theta) L t`, added to `force[i]` (N), the membrane force,
+    ///   for the caller to spread with it;
+    /// - the wall's hold, added to `acc` (m/s^2) like the rest: `-(F_i . n) n` for its membrane
+    ///   force `F_i`, plus the spring
+    ///   `HOLD_STIFFNESS sigma L / d (d - z) n` on its height `z` above the first wall row, with
+    ///   damping `-beta gamma_L (v . n) n`;
+    /// - the line's friction `-beta_l gamma_L (v . t) t`,
+    ///
+    /// with `gamma_L = sqrt(2 sigma rho0 d^3) L / d`, the 2D example's terms per length of line.
+    fn contact_line<K: Kernel<S>>(
+        &self,
+        kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        force: &mut [DVec3],
+        acc: &mut [DVec3],
+    ) {
+        let Some(lattice) = self.lattice else { return };
+        let d = lattice.spacing;
+        let scale = (2.0 * self.sigma * lattice.rest_density * d.powi(3)).sqrt();
+        for &(i, a, b) in &self.lines {
+            let Some(contact) = self.touching[i] else { continue };
+            let n = contact.normal;
+            let along = |x: DVec3| x - n * x.dot(n);
+            let x_i = ctx.pos[i];
+            let g_fluid: DVec3 = ctx
+                .neighbors
+                .neighbors(i)
+                .iter()
+                .map(|&j| j as usize)
+                .filter(|&j| j != i)
+                .map(|j| {
+                    let x = ctx.periodic.displacement(x_i, ctx.pos[j]);
+                    x * (kernel.grad_factor(x.length()) * ctx.mass[j] / ctx.density[j])
+                })
+                .sum();
+            let t = -along(g_fluid).normalize_or_zero();
+            let length = 0.5
+                * (along(ctx.periodic.displacement(ctx.pos[a], x_i)).length()
+                    + along(ctx.periodic.displacement(ctx.pos[b], x_i)).length());
+            let hold = -force[i].dot(n) + HOLD_STIFFNESS * self.sigma * length * (1.0 - contact.height / d);
+            force[i] += t * (self.sigma * contact.cos_theta * length);
+            let mut f = n * hold;
+            if let Some(vel) = ctx.vel {
+                let gamma = scale * length / d;
+                f -= n * (self.damping * gamma * vel[i].dot(n));
+                f -= t * (self.line_friction * gamma * vel[i].dot(t));
+            }
+            acc[i] += f / ctx.mass[i];
+        }
+    }
+
     /// The surface viscosity's forces, added to `acc` (m/s^2); see the module docs.
     fn damp(&self, ctx: &SurfaceContext<'_, S>, acc: &mut [DVec3]) {
         let (Some(vel), Some(lattice)) = (ctx.vel, self.lattice) else { return };
@@ -373,8 +550,11 @@ impl SurfaceTension<S> for AreaTension {
     }
     fn accelerate<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [DVec3]) {
         self.rebuild(kernel, ctx);
-        let membrane = self.membrane(ctx);
-        Self::spread(kernel, ctx, &membrane, |j, _, f| acc[j] += f / ctx.mass[j]);
+        let mut force = self.membrane(ctx);
+        // The contact line's Young force is spread with the membrane's; its hold, friction and
+        // damping act on the line particles themselves.
+        self.contact_line(kernel, ctx, &mut force, acc);
+        Self::spread(kernel, ctx, &force, |j, _, f| acc[j] += f / ctx.mass[j]);
         self.damp(ctx, acc);
     }
     fn limits(&self) -> SurfaceLimits {
@@ -438,6 +618,16 @@ struct Args {
     /// Print the Laplace drop's end state, its virial pressure in shells of one spacing.
     #[arg(long)]
     profile: bool,
+    /// Run the static contact angle instead: a block of a hemisphere's volume (R = 5 mm)
+    /// released on an Adami floor, for 60, 90, 120, 150 and 160 deg.
+    #[arg(long)]
+    contact: bool,
+    /// With `--contact`, only this angle (0 to 180 deg), traced every 0.025 s.
+    #[arg(long)]
+    angle: Option<f64>,
+    /// Damping ratio of the contact line's friction along the wall (>= 0).
+    #[arg(long, default_value_t = 6.0)]
+    line_friction: f64,
 }
 
 const RHO0: f64 = 1000.0;
@@ -451,14 +641,103 @@ const T_END: f64 = 0.3;
 /// and the area tension with surface-viscosity ratio `damping`: h/d = 1.15, Wendland C4, the
 /// crate's default density scheme, c = 20 m/s.
 fn drop(d: f64, eta: f64, damping: f64, fluid: &[DVec3]) -> Result<Drop, BuildError> {
+    scene(d, eta, fluid).surface_tension(AreaTension::new(SIGMA, damping, 0.0)).build()
+}
+
+/// The drops' scene without its surface model: h/d = 1.15, Wendland C4, the crate's default
+/// density scheme, c = 20 m/s, zero gravity, `fluid` at spacing `d` (m), viscosity `eta`
+/// (Pa s).
+fn scene(d: f64, eta: f64, fluid: &[DVec3]) -> SimulationBuilder<S> {
     SimulationBuilder::<S>::new(d)
         .smoothing_ratio(1.15)
         .reference_density(RHO0)
         .sound_speed(20.0)
         .viscosity(eta)
         .fluid_positions(fluid)
-        .surface_tension(AreaTension::new(SIGMA, damping))
-        .build()
+}
+
+/// Radius of the contact-angle drop's hemisphere, m (the 2D case's half-disc radius).
+const CAP_R: f64 = 0.005;
+/// The contact-angle run time, s (the 2D case's).
+const CAP_T: f64 = 0.15;
+
+/// The static contact angle `2 atan(h_c / a)`, degrees, of particles at spacing `d` (m)
+/// resting on the wall z = 0 (exact for a spherical cap): the cap height `h_c` is the top
+/// particle's centre plus d/2, the base radius `a` the largest distance of a particle within
+/// d of the wall from their centroid, plus d/2; 180 when none is within d of the wall.
+fn cap_angle(pos: &[DVec3], d: f64) -> f64 {
+    let top = pos.iter().map(|x| x.z).fold(f64::MIN, f64::max) + 0.5 * d;
+    let base: Vec<DVec2> = pos.iter().filter(|x| x.z < d).map(|x| DVec2::new(x.x, x.y)).collect();
+    if base.is_empty() {
+        return 180.0;
+    }
+    let c = base.iter().copied().sum::<DVec2>() / base.len() as f64;
+    let a = base.iter().map(|x| (*x - c).length()).fold(0.0, f64::max) + 0.5 * d;
+    2.0 * (top / a).atan().to_degrees()
+}
+
+/// The static contact angle in 3D: a square block of a hemisphere's volume (R = 5 mm at
+/// R/d = `n`, about `R (2 pi / 3)^(1/3)` wide and high) released on an Adami floor (3 layers,
+/// 2R either side) with wetting `theta`, zero gravity, nu = 1e-4 m^2/s, 0.15 s; the angle
+/// from [`cap_angle`]. Each angle's run is reported, a blow-up included; with one angle, the
+/// angle every 0.025 s too.
+fn contact(
+    n: usize,
+    damping: f64,
+    line_friction: f64,
+    angles: &[f64],
+) -> Result<(), Box<dyn std::error::Error>> {
+    use sph_sim::boundary::Wetting;
+    let d = CAP_R / n as f64;
+    // k x k columns of `high` particles, k d about R (2 pi / 3)^(1/3): the hemisphere's volume
+    // to the nearest layer.
+    let k = (CAP_R * (2.0 * core::f64::consts::PI / 3.0).cbrt() / d).round() as usize;
+    let high =
+        ((2.0 / 3.0) * core::f64::consts::PI * CAP_R.powi(3) / (k * k) as f64 / d.powi(3)).round() as usize;
+    let half = 0.5 * k as f64 * d;
+    let fluid = lattice::cell_centred_lattice::<S>(DVec3::new(-half, -half, 0.0), [k, k, high], d);
+    let (wide, layers) = (2 * n, 3);
+    let floor = lattice::cell_centred_lattice::<S>(
+        DVec3::new(-(wide as f64) * d, -(wide as f64) * d, -(layers as f64) * d),
+        [2 * wide, 2 * wide, layers],
+        d,
+    );
+    println!(
+        "3D contact angle: block of a hemisphere's volume, R = {:.1} mm at R/d = {n}, {} particles on an Adami floor, {CAP_T} s",
+        1e3 * CAP_R,
+        fluid.len()
+    );
+    println!("{:>10} {:>10} {:>10} {:>8}", "requested", "measured", "error", "steps");
+    for &theta in angles {
+        let wall = WallSet::new(floor.clone())?.with_wetting(Wetting::ContactAngle(theta))?;
+        let mut sim = scene(d, 1e-4 * RHO0, &fluid)
+            .wall(wall)
+            .surface_tension(AreaTension::new(SIGMA, damping, line_friction))
+            .build()?;
+        let mut next_print = 0.0;
+        while sim.time() < CAP_T {
+            if let Err(e) = sim.step() {
+                println!("{theta:>10.0} {:>10} {:>10} {:>8}  ({e})", "-", "-", sim.steps());
+                break;
+            }
+            if angles.len() == 1 && sim.time() >= next_print {
+                let m = sim.surface_tension();
+                println!(
+                    "    t = {:.3} s: {:.1} deg ({} surface particles, {} on the contact line)",
+                    sim.time(),
+                    cap_angle(sim.fluid().pos(), d),
+                    m.surface,
+                    m.lines.len()
+                );
+                next_print += 0.025;
+            }
+        }
+        if sim.time() >= CAP_T {
+            let angle = cap_angle(sim.fluid().pos(), d);
+            println!("{theta:>10.0} {angle:>10.1} {:>+10.1} {:>8}", angle - theta, sim.steps());
+        }
+    }
+    Ok(())
 }
 
 /// The drop simulation: the crate's defaults with the area tension as the surface model.
@@ -533,7 +812,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if !(args.damping.is_finite() && args.damping >= 0.0) {
         return Err(format!("--damping {} must be finite and >= 0", args.damping).into());
     }
-    if args.oscillate {
+    if !(args.line_friction.is_finite() && args.line_friction >= 0.0) {
+        return Err(format!("--line-friction {} must be finite and >= 0", args.line_friction).into());
+    }
+    if args.contact {
+        let angles = args.angle.map_or(vec![60.0, 90.0, 120.0, 150.0, 160.0], |a| vec![a]);
+        if angles.iter().any(|a| !(0.0..=180.0).contains(a)) {
+            return Err(format!("--angle {:?} must be within 0..=180 degrees", args.angle).into());
+        }
+        contact(args.resolution, args.damping, args.line_friction, &angles)
+    } else if args.oscillate {
         oscillate(args.resolution, args.damping)
     } else {
         laplace(args.resolution, args.damping, args.profile)
@@ -688,7 +976,7 @@ mod tests {
             .iter()
             .map(|x| (0..pos.len() as u32).filter(|&j| (pos[j as usize] - *x).length() < cutoff).collect())
             .collect();
-        let mut model = AreaTension::new(SIGMA, 3.0);
+        let mut model = AreaTension::new(SIGMA, 3.0, 6.0);
         model.calibrate(&Calibration::new::<S>(d, cutoff, RHO0).unwrap()).unwrap();
         (pos, Csr::from_lists(&lists), model, WendlandC4::<S>::new(0.5 * cutoff).unwrap())
     }

@@ -25,9 +25,13 @@
 //! particles only (a 2D line tension with a surface viscosity, and a Young force where it
 //! meets a wall) gives the Laplace jump within 4.1 %, Rayleigh's period within 1.3 % at
 //! R/d = 10 and 20 and the five contact angles within 5 deg at R/d = 20 in the same scheme and
-//! cases, but is 2D only, still blows up at R/d = 40 and its contact line is sensitive to its
-//! friction, so it is not a model here yet. So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings
-//! in radius (22 % in 3D); read the pairwise cohesions as qualitative elsewhere.
+//! cases; its 3D form (`examples/surface_tension_3d.rs`, a constant tension on the
+//! triangulated free surface) gives the 3D Laplace jump 11-12 % low at R/d = 10 and 14 and the
+//! l = 2 period within 6 %, but its contact line misses at 60, 150 and 160 deg, the 2D form
+//! still blows up at R/d = 40 and its contact line is sensitive to its friction, so it is not
+//! a model here yet.
+//! So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings in radius
+//! (22 % in 3D); read the pairwise cohesions as qualitative elsewhere.
 //!
 //! How a liquid wets each wall is a property of the wall
 //! ([`Wetting`], set with `WallSet::with_wetting`); each model maps it
@@ -197,7 +201,8 @@ impl<'a, S: Space> SurfaceContext<'a, S> {
 /// the workspace's `examples/custom_surface_tension.rs` writes a 2D line tension along the
 /// free-surface particles this way (with a surface viscosity that reads
 /// [`SurfaceContext::vel`]) and a Young force at walls, and measures its Laplace pressure,
-/// mode-2 period and contact angles.
+/// mode-2 period and contact angles; `examples/surface_tension_3d.rs` writes its 3D form, a
+/// constant tension on the triangulated free surface.
 pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
     /// False for [`NoSurfaceTension`]: a solver then skips the sweep and its limits.
     const ACTIVE: bool = true;
