@@ -960,9 +960,10 @@ mod tests {
     }
 
     /// A ball of radius 5 d cut from the lattice (d = 1 mm) with each particle moved by up to
-    /// `shake` d along each axis, its fluid neighbour lists within 2h (self included), and the
-    /// model calibrated on it.
-    fn ball(shake: f64) -> (Vec<DVec3>, Csr, AreaTension, WendlandC4<S>) {
+    /// `shake` d along each axis, the model calibrated on it and evaluated there with fluid
+    /// neighbour lists within 2h (self included): the positions, the model, the force on every
+    /// particle (N) and the virial pressure (Pa).
+    fn evaluated_ball(shake: f64) -> (Vec<DVec3>, AreaTension, Vec<DVec3>, Vec<f64>) {
         let d = 1e-3;
         let block = lattice::cell_centred_lattice::<S>(DVec3::splat(-6.0 * d), [12, 12, 12], d);
         let pos: Vec<DVec3> = block
@@ -976,31 +977,33 @@ mod tests {
             .iter()
             .map(|x| (0..pos.len() as u32).filter(|&j| (pos[j as usize] - *x).length() < cutoff).collect())
             .collect();
+        let csr = Csr::from_lists(&lists);
         let mut model = AreaTension::new(SIGMA, 3.0, 6.0);
         model.calibrate(&Calibration::new::<S>(d, cutoff, RHO0).unwrap()).unwrap();
-        (pos, Csr::from_lists(&lists), model, WendlandC4::<S>::new(0.5 * cutoff).unwrap())
-    }
-
-    #[test]
-    fn ball_feels_no_net_force_and_the_virial_matches_the_forces() {
-        let (pos, csr, mut model, kernel) = ball(0.0);
+        let kernel = WendlandC4::<S>::new(0.5 * cutoff).unwrap();
         let n = pos.len();
-        let (mass, density) = (vec![RHO0 * 1e-9; n], vec![RHO0; n]);
+        let (mass, density) = (vec![RHO0 * d.powi(3); n], vec![RHO0; n]);
         let periodic = Periodicity::<S>::none();
         let ctx = SurfaceContext::new(&pos, &mass, &density, &csr, &[], &periodic, Par::Seq);
         let mut acc = vec![DVec3::ZERO; n];
         model.accelerate(&kernel, &ctx, &mut acc);
-        let force: Vec<DVec3> = acc.iter().zip(&mass).map(|(a, m)| *a * *m).collect();
+        let force = acc.iter().zip(&mass).map(|(a, m)| *a * *m).collect();
+        let mut virial = vec![0.0; n];
+        assert!(model.virial_pressure_into(&kernel, &ctx, &mut virial));
+        (pos, model, force, virial)
+    }
+
+    #[test]
+    fn ball_feels_no_net_force_and_the_virial_matches_the_forces() {
+        let (pos, model, force, virial) = evaluated_ball(0.0);
         let scale: f64 = force.iter().map(|f| f.length()).sum();
         assert!(model.surface > 0 && scale > 0.0);
         // Linear momentum to round-off: the spread keeps the fan forces' zero sum.
         assert!(force.iter().sum::<DVec3>().length() < 1e-13 * scale);
         // The surface pulls the ball in.
         assert!(pos.iter().zip(&force).map(|(x, f)| x.dot(*f)).sum::<f64>() < 0.0);
-        // The virial pressure hands out (1/3) sum_k x_k . F_k over the volumes V_k.
-        let mut virial = vec![0.0; n];
-        assert!(model.virial_pressure_into(&kernel, &ctx, &mut virial));
-        let from_pressure: f64 = virial.iter().zip(&mass).map(|(p, m)| 3.0 * p * m / RHO0).sum();
+        // The virial pressure hands out (1/3) sum_k x_k . F_k over the volumes V_k = d^3.
+        let from_pressure: f64 = virial.iter().map(|p| 3.0 * p * 1e-9).sum();
         let from_forces: f64 = pos.iter().zip(&force).map(|(x, f)| x.dot(*f)).sum();
         assert!(
             (from_pressure - from_forces).abs() < 1e-10 * from_forces.abs(),
@@ -1011,15 +1014,8 @@ mod tests {
     #[test]
     fn spread_membrane_forces_have_no_net_torque() {
         // A disordered ball (each particle moved by up to 0.3 d per axis), no symmetry to help.
-        let (pos, csr, mut model, kernel) = ball(0.3);
-        let n = pos.len();
-        let (mass, density) = (vec![RHO0 * 1e-9; n], vec![RHO0; n]);
-        let periodic = Periodicity::<S>::none();
-        let ctx = SurfaceContext::new(&pos, &mass, &density, &csr, &[], &periodic, Par::Seq);
-        let mut acc = vec![DVec3::ZERO; n];
-        model.accelerate(&kernel, &ctx, &mut acc);
-        let c = pos.iter().copied().sum::<DVec3>() / n as f64;
-        let force: Vec<DVec3> = acc.iter().zip(&mass).map(|(a, m)| *a * *m).collect();
+        let (pos, model, force, _) = evaluated_ball(0.3);
+        let c = pos.iter().copied().sum::<DVec3>() / pos.len() as f64;
         let scale: f64 = force.iter().zip(&pos).map(|(f, x)| f.length() * (*x - c).length()).sum();
         let torque: DVec3 = force.iter().zip(&pos).map(|(f, x)| (*x - c).cross(*f)).sum();
         assert!(model.fans.len() > 100 && scale > 0.0);
