@@ -48,8 +48,8 @@
 //! application and left a net torque of 5e-4 of `sum |F| |x|` on a disordered ball).
 //!
 //! **At a wall** (`--contact`; the 2D example's terms per length of line). A particle touching
-//! a wall (nearest wall particle within 1.5 d) whose normal lies within 30 deg of the wall is
-//! the liquid's bottom layer, not surface, and a fan triangle of three wall-touching particles
+//! a wall (nearest wall particle within 1.5 d) whose normal lies within 30 deg of the inward
+//! wall normal faces the wall: the liquid's bottom layer, not surface; and a fan triangle of three wall-touching particles
 //! lying along the wall (`|n . n_wall| > 0.5`) is none. A wall-touching surface particle whose
 //! umbrella is open is on the contact line, with the share `L` of it (half the distances along
 //! the wall to the ring neighbours either side of the gap): it feels the Young force `sigma
