@@ -93,6 +93,7 @@ use sph_sim::core::{D3, lattice};
 use sph_sim::glam::{DMat3, DVec2, DVec3};
 use sph_sim::prelude::*;
 use sph_sim::surface_tension::{Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError};
+use sph_verify::cases::ZeroCrossings;
 
 type S = D3<f64>;
 
@@ -770,31 +771,21 @@ fn oscillate(n: usize, damping: f64) -> Result<(), Box<dyn std::error::Error>> {
         x.iter().map(|x| (x.x - c.x).powi(2) - 0.5 * ((x.y - c.y).powi(2) + (x.z - c.z).powi(2))).sum::<f64>()
     };
     let q0 = moment(sim.fluid().pos());
-    let (mut t_prev, mut q_prev, mut extreme) = (0.0, q0, 0.0f64);
-    let mut crossings = Vec::new();
+    let mut crossings = ZeroCrossings::new(0.0, q0);
     while sim.time() < 2.3 * period {
         sim.step()?;
-        let q = moment(sim.fluid().pos());
-        if q.signum() != q_prev.signum() {
-            let t = t_prev + (sim.time() - t_prev) * q_prev / (q_prev - q);
+        if let Some((t, extreme)) = crossings.observe(sim.time(), moment(sim.fluid().pos())) {
             println!(
                 "mode-2 moment crosses zero at t = {:.3} T (extreme since the last crossing: {:+.2} of the start)",
                 t / period,
                 extreme / q0
             );
-            crossings.push(t);
-            extreme = 0.0;
         }
-        if q.abs() > extreme.abs() {
-            extreme = q;
-        }
-        (t_prev, q_prev) = (sim.time(), q);
     }
-    if crossings.len() < 2 {
+    let Some(measured) = crossings.period() else {
         println!("fewer than two zero crossings: no period");
         return Ok(());
-    }
-    let measured = 2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    };
     println!(
         "period {:.2} ms, {:+.1} % of Rayleigh's ({} steps)",
         1e3 * measured,

@@ -22,9 +22,11 @@ use crate::Case;
 /// ([`DROP_ETA`], Pa s) and Rayleigh's mode-2 period ([`drop_period`], s); and the
 /// `contact-angle` case's scene ([`cap_scene`], or [`cap_scene_on`] on other walls: the block
 /// on a wetting floor, radius [`CAP_R`], run for [`CAP_T`] at each of the requested
-/// [`ANGLES`]) and its measure ([`cap_angle`]).
+/// [`ANGLES`]) and its measure ([`cap_angle`]); [`ZeroCrossings`] measures a period the way
+/// the `oscillating-drop` case does.
 pub use surface::{
-    ANGLES, CAP_R, CAP_T, DROP_ETA, cap_angle, cap_scene, cap_scene_on, drop_period, ellipse_scene,
+    ANGLES, CAP_R, CAP_T, DROP_ETA, ZeroCrossings, cap_angle, cap_scene, cap_scene_on, drop_period,
+    ellipse_scene,
 };
 
 /// Every case, in report order.

@@ -251,6 +251,60 @@ pub(crate) fn drop_excess_surface_energy() -> f64 {
 /// The `oscillating-drop` case's viscosity, Pa s.
 pub const DROP_ETA: f64 = DROP_NU * RHO0;
 
+/// The zero crossings of a sampled signal `q(t)` (the mode-2 moment of the `oscillating-drop`
+/// case, say), each time linearly interpolated between the two samples either side, and the
+/// period they give.
+#[derive(Clone, Debug)]
+pub struct ZeroCrossings {
+    t_prev: f64,
+    q_prev: f64,
+    extreme: f64,
+    times: Vec<f64>,
+}
+
+impl ZeroCrossings {
+    /// Starts at the sample `q0` at time `t0` (s).
+    pub fn new(t0: f64, q0: f64) -> Self {
+        Self { t_prev: t0, q_prev: q0, extreme: 0.0, times: Vec::new() }
+    }
+
+    /// Adds the sample `q` at time `t` (s, after the last one). Where `q` changed sign since
+    /// the last sample, returns the interpolated crossing time (s) and the largest `|q|`
+    /// sample (signed) since the crossing before.
+    pub fn observe(&mut self, t: f64, q: f64) -> Option<(f64, f64)> {
+        let mut crossed = None;
+        if q.signum() != self.q_prev.signum() {
+            let t_cross = self.t_prev + (t - self.t_prev) * self.q_prev / (self.q_prev - q);
+            self.times.push(t_cross);
+            crossed = Some((t_cross, self.extreme));
+            self.extreme = 0.0;
+        }
+        if q.abs() > self.extreme.abs() {
+            self.extreme = q;
+        }
+        (self.t_prev, self.q_prev) = (t, q);
+        crossed
+    }
+
+    /// The crossing times so far, s.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// The last sample.
+    pub fn last(&self) -> f64 {
+        self.q_prev
+    }
+
+    /// The period, s: twice the mean time between crossings; `None` with fewer than two.
+    pub fn period(&self) -> Option<f64> {
+        (self.times.len() >= 2).then(|| {
+            let half_periods: Vec<f64> = self.times.windows(2).map(|w| w[1] - w[0]).collect();
+            2.0 * half_periods.iter().sum::<f64>() / half_periods.len() as f64
+        })
+    }
+}
+
 /// Measured mode-2 period (s) of an ellipse `a = R(1+e)`, `b = R/(1+e)` released at rest,
 /// from the zero crossings of `Q = sum (x - x_c)^2 - (y - y_c)^2` over 2.3 Rayleigh periods
 /// (`None` with fewer than two crossings), and the last `Q / Q(0)`.
@@ -265,26 +319,14 @@ fn oscillation_one<T: SurfaceTension<S>>(
         let c = centroid(p);
         p.iter().map(|x| (x.x - c.x).powi(2) - (x.y - c.y).powi(2)).sum::<f64>()
     };
-    let mut crossings = Vec::new();
     let q0 = q(&sim);
-    let (mut t_prev, mut q_prev) = (0.0, q0);
+    let mut crossings = ZeroCrossings::new(0.0, q0);
     while sim.time() < 2.3 * t_theory {
         sim.step()?;
-        let q_now = q(&sim);
-        if q_now.signum() != q_prev.signum() {
-            // Linear interpolation of the crossing time.
-            crossings.push(t_prev + (sim.time() - t_prev) * q_prev / (q_prev - q_now));
-        }
-        (t_prev, q_prev) = (sim.time(), q_now);
+        crossings.observe(sim.time(), q(&sim));
     }
-    let retained = q_prev / q0;
     crate::note_state(sim.state_hash());
-    if crossings.len() < 2 {
-        return Ok((None, retained, sim.fluid().len(), sim.steps()));
-    }
-    let half_periods: Vec<f64> = crossings.windows(2).map(|w| w[1] - w[0]).collect();
-    let period = 2.0 * half_periods.iter().sum::<f64>() / half_periods.len() as f64;
-    Ok((Some(period), retained, sim.fluid().len(), sim.steps()))
+    Ok((crossings.period(), crossings.last() / q0, sim.fluid().len(), sim.steps()))
 }
 
 /// The `oscillating-drop` case: mode-2 period within 10 % of Rayleigh's at R/d = n (default
@@ -565,4 +607,32 @@ pub(crate) fn stability(opts: &RunOptions) -> Vec<CaseResult> {
         }
     }
     stamp(out, particles, total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ZeroCrossings;
+
+    #[test]
+    fn zero_crossings_give_the_period_of_a_sampled_cosine() {
+        // q = cos(2 pi t / T) with T = 0.08 s, sampled every 1e-4 s over 2.3 periods:
+        // crossings at T/4 + k T/2, interpolated to O(dt^2) where the curvature vanishes.
+        let (period, dt) = (0.08, 1e-4);
+        let q = |t: f64| (2.0 * core::f64::consts::PI * t / period).cos();
+        let mut crossings = ZeroCrossings::new(0.0, q(0.0));
+        let mut extremes = Vec::new();
+        for k in 1..=(2.3 * period / dt) as usize {
+            let t = k as f64 * dt;
+            if let Some((_, extreme)) = crossings.observe(t, q(t)) {
+                extremes.push(extreme);
+            }
+        }
+        assert_eq!(crossings.times().len(), 5);
+        assert!((crossings.times()[0] - 0.25 * period).abs() < 1e-9);
+        assert!((crossings.period().unwrap() - period).abs() < 1e-9 * period);
+        // Before the first crossing the largest sample is the start's neighbour (q0 itself
+        // is not a sample after the start); between crossings the swing reaches -1, +1, ...
+        assert!(extremes[1] < -0.999 && extremes[2] > 0.999);
+        assert!(ZeroCrossings::new(0.0, 1.0).period().is_none());
+    }
 }
