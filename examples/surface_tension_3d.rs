@@ -70,10 +70,14 @@
 //! - Laplace drop (the `laplace-3d` case's cube, L = 10 mm, R = 6.20 mm, sigma = 1 N/m,
 //!   nu = 1e-4, 0.3 s, interior virial pressure over the second half against 2 sigma/R =
 //!   322.4 Pa): -8.4 / -11.8 / -11.1 % at R/d = 6 / 10 / 14 (Kondo +22.0 % at R/d = 10). The
-//!   deficit does not shrink from R/d = 10 to 14. Part of it is the membrane's inset: through
-//!   the outer particles' centres it encloses 0.86 / 0.88 of the sphere's area at R/d = 10 / 14,
-//!   and a membrane of radius `R_s` on a liquid of radius `R` carries `2 sigma R_s / R^2`
-//!   (-7.4 / -6.4 %); the rest, about 4.5 %, is not explained yet.
+//!   deficit is the membrane's inset, which counts twice in 3D: the surface particles sit
+//!   0.60 / 0.72 / 0.88 d inside R at R/d = 6 / 10 / 14, the membrane through them encloses
+//!   0.81 / 0.86 / 0.88 of the sphere's area, and by the virial theorem the drop's mean
+//!   pressure is `2 sigma A / (3 V)`, `2 sigma R_s^2 / R^3` for a membrane of radius `R_s`
+//!   (-15.4 % at R/d = 10; the interior reads above the mean). The gap grows with the drop
+//!   in spacings, so the deficit shrinks only slowly. Moving the membrane out by d/2 raises
+//!   the mean pressure but not the interior's (-10.2 % at R/d = 10; the outer shell takes
+//!   the rest): docs/verification.md.
 //! - l = 2 drop (R = 10 mm, e = 0.1, nu = 1e-5, the prolate spheroid cut from the lattice at
 //!   rest): period +5.7 % of Rayleigh's at R/d = 10, swinging to -0.53 / +0.35 / -0.26 of the
 //!   starting moment.
