@@ -79,11 +79,13 @@
 //! are left out of `virial_pressure_into` and `potential_energy` (the free surface only).
 
 use clap::Parser;
-use sph_sim::boundary::{WallTreatment, Wetting};
+use sph_sim::boundary::WallTreatment;
 use sph_sim::core::{D2, NeighborList, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::prelude::*;
-use sph_sim::surface_tension::{Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError};
+use sph_sim::surface_tension::{
+    Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError, WallContact,
+};
 use sph_verify::cases::{
     ANGLES, CAP_R, CAP_T, DROP_ETA, ZeroCrossings, cap_angle, cap_scene_on, drop_period, ellipse_scene,
 };
@@ -110,51 +112,6 @@ const INTO_WALL: f64 = core::f64::consts::FRAC_PI_6;
 /// off its resting height d above the first wall row.
 const HOLD_STIFFNESS: f64 = 10.0;
 
-/// Where a fluid particle meets the walls.
-#[derive(Clone, Copy, Debug)]
-struct WallContact {
-    /// Unit normal out of the walls (from their colour gradient).
-    normal: DVec2,
-    /// Distance to the nearest wall particle, m.
-    distance: f64,
-    /// Cosine of the contact angle of the wall set with the most particles near it.
-    cos_theta: f64,
-    /// Height above the nearest wall particle along `normal`, m.
-    height: f64,
-}
-
-/// The walls near fluid particle `i`, `None` when none is within the kernel support.
-fn wall_contact<K: Kernel<S>>(
-    kernel: &K,
-    ctx: &SurfaceContext<'_, S>,
-    lattice: &Calibration,
-    i: usize,
-) -> Option<WallContact> {
-    let wall_volume = lattice.mass() / lattice.rest_density;
-    let (mut g_wall, mut wetting, mut most, mut distance) = (DVec2::ZERO, None, 0, f64::INFINITY);
-    let mut nearest = DVec2::ZERO;
-    for w in ctx.walls {
-        let near = w.neighbors.neighbors(i);
-        for &k in near {
-            let x = ctx.periodic.displacement(ctx.pos[i], w.pos[k as usize]);
-            g_wall += x * (kernel.grad_factor(x.length()) * wall_volume);
-            if x.length() < distance {
-                (distance, nearest) = (x.length(), x);
-            }
-        }
-        if near.len() > most {
-            (most, wetting) = (near.len(), Some(w.wetting));
-        }
-    }
-    let wetting: Wetting = wetting?;
-    (g_wall.length() > 0.0).then(|| WallContact {
-        normal: -g_wall.normalize(),
-        height: nearest.dot(-g_wall.normalize()),
-        distance,
-        cos_theta: (2.0 * wetting.young_factor() - 1.0).clamp(-1.0, 1.0),
-    })
-}
-
 /// Constant line tension along the chain of surface particles (2D).
 #[derive(Clone, Debug)]
 struct LineTension {
@@ -174,7 +131,7 @@ struct LineTension {
     previous: Vec<(usize, usize)>,
     /// Each fluid particle's wall contact where it touches a wall (nearest wall particle
     /// within `WALL_TOUCH` d), rebuilt with the chain.
-    touching: Vec<Option<WallContact>>,
+    touching: Vec<Option<WallContact<S>>>,
 }
 
 impl LineTension {
@@ -290,7 +247,7 @@ impl LineTension {
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         lattice: &Calibration,
-        touching: &[Option<WallContact>],
+        touching: &[Option<WallContact<S>>],
     ) -> Vec<Option<DVec2>> {
         let (cos_cone, cos_into) = (CONE.cos(), INTO_WALL.cos());
         let h = lattice.smoothing_length();
@@ -330,8 +287,9 @@ impl LineTension {
         self.previous = core::mem::take(&mut self.edges);
         let Some(lattice) = self.lattice else { return };
         let touch = WALL_TOUCH * lattice.spacing;
+        let wall_volume = lattice.mass() / lattice.rest_density;
         self.touching = (0..ctx.pos.len())
-            .map(|i| wall_contact(kernel, ctx, &lattice, i).filter(|c| c.distance < touch))
+            .map(|i| ctx.wall_contact(kernel, wall_volume, i).filter(|c| c.distance < touch))
             .collect();
         let normals = Self::surface_normals(kernel, ctx, &lattice, &self.touching);
         // The nearest surface neighbour of i with a positive (side = 1) or negative tangential

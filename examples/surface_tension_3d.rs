@@ -96,7 +96,9 @@ use clap::Parser;
 use sph_sim::core::{D3, lattice};
 use sph_sim::glam::{DMat3, DVec2, DVec3};
 use sph_sim::prelude::*;
-use sph_sim::surface_tension::{Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError};
+use sph_sim::surface_tension::{
+    Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError, WallContact,
+};
 use sph_verify::cases::ZeroCrossings;
 
 type S = D3<f64>;
@@ -124,51 +126,6 @@ const ALONG_WALL: f64 = 0.5;
 /// Stiffness of the wall's hold on a contact-line particle, sigma/d per spacing of height off
 /// its resting height d above the first wall row, per spacing of line.
 const HOLD_STIFFNESS: f64 = 10.0;
-
-/// Where a fluid particle meets the walls.
-#[derive(Clone, Copy, Debug)]
-struct WallContact {
-    /// Unit normal out of the walls (from their colour gradient).
-    normal: DVec3,
-    /// Distance to the nearest wall particle, m.
-    distance: f64,
-    /// Cosine of the contact angle of the wall set with the most particles near it.
-    cos_theta: f64,
-    /// Height above the nearest wall particle along `normal`, m.
-    height: f64,
-}
-
-/// The walls near fluid particle `i`, `None` when none is within the kernel support.
-fn wall_contact<K: Kernel<S>>(
-    kernel: &K,
-    ctx: &SurfaceContext<'_, S>,
-    lattice: &Calibration,
-    i: usize,
-) -> Option<WallContact> {
-    let wall_volume = lattice.mass() / lattice.rest_density;
-    let (mut g_wall, mut wetting, mut most, mut distance) = (DVec3::ZERO, None, 0, f64::INFINITY);
-    let mut nearest = DVec3::ZERO;
-    for w in ctx.walls {
-        let near = w.neighbors.neighbors(i);
-        for &k in near {
-            let x = ctx.periodic.displacement(ctx.pos[i], w.pos[k as usize]);
-            g_wall += x * (kernel.grad_factor(x.length()) * wall_volume);
-            if x.length() < distance {
-                (distance, nearest) = (x.length(), x);
-            }
-        }
-        if near.len() > most {
-            (most, wetting) = (near.len(), Some(w.wetting));
-        }
-    }
-    let wetting: sph_sim::boundary::Wetting = wetting?;
-    (g_wall.length() > 0.0).then(|| WallContact {
-        normal: -g_wall.normalize(),
-        height: nearest.dot(-g_wall.normalize()),
-        distance,
-        cos_theta: (2.0 * wetting.young_factor() - 1.0).clamp(-1.0, 1.0),
-    })
-}
 
 /// A fixed pseudo-random vector in the unit cube about zero for particle `i` (splitmix64).
 fn jitter(i: usize) -> DVec3 {
@@ -240,7 +197,7 @@ struct AreaTension {
     line_friction: f64,
     /// Each fluid particle's wall contact where it touches a wall (nearest wall particle
     /// within `WALL_TOUCH` d), rebuilt with the umbrellas.
-    touching: Vec<Option<WallContact>>,
+    touching: Vec<Option<WallContact<S>>>,
     /// The contact line: `(i, a, b)` for every wall-touching surface particle `i` whose
     /// umbrella is open, `a` and `b` the ring neighbours either side of the gap.
     lines: Vec<(usize, usize, usize)>,
@@ -277,7 +234,7 @@ impl AreaTension {
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         lattice: &Calibration,
-        touching: &[Option<WallContact>],
+        touching: &[Option<WallContact<S>>],
     ) -> Vec<Option<DVec3>> {
         let (cos_cone, cos_into) = (CONE.cos(), INTO_WALL.cos());
         let h = lattice.smoothing_length();
@@ -319,11 +276,12 @@ impl AreaTension {
         self.lines.clear();
         let Some(lattice) = self.lattice else { return };
         let touch = WALL_TOUCH * lattice.spacing;
+        let wall_volume = lattice.mass() / lattice.rest_density;
         self.touching = if ctx.walls.is_empty() {
             vec![None; ctx.pos.len()]
         } else {
             (0..ctx.pos.len())
-                .map(|i| wall_contact(kernel, ctx, &lattice, i).filter(|c| c.distance < touch))
+                .map(|i| ctx.wall_contact(kernel, wall_volume, i).filter(|c| c.distance < touch))
                 .collect()
         };
         let normals = Self::surface_normals(kernel, ctx, &lattice, &self.touching);

@@ -35,7 +35,10 @@
 //!
 //! How a liquid wets each wall is a property of the wall
 //! ([`Wetting`], set with `WallSet::with_wetting`); each model maps it
-//! to its fluid-wall coefficient.
+//! to its fluid-wall coefficient. A model with a contact line (a force along the wall where
+//! the free surface meets it, as in both examples) finds where each fluid particle meets the
+//! walls with [`SurfaceContext::wall_contact`]: the walls' outward normal, the nearest wall
+//! particle's distance and height, and the cosine of the contact angle.
 //!
 //! ## Example: the paper's slag calibration
 //!
@@ -60,7 +63,7 @@ pub use calibration::{Calibration, column_pair_sum};
 pub use kondo::{Kondo, kondo_lattice_sum, kondo_shape};
 
 use sph_boundary::Wetting;
-use sph_core::{Csr, Par, Periodicity, Space};
+use sph_core::{Csr, NeighborList, Par, Periodicity, Real, Space, Vector};
 use sph_kernels::Kernel;
 
 /// Errors of surface-tension models.
@@ -190,6 +193,64 @@ impl<'a, S: Space> SurfaceContext<'a, S> {
     pub fn with_velocities(mut self, vel: &'a [S::Vector]) -> Self {
         self.vel = Some(vel);
         self
+    }
+}
+
+/// Where a fluid particle meets the walls, as [`SurfaceContext::wall_contact`] finds it: what
+/// a model with a contact line (a Young force along the wall, a hold against it) needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallContact<S: Space> {
+    /// Unit normal out of the walls, `-g_w / |g_w|` for the walls' colour gradient
+    /// `g_w = sum_k V_w grad_i W_ik` over the wall particles `k` in the support.
+    pub normal: S::Vector,
+    /// Distance to the nearest wall particle, m.
+    pub distance: S::Real,
+    /// Height above the nearest wall particle along [`normal`](Self::normal), m.
+    pub height: S::Real,
+    /// Cosine of the contact angle of the wall set with the most particles in the support,
+    /// `2 f - 1` (clamped to [-1, 1]) for its Young factor `f = (1 + cos theta) / 2`
+    /// ([`Wetting::young_factor`]).
+    pub cos_theta: f64,
+}
+
+impl<S: Space> SurfaceContext<'_, S> {
+    /// The walls near fluid particle `i`: their outward normal from the walls' colour
+    /// gradient, the nearest wall particle's distance and height and the contact angle's
+    /// cosine of the set with the most particles in the support ([`WallContact`]); `None`
+    /// when no wall particle is within the support or their gradient vanishes (a particle
+    /// centred in a symmetric wall cloud). `wall_volume` is one wall particle's volume, m^3
+    /// (m^2 in 2D): `d^D` for walls laid at the fluid's spacing `d`
+    /// ([`Calibration::mass`] over [`Calibration::rest_density`]).
+    pub fn wall_contact<K: Kernel<S>>(
+        &self,
+        kernel: &K,
+        wall_volume: S::Real,
+        i: usize,
+    ) -> Option<WallContact<S>> {
+        let (mut gradient, mut wetting, mut most) = (S::Vector::ZERO, None, 0);
+        let (mut distance, mut nearest) = (S::Real::INFINITY, S::Vector::ZERO);
+        for w in self.walls {
+            let near = w.neighbors.neighbors(i);
+            for &k in near {
+                let x = self.periodic.displacement(self.pos[i], w.pos[k as usize]);
+                let r = x.length();
+                gradient += x * (kernel.grad_factor(r) * wall_volume);
+                if r < distance {
+                    (distance, nearest) = (r, x);
+                }
+            }
+            if near.len() > most {
+                (most, wetting) = (near.len(), Some(w.wetting));
+            }
+        }
+        let wetting: Wetting = wetting?;
+        let normal = -gradient.normalize_or_zero();
+        (normal != S::Vector::ZERO).then(|| WallContact {
+            normal,
+            distance,
+            height: nearest.dot(normal),
+            cos_theta: (2.0 * wetting.young_factor() - 1.0).clamp(-1.0, 1.0),
+        })
     }
 }
 

@@ -5,7 +5,7 @@ use sph_core::{Csr, D2, D3, Par, Periodicity, Real, Space, Vector, lattice, real
 use sph_kernels::WendlandC4;
 use sph_surface_tension::{
     Akinci, Calibration, Kondo, NoSurfaceTension, SurfaceContext, SurfaceTension, SurfaceTensionError,
-    WallView, akinci_adhesion_shape, akinci_cohesion_shape, kondo_lattice_sum, kondo_shape,
+    WallContact, WallView, akinci_adhesion_shape, akinci_cohesion_shape, kondo_lattice_sum, kondo_shape,
 };
 
 const D: f64 = 1e-3;
@@ -271,4 +271,85 @@ fn pair_forces_are_minus_the_gradient_of_the_potential_energy() {
     assert!((bound + c * kondo_shape(D, D, RE)).abs() <= 1e-12 * bound.abs(), "{bound}");
     assert!(bound < 0.0, "a pair at d is bound");
     assert_eq!(potential::<D2<f64>, _>(&mut NoSurfaceTension, &near, &[], 1000.0), 0.0);
+}
+
+/// [`SurfaceContext::wall_contact`] of one fluid particle at `x` over wall sets (all pairs
+/// within 2h = `RE` listed), each `(positions, contact angle in deg)`.
+fn contact_at<S: Space>(x: S::Vector, walls: &[(Vec<S::Vector>, f64)]) -> Option<WallContact<S>> {
+    let pos = [x];
+    let lists: Vec<Csr> = walls
+        .iter()
+        .map(|(w, _)| {
+            let near =
+                (0..w.len() as u32).filter(|&k| (w[k as usize] - x).length() < real::<S>(RE)).collect();
+            Csr::from_lists(&[near])
+        })
+        .collect();
+    let views: Vec<WallView<'_, S>> = walls
+        .iter()
+        .zip(&lists)
+        .map(|((w, theta), l)| WallView { pos: w, neighbors: l, wetting: Wetting::ContactAngle(*theta) })
+        .collect();
+    let own = Csr::from_lists(&[vec![0]]);
+    let (mass, density) = ([real::<S>(1000.0 * D.powi(S::DIM as i32))], [real::<S>(1000.0)]);
+    let periodic = Periodicity::<S>::none();
+    let kernel = WendlandC4::<S>::new(real::<S>(RE / 2.0)).unwrap();
+    let ctx = SurfaceContext::new(&pos, &mass, &density, &own, &views, &periodic, Par::Seq);
+    ctx.wall_contact(&kernel, real::<S>(D.powi(S::DIM as i32)), 0)
+}
+
+fn wall_contact_over_a_flat_wall<S: Space>() {
+    // Three wall layers below y = 0 (2D) or z = 0 (3D), 9 particles wide, one column under
+    // the origin; the last axis points up.
+    let up = S::DIM - 1;
+    let mut origin = [-4.5 * D; 3];
+    origin[up] = -3.0 * D;
+    let mut counts = [9; 3];
+    counts[up] = 3;
+    let slab = lattice::cell_centred_lattice::<S>(
+        S::Vector::from_components(origin.map(real::<S>)),
+        counts,
+        real::<S>(D),
+    );
+    let at = |offset: f64, height: f64| {
+        let mut c = [0.0; 3];
+        c[0] = offset * D;
+        c[up] = height * D;
+        S::Vector::from_components(c.map(real::<S>))
+    };
+    let f = |x: S::Real| x.to_f64();
+    // Over the column, 1.2 d above its top particle (at -0.5 d): the normal is `up` by symmetry.
+    let c = contact_at::<S>(at(0.0, 0.7), &[(slab.clone(), 120.0)]).expect("the wall is within 2h");
+    for k in 0..S::DIM {
+        let want = if k == up { 1.0 } else { 0.0 };
+        assert!((f(c.normal[k]) - want).abs() < 1e-6, "normal {:?}", c.normal);
+    }
+    assert!((f(c.distance) - 1.2 * D).abs() < 1e-6 * D && (f(c.height) - 1.2 * D).abs() < 1e-6 * D);
+    assert!((c.cos_theta + 0.5).abs() < 1e-12, "cos 120 deg: {}", c.cos_theta);
+    // 0.3 d along the wall: the nearest particle is the same, the normal still nearly up.
+    let c = contact_at::<S>(at(0.3, 0.7), &[(slab.clone(), 120.0)]).unwrap();
+    assert!((f(c.distance) - (1.2f64.powi(2) + 0.09).sqrt() * D).abs() < 1e-6 * D);
+    // (The lattice tilts the normal slightly: the height, along it, is 1.2 d to 1 %.)
+    assert!(f(c.normal[up]) > 0.999, "normal {:?}", c.normal);
+    assert!((f(c.height) - 1.2 * D).abs() < 1e-2 * D, "height {}", f(c.height) / D);
+    // A second set of one particle beside the fluid particle: the slab, with more particles
+    // in the support, sets the angle; the lone particle tilts the normal away from it.
+    let lone = vec![at(1.5, 0.7)];
+    let c = contact_at::<S>(at(0.0, 0.7), &[(lone.clone(), 30.0), (slab.clone(), 120.0)]).unwrap();
+    assert!((c.cos_theta + 0.5).abs() < 1e-12 && f(c.normal[0]) < 0.0);
+    // The lone particle alone: its angle, its direction (normal along -x, the height 1.5 d
+    // along it).
+    let c = contact_at::<S>(at(0.0, 0.7), &[(lone, 30.0)]).unwrap();
+    assert!((c.cos_theta - 30f64.to_radians().cos()).abs() < 1e-12);
+    assert!((f(c.normal[0]) + 1.0).abs() < 1e-6 && (f(c.height) - 1.5 * D).abs() < 1e-6 * D);
+    // No wall particle within 2h, or no wall: none.
+    assert!(contact_at::<S>(at(0.0, 2.0), &[(slab, 120.0)]).is_none());
+    assert!(contact_at::<S>(at(0.0, 0.7), &[]).is_none());
+}
+
+#[test]
+fn wall_contact_finds_the_normal_the_nearest_particle_and_the_angle() {
+    wall_contact_over_a_flat_wall::<D2<f64>>();
+    wall_contact_over_a_flat_wall::<D3<f64>>();
+    wall_contact_over_a_flat_wall::<D2<f32>>();
 }
