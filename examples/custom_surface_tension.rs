@@ -70,7 +70,7 @@
 //!
 //! **What it does not do** (why it is an example, not a crate model yet): it is 2D (its 3D
 //! form, a membrane on the triangulated surface, is `surface_tension_3d.rs`, whose contact
-//! line misses at 60, 150 and 160 deg); the R/d = 40 ellipse still stops early; the contact
+//! line misses at 150 and 160 deg); the R/d = 40 ellipse still stops early; the contact
 //! line is fragile where it must travel far: the 60 deg drop,
 //! which spreads from the block's 90 deg, blows up at R/d = 20 with a line friction of 10
 //! (the four other angles pass, +1.1 / -0.1 / -2.9 / -4.8 deg), and without the kept edges

@@ -27,7 +27,7 @@
 //! R/d = 10 and 20 and the five contact angles within 5 deg at R/d = 20 in the same scheme and
 //! cases; its 3D form (`examples/surface_tension_3d.rs`, a constant tension on the
 //! triangulated free surface) gives the 3D Laplace jump 11-12 % low at R/d = 10 and 14 and the
-//! l = 2 period within 6 %, but its contact line misses at 60, 150 and 160 deg, the 2D form
+//! l = 2 period within 6 %, but its contact line misses at 150 and 160 deg, the 2D form
 //! still blows up at R/d = 40 and its contact line is sensitive to its friction, so it is not
 //! a model here yet.
 //! So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings in radius
