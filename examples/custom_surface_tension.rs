@@ -62,18 +62,22 @@
 //!   drops particles and the broken chain's ends
 //!   are pulled along it by an unbalanced sigma. Keeping the previous edges moves the R/d = 40
 //!   stop from step 659 to step 8,848, past the first zero crossing (0.261 T).
-//! - Contact angle (the case's half-disc block, R = 5 mm, released on an Adami floor, 0.15 s,
-//!   the case's cap-height measure), requested 60 / 90 / 120 / 150 / 160 deg: 64.8 / 90.9 /
-//!   120.0 / 148.5 / 157.1 deg at R/d = 20 and 60.8 / 92.2 / 121.1 / 145.4 / 152.7 deg at
-//!   R/d = 10, all within the 10 deg; Kondo at R/d = 20 is 47 / 29 / 15 deg off at
-//!   60 / 90 / 120 deg and lets go of the wall at 150 and 160.
+//! - Contact angle (the case's half-disc block, R = 5 mm, released on an Adami floor, 0.15 s),
+//!   requested 60 / 90 / 120 / 150 / 160 deg, by the circle the chain lies on
+//!   (`fitted_cap_angle`, widened to hold the liquid's area): 59.6 / 92.5 / 122.2 / 148.2 /
+//!   158.6 deg at R/d = 10, all within 2.5 deg (the case's cap measure: 60.8 / 92.2 / 121.1 /
+//!   145.4 / 152.7, low past 90 deg); at R/d = 20 the 60 deg drop breaks up between 0.025
+//!   and 0.05 s (particles 600 d off by 0.15 s, which the cap measure, before it learnt to
+//!   refuse a drop that broke up, read as 64.8 deg) and the others read 90.9 / 120.7 /
+//!   150.2 / 158.6 deg. Kondo at R/d = 20 is 47 / 29 / 15 deg off at 60 / 90 / 120 deg and
+//!   lets go of the wall at 150 and 160.
 //!
 //! **What it does not do** (why it is an example, not a crate model yet): it is 2D (its 3D
 //! form, a membrane on the triangulated surface, is `surface_tension_3d.rs`, whose contact
 //! line misses at 150 and 160 deg); the R/d = 40 ellipse still stops early; the contact
-//! line is fragile where it must travel far: the 60 deg drop,
-//! which spreads from the block's 90 deg, blows up at R/d = 20 with a line friction of 10
-//! (the four other angles pass, +1.1 / -0.1 / -2.9 / -4.8 deg), and without the kept edges
+//! line is fragile where it must travel far: the 60 deg drop, which spreads from the
+//! block's 90 deg, breaks up at R/d = 20 with the default line friction of 6 and blows up
+//! with 10 (the four other angles pass, +1.1 / -0.1 / -2.9 / -4.8 deg), and without the kept edges
 //! the 60 and 150 deg drops blow up with 6 or 15 (they pass with 10); the bending part of the
 //! surface viscosity conserves angular momentum only to `O(d^2 / R)`; and the wall terms
 //! are left out of `virial_pressure_into` and `potential_energy` (the free surface only).
@@ -87,7 +91,8 @@ use sph_sim::surface_tension::{
     Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError, WallContact,
 };
 use sph_verify::cases::{
-    ANGLES, CAP_R, CAP_T, DROP_ETA, ZeroCrossings, cap_angle, cap_scene_on, drop_period, ellipse_scene,
+    ANGLES, CAP_R, CAP_T, DROP_ETA, ZeroCrossings, cap_angle, cap_scene_on, drop_broke_up, drop_period,
+    ellipse_scene, fitted_cap_angle,
 };
 
 type S = D2<f64>;
@@ -556,8 +561,10 @@ fn oscillate(n: usize, tension: &LineTension) -> Result<(), Box<dyn std::error::
 }
 
 /// The static contact angle of physics.md §B.8(c) on the `contact-angle` case's scene (its
-/// block on a floor, R = 5 mm, 0.15 s, and its measure), on the walls `walls`; each angle's
-/// run is reported, a blow-up included, and with one angle the angle every 0.025 s too.
+/// block on a floor, R = 5 mm, 0.15 s, and its cap measure), on the walls `walls`, with the
+/// angle of the circle the chain lies on beside it ([`fitted_cap_angle`] through the chain's
+/// particles); each angle's run is reported, a blow-up included, and with one angle the
+/// angle every 0.025 s too.
 fn contact(
     n: usize,
     tension: &LineTension,
@@ -569,23 +576,56 @@ fn contact(
         "Contact angle: half-disc R = {:.1} mm at R/d = {n} on {walls:?} walls, {CAP_T} s (the contact-angle case's scene)",
         1e3 * CAP_R
     );
-    println!("{:>10} {:>10} {:>10} {:>8}", "requested", "measured", "error", "steps");
+    println!(
+        "{:>10} {:>10} {:>10} {:>10} {:>10} {:>8}",
+        "requested", "measured", "error", "circle", "error", "steps"
+    );
+    let circle = |sim: &Drop| {
+        let x = sim.fluid().pos();
+        let mut chain: Vec<usize> = sim.surface_tension().edges.iter().flat_map(|&(i, j)| [i, j]).collect();
+        chain.sort_unstable();
+        chain.dedup();
+        let points: Vec<DVec2> = chain.into_iter().map(|i| x[i]).collect();
+        let area = sim.fluid().mass().iter().sum::<f64>() / RHO0;
+        if drop_broke_up(x, d) {
+            return f64::NAN;
+        }
+        fitted_cap_angle(&points, d, area).map_or(f64::NAN, |f| f.angle)
+    };
     for &theta in angles {
         let mut sim = cap_scene_on(n, theta, walls)?.surface_tension(tension.clone()).build()?;
         let mut next_print = 0.0;
         while sim.time() < CAP_T {
             if let Err(e) = sim.step() {
-                println!("{theta:>10.0} {:>10} {:>10} {:>8}  ({e})", "-", "-", sim.steps());
+                println!(
+                    "{theta:>10.0} {:>10} {:>10} {:>10} {:>10} {:>8}  ({e})",
+                    "-",
+                    "-",
+                    "-",
+                    "-",
+                    sim.steps()
+                );
                 break;
             }
             if angles.len() == 1 && sim.time() >= next_print {
-                println!("    t = {:.3} s: {:.1} deg", sim.time(), cap_angle(sim.fluid().pos(), d));
+                println!(
+                    "    t = {:.3} s: {:.1} deg (circle {:.1} deg)",
+                    sim.time(),
+                    cap_angle(sim.fluid().pos(), d),
+                    circle(&sim)
+                );
                 next_print += 0.025;
             }
         }
         if sim.time() >= CAP_T {
-            let angle = cap_angle(sim.fluid().pos(), d);
-            println!("{theta:>10.0} {angle:>10.1} {:>+10.1} {:>8}", angle - theta, sim.steps());
+            let (angle, fitted) = (cap_angle(sim.fluid().pos(), d), circle(&sim));
+            println!(
+                "{theta:>10.0} {angle:>10.1} {:>+10.1} {fitted:>10.1} {:>+10.1} {:>8}{}",
+                angle - theta,
+                fitted - theta,
+                sim.steps(),
+                if angle.is_nan() { "  (the drop broke up)" } else { "" }
+            );
         }
     }
     Ok(())

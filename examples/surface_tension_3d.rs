@@ -82,7 +82,7 @@
 //!   rest): period +5.7 % of Rayleigh's at R/d = 10, swinging to -0.53 / +0.35 / -0.26 of the
 //!   starting moment.
 //! - Contact angle (`--contact`, R/d = 10), requested 60 / 90 / 120 / 150 / 160 deg, measured
-//!   by the sphere the free surface lies on (`sphere_angle`: a least-squares sphere through
+//!   by the sphere the free surface lies on (`fitted_cap_angle`: a least-squares sphere through
 //!   the surface particles, widened about its centre to hold the liquid's volume; rms
 //!   distance 0.05-0.12 d): 64.1 / 92.0 / 121.1 / 133.0 / 138.4 deg, so 60, 90 and 120 deg
 //!   are within the 2D case's 10 deg and 150 and 160 deg miss by 17 and 22 deg (the sphere
@@ -105,7 +105,7 @@ use sph_sim::prelude::*;
 use sph_sim::surface_tension::{
     Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError, WallContact,
 };
-use sph_verify::cases::ZeroCrossings;
+use sph_verify::cases::{ZeroCrossings, fitted_cap_angle};
 
 type S = D3<f64>;
 
@@ -655,77 +655,11 @@ fn cap_angle(pos: &[DVec3], d: f64) -> f64 {
     2.0 * (top / a).atan().to_degrees()
 }
 
-/// A drop's free surface fitted by a sphere, and the contact angle that sphere makes with
-/// the wall z = 0.
-#[derive(Clone, Copy, Debug)]
-struct SphereAngle {
-    /// Height of the sphere's centre above the wall, m.
-    centre_height: f64,
-    /// Radius of the least-squares sphere through the surface particles' centres, m.
-    fitted: f64,
-    /// Root-mean-square distance of those particles from it, m.
-    rms: f64,
-    /// Radius of the sphere about the same centre whose cap above the wall holds the
-    /// liquid's volume, m.
-    liquid: f64,
-    /// The contact angle `acos(-z_c / R_l)` of that sphere, degrees.
-    angle: f64,
-}
-
-/// The contact angle of a drop on the wall z = 0 from the sphere its free surface lies on:
-/// the least-squares sphere (Kasa's algebraic fit, `|x|^2 = 2 c . x + k`) through the
-/// surface particles `points` (m) more than 1.5 spacings `d` (m) above the wall gives the
-/// centre height `z_c`; the liquid's sphere is the one about the same centre whose cap
-/// above the wall holds the liquid's `volume` (m^3), radius `R_l`; the angle is
-/// `acos(-z_c / R_l)`. The surface particles' centres lie inside the liquid's surface
-/// (0.6-0.8 d in these drops), so the fitted radius itself would read the angle too high
-/// above 90 deg. `None` with fewer than 10 points or a degenerate fit.
-fn sphere_angle(points: &[DVec3], d: f64, volume: f64) -> Option<SphereAngle> {
-    use sph_sim::glam::{DMat4, DVec4};
-    let above: Vec<DVec3> = points.iter().copied().filter(|p| p.z > 1.5 * d).collect();
-    if above.len() < 10 {
-        return None;
-    }
-    let (mut normal, mut rhs) = (DMat4::ZERO, DVec4::ZERO);
-    for p in &above {
-        let v = DVec4::new(2.0 * p.x, 2.0 * p.y, 2.0 * p.z, 1.0);
-        normal += DMat4::from_cols(v * v.x, v * v.y, v * v.z, v * v.w);
-        rhs += v * p.length_squared();
-    }
-    if normal.determinant().abs() <= 0.0 {
-        return None;
-    }
-    let solution = normal.inverse() * rhs;
-    let centre = solution.truncate();
-    let fitted = (solution.w + centre.length_squared()).sqrt();
-    let rms = (above.iter().map(|p| ((*p - centre).length() - fitted).powi(2)).sum::<f64>()
-        / above.len() as f64)
-        .sqrt();
-    let z_c = centre.z;
-    // The volume of the sphere of radius r about the centre above z = 0 grows with r.
-    let cap = |r: f64| {
-        let h = (r + z_c).clamp(0.0, 2.0 * r);
-        core::f64::consts::PI * h * h * (3.0 * r - h) / 3.0
-    };
-    let (mut lo, mut hi) = (z_c.abs(), z_c.abs() + 4.0 * fitted);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if cap(mid) < volume { lo = mid } else { hi = mid }
-    }
-    let liquid = 0.5 * (lo + hi);
-    (fitted.is_finite() && liquid > 0.0).then(|| SphereAngle {
-        centre_height: z_c,
-        fitted,
-        rms,
-        liquid,
-        angle: (-z_c / liquid).clamp(-1.0, 1.0).acos().to_degrees(),
-    })
-}
-
 /// The static contact angle in 3D: a square block of a hemisphere's volume (R = 5 mm at
 /// R/d = `n`, about `R (2 pi / 3)^(1/3)` wide and high) released on an Adami floor (3 layers,
 /// 2R either side) with wetting `theta`, zero gravity, nu = 1e-4 m^2/s, 0.15 s; the angle
-/// from [`sphere_angle`] (the fitted sphere's rms distance reported beside it) and, beside
+/// from the sphere the free surface lies on ([`fitted_cap_angle`], its rms distance reported
+/// beside it) and, beside
 /// it, from the 2D case's cap measure [`cap_angle`]. Each angle's run is reported, a blow-up
 /// included; with one angle, the angles every 0.025 s too.
 fn contact(
@@ -763,7 +697,7 @@ fn contact(
         let x = sim.fluid().pos();
         let surface: Vec<DVec3> =
             sim.surface_tension().surface_particles().into_iter().map(|i| x[i]).collect();
-        (sphere_angle(&surface, d, volume), cap_angle(x, d))
+        (fitted_cap_angle(&surface, d, volume), cap_angle(x, d))
     };
     for &theta in angles {
         let wall = WallSet::new(floor.clone())?.with_wetting(Wetting::ContactAngle(theta))?;
@@ -1018,34 +952,6 @@ mod tests {
         }
         let torque: DVec3 = base.iter().zip(&forces).map(|(x, f)| x.cross(*f)).sum();
         assert!(forces.iter().sum::<DVec3>().length() < 1e-15 && torque.length() < 1e-15);
-    }
-
-    #[test]
-    fn sphere_angle_recovers_a_cap_of_known_volume() {
-        // Surface points on a sphere of radius 6 d (a Fibonacci lattice), its centre z_c above
-        // the wall; the liquid's sphere 0.7 d larger and its cap's volume: the fit must give
-        // back the centre, both radii and the angle acos(-z_c / R_l).
-        let d = 1e-3;
-        let (fitted, liquid) = (6.0 * d, 6.7 * d);
-        for z_c in [4.0 * d, -2.0 * d] {
-            let centre = DVec3::new(0.3 * d, -0.2 * d, z_c);
-            let points: Vec<DVec3> = (0..2000)
-                .map(|k| {
-                    let z = 1.0 - (2 * k + 1) as f64 / 2000.0;
-                    let phi = k as f64 * core::f64::consts::PI * (3.0 - 5f64.sqrt());
-                    let rho = (1.0 - z * z).sqrt();
-                    centre + DVec3::new(rho * phi.cos(), rho * phi.sin(), z) * fitted
-                })
-                .collect();
-            let h = liquid + z_c;
-            let volume = core::f64::consts::PI * h * h * (3.0 * liquid - h) / 3.0;
-            let s = sphere_angle(&points, d, volume).expect("a fit");
-            let want = (-z_c / liquid).acos().to_degrees();
-            assert!((s.centre_height - z_c).abs() < 1e-12 && (s.fitted - fitted).abs() < 1e-12);
-            assert!((s.liquid - liquid).abs() < 1e-12 && s.rms < 1e-12);
-            assert!((s.angle - want).abs() < 1e-9, "{} against {want}", s.angle);
-        }
-        assert!(sphere_angle(&[DVec3::new(0.0, 0.0, 0.01)], d, 1e-9).is_none());
     }
 
     #[test]

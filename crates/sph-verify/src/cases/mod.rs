@@ -22,11 +22,12 @@ use crate::Case;
 /// ([`DROP_ETA`], Pa s) and Rayleigh's mode-2 period ([`drop_period`], s); and the
 /// `contact-angle` case's scene ([`cap_scene`], or [`cap_scene_on`] on other walls: the block
 /// on a wetting floor, radius [`CAP_R`], run for [`CAP_T`] at each of the requested
-/// [`ANGLES`]) and its measure ([`cap_angle`]); [`ZeroCrossings`] measures a period the way
-/// the `oscillating-drop` case does.
+/// [`ANGLES`]) and its measure ([`cap_angle`]); [`fitted_cap_angle`] measures a contact
+/// angle from the circle or sphere a model's free-surface particles lie on (2D and 3D);
+/// [`ZeroCrossings`] measures a period the way the `oscillating-drop` case does.
 pub use surface::{
-    ANGLES, CAP_R, CAP_T, DROP_ETA, ZeroCrossings, cap_angle, cap_scene, cap_scene_on, drop_period,
-    ellipse_scene,
+    ANGLES, CAP_R, CAP_T, CapFit, DROP_ETA, ZeroCrossings, cap_angle, cap_scene, cap_scene_on, drop_broke_up,
+    drop_period, ellipse_scene, fitted_cap_angle,
 };
 
 /// Every case, in report order.

@@ -394,6 +394,9 @@ fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<(
     sim.run_until(CAP_T, |_, _| ControlFlow::Continue(()))?;
     crate::note_state(sim.state_hash());
     let angle = cap_angle(sim.fluid().pos(), d);
+    if angle.is_nan() {
+        return Err(format!("the drop broke up by {CAP_T} s (no cap to measure)").into());
+    }
     Ok((angle, sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len), sim.steps()))
 }
 
@@ -429,8 +432,14 @@ pub fn cap_scene_on(n: usize, theta: f64, treatment: WallTreatment) -> Result<Si
 /// resting on the wall y = 0 (exact for a circular cap): the cap height `h_c` is the top
 /// particle's centre plus d/2, the base half-width `b` half the spread of the particles
 /// within d of the wall plus d/2; 180 when no particle is within d of the wall (the drop let
-/// go).
+/// go); NaN when the particles do not form one drop ([`drop_broke_up`]), whose cap this
+/// measure would misread (a spray spread along the wall and up reads as any angle). Past
+/// 90 deg it reads low: the bottom layer's centres sit d/2 up a surface that overhangs the
+/// base, where it is wider by `(d/2) cot(pi - theta)`; [`fitted_cap_angle`] does not.
 pub fn cap_angle(pos: &[DVec2], d: f64) -> f64 {
+    if drop_broke_up(pos, d) {
+        return f64::NAN;
+    }
     let top = pos.iter().map(|x| x.y).fold(f64::MIN, f64::max) + 0.5 * d;
     let base: Vec<f64> = pos.iter().filter(|x| x.y < d).map(|x| x.x).collect();
     if base.is_empty() {
@@ -440,6 +449,125 @@ pub fn cap_angle(pos: &[DVec2], d: f64) -> f64 {
     let hi = base.iter().copied().fold(f64::MIN, f64::max);
     let b = 0.5 * (hi - lo) + 0.5 * d;
     2.0 * (top / b).atan().to_degrees()
+}
+
+/// True when the particles (spacing `d`, m) do not form one drop: their bounding box covers
+/// more than 4 times their own area `N d^2`. A circular cap of 60-160 deg fills 0.6-0.8 of
+/// its box, so this flags spray and drops that broke up, not shapes.
+pub fn drop_broke_up(pos: &[DVec2], d: f64) -> bool {
+    let lo = pos.iter().fold(DVec2::splat(f64::MAX), |a, x| a.min(*x));
+    let hi = pos.iter().fold(DVec2::splat(f64::MIN), |a, x| a.max(*x));
+    let size = (hi - lo).max(DVec2::ZERO);
+    !pos.is_empty() && size.x * size.y > 4.0 * pos.len() as f64 * d * d
+}
+
+/// A drop's free surface fitted by a circle (2D) or sphere (3D), and the contact angle that
+/// fit makes with the wall, from [`fitted_cap_angle`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CapFit {
+    /// Height of the centre above the wall, m.
+    pub centre_height: f64,
+    /// Radius of the least-squares circle or sphere through the surface particles' centres, m.
+    pub fitted: f64,
+    /// Root-mean-square distance of those particles from it, m.
+    pub rms: f64,
+    /// Radius of the circle or sphere about the same centre whose cap above the wall holds
+    /// the liquid's volume, m.
+    pub liquid: f64,
+    /// The contact angle `acos(-z_c / R_l)` of that circle or sphere, degrees.
+    pub angle: f64,
+}
+
+/// The contact angle of a drop resting on the wall `x[D-1] = 0` (y = 0 in 2D, z = 0 in 3D)
+/// from the circle or sphere its free surface lies on: the least-squares fit (Kasa's
+/// algebraic fit, `|x|^2 = 2 c . x + k`) through the surface particles `points` (m) more
+/// than 1.5 spacings `d` (m) above the wall gives the centre height `z_c`; the liquid's
+/// circle or sphere is the one about that centre whose cap above the wall holds the
+/// liquid's `volume` (m^2 in 2D, m^3 in 3D), radius `R_l`; the angle is `acos(-z_c / R_l)`.
+/// The surface particles' centres lie inside the liquid's surface (0.5-1 d in the
+/// examples' drops), so the fitted radius itself would read the angle too high past 90 deg;
+/// and [`cap_angle`]'s base, taken from the bottom layer's centres d/2 up a surface that
+/// overhangs it, reads it too low there. `None` with fewer than 10 points or a singular fit.
+pub fn fitted_cap_angle<V: sph_sim::core::Vector<Real = f64>>(
+    points: &[V],
+    d: f64,
+    volume: f64,
+) -> Option<CapFit> {
+    let dim = V::DIM;
+    let up = dim - 1;
+    let above: Vec<[f64; 3]> = points.iter().map(|p| p.to_components()).filter(|p| p[up] > 1.5 * d).collect();
+    if above.len() < 10 {
+        return None;
+    }
+    // Normal equations of (2 x, 1) . (c, k) = |x|^2, an (D + 1)-square system.
+    let n = dim + 1;
+    let mut a = [[0.0f64; 5]; 4];
+    for p in &above {
+        let mut row = [1.0; 4];
+        for k in 0..dim {
+            row[k] = 2.0 * p[k];
+        }
+        let y: f64 = p.iter().map(|v| v * v).sum();
+        for r in 0..n {
+            for c in 0..n {
+                a[r][c] += row[r] * row[c];
+            }
+            a[r][n] += row[r] * y;
+        }
+    }
+    // Gaussian elimination with partial pivoting.
+    for col in 0..n {
+        let pivot = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        a.swap(col, pivot);
+        if a[col][col].abs() <= f64::MIN_POSITIVE {
+            return None;
+        }
+        for r in 0..n {
+            if r != col {
+                let f = a[r][col] / a[col][col];
+                for c in col..=n {
+                    a[r][c] -= f * a[col][c];
+                }
+            }
+        }
+    }
+    let mut centre = [0.0; 3];
+    for k in 0..dim {
+        centre[k] = a[k][n] / a[k][k];
+    }
+    let k = a[dim][n] / a[dim][dim];
+    let fitted = (k + centre.iter().map(|c| c * c).sum::<f64>()).sqrt();
+    let distance = |p: &[f64; 3]| p.iter().zip(&centre).map(|(p, c)| (p - c).powi(2)).sum::<f64>().sqrt();
+    let rms = (above.iter().map(|p| (distance(p) - fitted).powi(2)).sum::<f64>() / above.len() as f64).sqrt();
+    let z_c = centre[up];
+    // The area (2D) or volume (3D) above the wall of the circle or sphere of radius r about
+    // the centre; it grows with r.
+    let cap = |r: f64| {
+        let t = z_c.clamp(-r, r);
+        if dim == 2 {
+            r * r * (-t / r).acos() + t * (r * r - t * t).sqrt()
+        } else {
+            let h = r + t;
+            core::f64::consts::PI * h * h * (3.0 * r - h) / 3.0
+        }
+    };
+    let (mut lo, mut hi) = (0.0, z_c.abs() + 4.0 * fitted);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if cap(mid) < volume {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let liquid = 0.5 * (lo + hi);
+    (fitted.is_finite() && liquid > 0.0).then(|| CapFit {
+        centre_height: z_c,
+        fitted,
+        rms,
+        liquid,
+        angle: (-z_c / liquid).clamp(-1.0, 1.0).acos().to_degrees(),
+    })
 }
 
 /// The `contact-angle` case: for theta = 60..160 deg the measured static angle within 10 deg
@@ -611,7 +739,65 @@ pub(crate) fn stability(opts: &RunOptions) -> Vec<CaseResult> {
 
 #[cfg(test)]
 mod tests {
-    use super::ZeroCrossings;
+    use super::{ZeroCrossings, fitted_cap_angle};
+    use sph_sim::glam::{DVec2, DVec3};
+
+    #[test]
+    fn a_scattered_drop_has_no_cap_angle() {
+        // A half-disc of radius 20 d cut from the lattice reads about 90 deg; one particle
+        // thrown 200 d away breaks it up, and the measure says so instead of an angle.
+        let d: f64 = 1e-3;
+        let mut disc: Vec<DVec2> = sph_sim::core::lattice::cell_centred_lattice::<super::S>(
+            DVec2::new(-20.0 * d, 0.0),
+            [40, 20, 1],
+            d,
+        )
+        .into_iter()
+        .filter(|x| x.length() < 20.0 * d)
+        .collect();
+        assert!(!super::drop_broke_up(&disc, d));
+        assert!((super::cap_angle(&disc, d) - 90.0).abs() < 3.0, "{}", super::cap_angle(&disc, d));
+        disc[0] = DVec2::new(150.0 * d, 200.0 * d);
+        assert!(super::drop_broke_up(&disc, d) && super::cap_angle(&disc, d).is_nan());
+    }
+
+    #[test]
+    fn fitted_cap_angle_recovers_circles_and_spheres_of_known_cap_volume() {
+        // Surface points on a circle (2D) or sphere (3D, a Fibonacci lattice) of radius 6 d
+        // about a centre z_c above the wall; the liquid's circle or sphere 0.7 d larger and its
+        // cap's area or volume: the fit must give back the centre height, both radii and
+        // acos(-z_c / R_l), past 90 deg (z_c > 0) and below it.
+        let d: f64 = 1e-3;
+        let (fitted, liquid) = (6.0 * d, 6.7 * d);
+        for z_c in [4.0 * d, -2.0 * d] {
+            let want = (-z_c / liquid).acos().to_degrees();
+            let check = |fit: Option<super::CapFit>| {
+                let f = fit.expect("a fit");
+                assert!((f.centre_height - z_c).abs() < 1e-12 && (f.fitted - fitted).abs() < 1e-12);
+                assert!((f.liquid - liquid).abs() < 1e-12 && f.rms < 1e-12, "{f:?}");
+                assert!((f.angle - want).abs() < 1e-9, "{} against {want}", f.angle);
+            };
+            let circle: Vec<DVec2> = (0..400)
+                .map(|k| DVec2::new(0.3 * d, z_c) + DVec2::from_angle(k as f64 * 0.0157) * fitted)
+                .collect();
+            let t = z_c;
+            let area = liquid * liquid * (-t / liquid).acos() + t * (liquid * liquid - t * t).sqrt();
+            check(fitted_cap_angle(&circle, d, area));
+            let sphere: Vec<DVec3> = (0..2000)
+                .map(|k| {
+                    let z = 1.0 - (2 * k + 1) as f64 / 2000.0;
+                    let phi = k as f64 * core::f64::consts::PI * (3.0 - 5f64.sqrt());
+                    let rho = (1.0 - z * z).sqrt();
+                    DVec3::new(0.3 * d, -0.2 * d, z_c)
+                        + DVec3::new(rho * phi.cos(), rho * phi.sin(), z) * fitted
+                })
+                .collect();
+            let h = liquid + z_c;
+            check(fitted_cap_angle(&sphere, d, core::f64::consts::PI * h * h * (3.0 * liquid - h) / 3.0));
+        }
+        // Too few points above 1.5 d: none.
+        assert!(fitted_cap_angle(&[DVec2::new(0.0, 0.01)], d, 1e-6).is_none());
+    }
 
     #[test]
     fn zero_crossings_give_the_period_of_a_sampled_cosine() {
