@@ -77,7 +77,8 @@
 //! line misses at 150 and 160 deg); the R/d = 40 ellipse still stops early; the contact
 //! line is fragile where it must travel far: the 60 deg drop, which spreads from the
 //! block's 90 deg, breaks up at R/d = 20 with the default line friction of 6 and blows up
-//! with 10 (the four other angles pass, +1.1 / -0.1 / -2.9 / -4.8 deg), and without the kept edges
+//! with 10 (with which the four other angles pass, +1.1 / -0.1 / -2.9 / -4.8 deg by the cap
+//! measure), and without the kept edges
 //! the 60 and 150 deg drops blow up with 6 or 15 (they pass with 10); the bending part of the
 //! surface viscosity conserves angular momentum only to `O(d^2 / R)`; and the wall terms
 //! are left out of `virial_pressure_into` and `potential_energy` (the free surface only).
