@@ -76,10 +76,10 @@
 //! form, a membrane on the triangulated surface, is `surface_tension_3d.rs`, whose contact
 //! line misses at 150 and 160 deg); the R/d = 40 ellipse still stops early; the contact
 //! line is fragile where it must travel far: the 60 deg drop, which spreads from the
-//! block's 90 deg, breaks up at R/d = 20 with the default line friction of 6 and blows up
-//! with 10 (with which the four other angles pass, +1.1 / -0.1 / -2.9 / -4.8 deg by the cap
-//! measure), and without the kept edges
-//! the 60 and 150 deg drops blow up with 6 or 15 (they pass with 10); the bending part of the
+//! block's 90 deg, breaks up at R/d = 20 with the default line friction of 6, blows up
+//! with 3, 10 and 20, and passes with 15 (62.5 deg, and all five within 4.7 deg; but at
+//! R/d = 10 160 deg then reads 150.3, not settled by 0.15 s); without the kept edges the
+//! 60 and 150 deg drops blew up with 6 or 15 (they passed with 10); the bending part of the
 //! surface viscosity conserves angular momentum only to `O(d^2 / R)`; and the wall terms
 //! are left out of `virial_pressure_into` and `potential_energy` (the free surface only).
 
