@@ -15,8 +15,9 @@
 //! ```
 //!
 //! **The model.** Each step, a fluid particle is a surface particle when its colour gradient
-//! `g_i = sum_j V_j grad_i W_ij` has `|g_i| h >= 0.2` and no neighbour lies within 45 deg of
-//! its outward normal `n_i = -g_i / |g_i|`. Each surface particle picks its nearest surface
+//! `g_i = sum_j V_j grad_i W_ij` has `|g_i| h >= 0.2` and no neighbour farther than 0.6 d
+//! lies within 45 deg of its outward normal `n_i = -g_i / |g_i|` (the crate's
+//! `SurfaceContext::free_surface_normal` with the default `FreeSurfaceTest`). Each surface particle picks its nearest surface
 //! neighbour on either side along the tangent; a pair that picks each other is an edge, and
 //! each edge pulls its two ends together with the force `sigma` (N/m in 2D, the force per unit
 //! depth). So, between changes of the chain, the tension is the potential `U = sigma L` of the
@@ -89,7 +90,7 @@ use sph_sim::core::{D2, NeighborList, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::prelude::*;
 use sph_sim::surface_tension::{
-    Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError, WallContact,
+    Calibration, FreeSurfaceTest, SurfaceContext, SurfaceLimits, SurfaceTensionError, WallContact,
 };
 use sph_verify::cases::{
     ANGLES, CAP_R, CAP_T, DROP_ETA, ZeroCrossings, cap_angle, cap_scene_on, drop_broke_up, drop_period,
@@ -98,15 +99,6 @@ use sph_verify::cases::{
 
 type S = D2<f64>;
 
-/// `|g| h` below which a particle is not a surface candidate.
-const GRADIENT_GATE: f64 = 0.2;
-/// Half-angle of the cone about the outward normal that must be free of neighbours, rad.
-const CONE: f64 = core::f64::consts::FRAC_PI_4;
-
-/// Neighbours closer than this many spacings do not cover a particle in the cone test: a
-/// pair that close sits in one place (a pair at 0.2 d on a contact line otherwise hides the
-/// line's particles and breaks the chain).
-const COVER_MIN: f64 = 0.6;
 /// A particle whose nearest wall particle is closer than this many spacings touches the wall.
 const WALL_TOUCH: f64 = 1.5;
 /// `|e . n|` below which an edge between two particles touching a wall runs along it.
@@ -244,46 +236,28 @@ impl LineTension {
         }
     }
 
-    /// Outward unit normal of each surface particle, `None` for the others: the fluid colour
-    /// gradient `g` has `|g| h >= GRADIENT_GATE`, no fluid neighbour farther than `COVER_MIN` d
-    /// lies in the cone `CONE` about `n = -g / |g|`, and a particle touching a wall does not
-    /// face it (`n` not within `INTO_WALL` of the inward wall normal: the liquid's bottom row
-    /// is solid-liquid interface).
+    /// Outward unit normal of each surface particle, `None` for the others: the crate's
+    /// default [`FreeSurfaceTest`] (the fluid colour gradient `g` has `|g| h >= 0.2`, and no
+    /// fluid neighbour farther than 0.6 d lies in the 45 deg cone about `n = -g / |g|`; the
+    /// 0.6 d floor, because a pair at 0.2 d on a contact line otherwise hides the line's
+    /// particles and breaks the chain), and a particle touching a wall does not face it (`n`
+    /// not within `INTO_WALL` of the inward wall normal: the liquid's bottom row is
+    /// solid-liquid interface).
     fn surface_normals<K: Kernel<S>>(
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         lattice: &Calibration,
         touching: &[Option<WallContact<S>>],
     ) -> Vec<Option<DVec2>> {
-        let (cos_cone, cos_into) = (CONE.cos(), INTO_WALL.cos());
-        let h = lattice.smoothing_length();
+        let cos_into = INTO_WALL.cos();
         (0..ctx.pos.len())
             .map(|i| {
-                let x_i = ctx.pos[i];
-                let fluid: Vec<(DVec2, f64)> = ctx
-                    .neighbors
-                    .neighbors(i)
-                    .iter()
-                    .map(|&j| j as usize)
-                    .filter(|&j| j != i)
-                    .map(|j| (ctx.periodic.displacement(x_i, ctx.pos[j]), ctx.mass[j] / ctx.density[j]))
-                    .collect();
-                let g: DVec2 = fluid.iter().map(|&(x, v)| x * (kernel.grad_factor(x.length()) * v)).sum();
-                if g.length() * h < GRADIENT_GATE {
-                    return None;
-                }
-                let n = -g / g.length();
+                let n = ctx.free_surface_normal(kernel, lattice.spacing, &FreeSurfaceTest::default(), i)?;
                 // The liquid's bottom row along a wall faces the wall, not the gas.
-                if let Some(c) = touching[i]
-                    && n.dot(c.normal) < -cos_into
-                {
-                    return None;
+                match touching[i] {
+                    Some(c) if n.dot(c.normal) < -cos_into => None,
+                    _ => Some(n),
                 }
-                // x is x_i - x_j: a neighbour in the cone has -x . n > |x| cos(cone).
-                let near = COVER_MIN * lattice.spacing;
-                let covered =
-                    fluid.iter().any(|(x, _)| x.length() > near && -x.dot(n) > x.length() * cos_cone);
-                (!covered).then_some(n)
             })
             .collect()
     }

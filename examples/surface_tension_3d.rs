@@ -103,18 +103,12 @@ use sph_sim::core::{D3, lattice};
 use sph_sim::glam::{DMat3, DVec2, DVec3};
 use sph_sim::prelude::*;
 use sph_sim::surface_tension::{
-    Calibration, SurfaceContext, SurfaceLimits, SurfaceTensionError, WallContact,
+    Calibration, FreeSurfaceTest, SurfaceContext, SurfaceLimits, SurfaceTensionError, WallContact,
 };
 use sph_verify::cases::{ZeroCrossings, fitted_cap_angle};
 
 type S = D3<f64>;
 
-/// `|g| h` below which a particle is not a surface candidate.
-const GRADIENT_GATE: f64 = 0.2;
-/// Half-angle of the cone about the outward normal that must be free of neighbours, rad.
-const CONE: f64 = core::f64::consts::FRAC_PI_4;
-/// Neighbours closer than this many spacings do not cover a particle in the cone test.
-const COVER_MIN: f64 = 0.6;
 /// Size of the fixed per-particle displacement the topology is found on, in spacings.
 const JITTER: f64 = 1e-3;
 /// A fan triangle whose normal makes more than this angle's cosine with the particle's normal
@@ -235,41 +229,23 @@ impl AreaTension {
         }
     }
 
-    /// Outward unit normal of each surface particle, `None` for the others.
+    /// Outward unit normal of each surface particle, `None` for the others: the crate's
+    /// default [`FreeSurfaceTest`], and a particle touching a wall does not face it.
     fn surface_normals<K: Kernel<S>>(
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         lattice: &Calibration,
         touching: &[Option<WallContact<S>>],
     ) -> Vec<Option<DVec3>> {
-        let (cos_cone, cos_into) = (CONE.cos(), INTO_WALL.cos());
-        let h = lattice.smoothing_length();
-        let near = COVER_MIN * lattice.spacing;
+        let cos_into = INTO_WALL.cos();
         (0..ctx.pos.len())
             .map(|i| {
-                let x_i = ctx.pos[i];
-                let fluid: Vec<(DVec3, f64)> = ctx
-                    .neighbors
-                    .neighbors(i)
-                    .iter()
-                    .map(|&j| j as usize)
-                    .filter(|&j| j != i)
-                    .map(|j| (ctx.periodic.displacement(x_i, ctx.pos[j]), ctx.mass[j] / ctx.density[j]))
-                    .collect();
-                let g: DVec3 = fluid.iter().map(|&(x, v)| x * (kernel.grad_factor(x.length()) * v)).sum();
-                if g.length() * h < GRADIENT_GATE {
-                    return None;
-                }
-                let n = -g / g.length();
+                let n = ctx.free_surface_normal(kernel, lattice.spacing, &FreeSurfaceTest::default(), i)?;
                 // The liquid's bottom layer along a wall faces the wall, not the gas.
-                if let Some(c) = touching[i]
-                    && n.dot(c.normal) < -cos_into
-                {
-                    return None;
+                match touching[i] {
+                    Some(c) if n.dot(c.normal) < -cos_into => None,
+                    _ => Some(n),
                 }
-                let covered =
-                    fluid.iter().any(|(x, _)| x.length() > near && -x.dot(n) > x.length() * cos_cone);
-                (!covered).then_some(n)
             })
             .collect()
     }

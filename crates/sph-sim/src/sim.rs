@@ -10,7 +10,7 @@ use sph_eos::{EquationOfState, Tait};
 use sph_kernels::{DensityMethod, Kernel, MlsConfig, WendlandC4};
 use sph_neighbors::CellGrid;
 use sph_rheology::{Newtonian, Rheology};
-use sph_surface_tension::{NoSurfaceTension, SurfaceTension};
+use sph_surface_tension::{FreeSurfaceTest, NoSurfaceTension, SurfaceContext, SurfaceTension};
 
 use crate::builder::{push_fluid, validate_fluid};
 use crate::wall::Wall;
@@ -614,6 +614,32 @@ where
             }
         }
         Some(v)
+    }
+
+    /// The outward unit normal of every fluid particle on the free surface, `None` for the
+    /// others, by `test` ([`FreeSurfaceTest`]: the fluid colour gradient's gate and an empty
+    /// cone on the gas side; [`SurfaceContext::free_surface_normal`]), at the current
+    /// positions over the neighbor list of the last state evaluation. Any surface-tension
+    /// model, [`NoSurfaceTension`] included: the walls are not read, so the liquid's row along
+    /// a wall counts as free surface (it faces the wall; a caller that must not count it
+    /// filters it by height or with [`SurfaceContext::wall_contact`]).
+    pub fn free_surface(&self, test: &FreeSurfaceTest) -> Vec<Option<S::Vector>> {
+        let fl = &self.fluid;
+        let periodic = &self.params.periodic;
+        let ctx = SurfaceContext::new(
+            fl.pos(),
+            fl.mass(),
+            fl.density(),
+            &self.neighbors,
+            &[],
+            periodic,
+            self.params.par,
+        );
+        let spacing = S::Real::from_f64(self.params.spacing);
+        let kernel = &self.kernel;
+        let mut out = vec![None; fl.len()];
+        self.params.par.for_each_mut(&mut out, |i, n| *n = ctx.free_surface_normal(kernel, spacing, test, i));
+        out
     }
 
     /// Initial particle spacing d, m.

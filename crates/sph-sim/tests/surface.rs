@@ -4,7 +4,7 @@
 use sph_sim::boundary::{WallSet, Wetting};
 use sph_sim::core::lattice;
 use sph_sim::glam::DVec2;
-use sph_sim::surface_tension::{Akinci, Kondo, kondo_lattice_sum};
+use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, kondo_lattice_sum};
 use sph_sim::{BuildError, Limit, SimulationBuilder, TimeStep};
 
 use crate::S;
@@ -355,5 +355,31 @@ fn a_surface_model_sees_the_fluid_velocities() {
         let seen = sim.surface_tension().seen.as_ref().expect("the solver passes velocities");
         assert_eq!(seen.len(), sim.fluid().len());
         assert!(seen.iter().all(|v| *v == u), "a velocity other than {u}");
+    }
+}
+
+#[test]
+fn free_surface_is_the_outer_layer_of_a_block_without_surface_tension() {
+    // A 12 x 6 lattice block (no surface model, Rayon and sequential sweeps): the surface is
+    // its outer layer, 2 (12 + 6) - 4 = 32 particles, each normal pointing out; none inside.
+    let d = 5e-4;
+    let block = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [12, 6, 1], d);
+    for par in [sph_sim::core::Par::Seq, sph_sim::core::Par::Rayon] {
+        let sim = SimulationBuilder::<S>::new(d)
+            .sound_speed(20.0)
+            .par(par)
+            .fluid_positions(&block)
+            .build()
+            .unwrap();
+        let normals = sim.free_surface(&FreeSurfaceTest::default());
+        assert_eq!(normals.iter().flatten().count(), 32);
+        let centre = DVec2::new(6.0 * d, 3.0 * d);
+        for (x, n) in sim.fluid().pos().iter().zip(&normals) {
+            let outer = x.x < d || x.x > 11.0 * d || x.y < d || x.y > 5.0 * d;
+            assert_eq!(n.is_some(), outer, "at {x:?}");
+            if let Some(n) = n {
+                assert!((n.length() - 1.0).abs() < 1e-12 && n.dot(*x - centre) > 0.0, "{n:?} at {x:?}");
+            }
+        }
     }
 }

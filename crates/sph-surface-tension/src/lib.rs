@@ -16,7 +16,8 @@
 //! Measured in docs/verification.md (2D, h/d = 1.15, Wendland C4, the default density scheme):
 //! the Kondo potential's Laplace jump is +4.4 % / -23 % / -48 % off `sigma / R` at R/d = 10 /
 //! 20 / 40 and 22 % off `2 sigma / R` in 3D at R/d = 10; its mode-2 drop at R/d = 20 does not
-//! oscillate, and its contact lines pin (15-47 deg off the requested angle). The Akinci-type
+//! oscillate, and its contact lines pin (11-54 deg off the requested angle at R/d = 20, by the
+//! circle through the free-surface particles; the drop lets go at 150 and 160 deg). The Akinci-type
 //! model is further off. Both are elastoplastic solids at these resolutions, not liquids: a
 //! pairwise cohesion has to be balanced in the bulk by a pressure of order `sigma / d`, and a
 //! particle arrangement under such a pressure holds shear stresses far above the capillary
@@ -39,7 +40,11 @@
 //! to its fluid-wall coefficient. A model with a contact line (a force along the wall where
 //! the free surface meets it, as in both examples) finds where each fluid particle meets the
 //! walls with [`SurfaceContext::wall_contact`]: the walls' outward normal, the nearest wall
-//! particle's distance and height, and the cosine of the contact angle.
+//! particle's distance and height, and the cosine of the contact angle. A model acting on the
+//! free surface alone (both examples' tensions) finds its particles and their outward normals
+//! with [`SurfaceContext::free_surface_normal`] ([`FreeSurfaceTest`]: a colour-gradient gate
+//! and an empty cone on the gas side); the verification's contact angles fit a circle
+//! through the same particles.
 //!
 //! ## Example: the paper's slag calibration
 //!
@@ -104,6 +109,16 @@ pub enum SurfaceTensionError {
     DegenerateLatticeSum {
         /// The sum found.
         sum: f64,
+    },
+    /// A parameter of a [`FreeSurfaceTest`] is out of its range.
+    #[error("free-surface test: {what} = {value} is out of range ({range})")]
+    InvalidSurfaceTest {
+        /// Which parameter.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The allowed range.
+        range: &'static str,
     },
 }
 
@@ -252,6 +267,96 @@ impl<S: Space> SurfaceContext<'_, S> {
             height: nearest.dot(normal),
             cos_theta: (2.0 * wetting.young_factor() - 1.0).clamp(-1.0, 1.0),
         })
+    }
+}
+
+/// Which fluid particles lie on the free surface, as
+/// [`SurfaceContext::free_surface_normal`] tests them: a particle is a candidate where its
+/// colour gradient over the fluid, `g_i = sum_j V_j grad_i W_ij` (the fluid alone, walls not
+/// counted), is large, `|g_i| h >= gradient_gate`, and it is on the surface when no fluid
+/// neighbour farther than `cover_min` spacings lies within the cone of half-angle `cone`
+/// about its outward normal `n_i = -g_i / |g_i|`: the gas side is empty. The cone test is
+/// the scan-region idea of Marrone et al. (2010, Comput. Phys. Commun. 181, 1257) reduced
+/// to one cone; the gradient gate spares the bulk the scan.
+///
+/// The defaults (0.2, 45 deg, 0.6) are those both surface-tension examples run with: on a
+/// lattice at h/d = 1.15 the outer row of a block has `|g| h` of about 0.9 and the bulk
+/// zero; a liquid's disordered interior stays below 0.2; and a neighbour closer than 0.6 d
+/// sits where the particle itself is (a pair closed up on a contact line), so it does not
+/// cover it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FreeSurfaceTest {
+    gradient_gate: f64,
+    cone: f64,
+    cover_min: f64,
+}
+
+impl Default for FreeSurfaceTest {
+    fn default() -> Self {
+        Self { gradient_gate: 0.2, cone: core::f64::consts::FRAC_PI_4, cover_min: 0.6 }
+    }
+}
+
+impl FreeSurfaceTest {
+    /// A test with gradient gate `gradient_gate` (`|g| h`, dimensionless, finite and >= 0;
+    /// default 0.2), cone half-angle `cone` (rad, in (0, pi/2]; default pi/4) and covering
+    /// distance `cover_min` (spacings, finite and >= 0; default 0.6). Errors:
+    /// [`SurfaceTensionError::InvalidSurfaceTest`] naming the bad value.
+    pub fn new(gradient_gate: f64, cone: f64, cover_min: f64) -> Result<Self, SurfaceTensionError> {
+        let bad = |what, value, range| Err(SurfaceTensionError::InvalidSurfaceTest { what, value, range });
+        if !(gradient_gate.is_finite() && gradient_gate >= 0.0) {
+            return bad("gradient gate", gradient_gate, "finite, >= 0");
+        }
+        if !(cone > 0.0 && cone <= core::f64::consts::FRAC_PI_2) {
+            return bad("cone half-angle (rad)", cone, "(0, pi/2]");
+        }
+        if !(cover_min.is_finite() && cover_min >= 0.0) {
+            return bad("covering distance (spacings)", cover_min, "finite, >= 0");
+        }
+        Ok(Self { gradient_gate, cone, cover_min })
+    }
+
+    /// `(gradient_gate, cone, cover_min)`: dimensionless, rad, spacings.
+    pub fn parameters(&self) -> (f64, f64, f64) {
+        (self.gradient_gate, self.cone, self.cover_min)
+    }
+}
+
+impl<S: Space> SurfaceContext<'_, S> {
+    /// The outward unit normal `-g_i / |g_i|` of fluid particle `i` if it lies on the free
+    /// surface by `test` ([`FreeSurfaceTest`]), `None` otherwise; `spacing` is the particle
+    /// spacing d, m, and `h` the kernel's smoothing length. Reads the fluid positions,
+    /// masses, densities and neighbor list, not the walls: the liquid's row along a wall has
+    /// a large gradient towards it, and a model that must not count it (a contact line)
+    /// tests it with [`wall_contact`](Self::wall_contact).
+    pub fn free_surface_normal<K: Kernel<S>>(
+        &self,
+        kernel: &K,
+        spacing: S::Real,
+        test: &FreeSurfaceTest,
+        i: usize,
+    ) -> Option<S::Vector> {
+        let x_i = self.pos[i];
+        let mut g = S::Vector::ZERO;
+        for &j in self.neighbors.neighbors(i) {
+            let j = j as usize;
+            if j != i {
+                let x = self.periodic.displacement(x_i, self.pos[j]);
+                g += x * (kernel.grad_factor(x.length()) * (self.mass[j] / self.density[j]));
+            }
+        }
+        if (g.length() * kernel.smoothing_length()).to_f64() < test.gradient_gate {
+            return None;
+        }
+        let n = -g / g.length();
+        // x is x_i - x_j: a neighbour in the cone has -x . n > |x| cos(cone).
+        let (near, cos_cone) =
+            (spacing * S::Real::from_f64(test.cover_min), S::Real::from_f64(test.cone.cos()));
+        let covered = self.neighbors.neighbors(i).iter().map(|&j| j as usize).filter(|&j| j != i).any(|j| {
+            let x = self.periodic.displacement(x_i, self.pos[j]);
+            x.length() > near && -x.dot(n) > x.length() * cos_cone
+        });
+        (!covered).then_some(n)
     }
 }
 

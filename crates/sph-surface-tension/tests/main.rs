@@ -4,8 +4,9 @@ use sph_boundary::Wetting;
 use sph_core::{Csr, D2, D3, Par, Periodicity, Real, Space, Vector, lattice, real};
 use sph_kernels::WendlandC4;
 use sph_surface_tension::{
-    Akinci, Calibration, Kondo, NoSurfaceTension, SurfaceContext, SurfaceTension, SurfaceTensionError,
-    WallContact, WallView, akinci_adhesion_shape, akinci_cohesion_shape, kondo_lattice_sum, kondo_shape,
+    Akinci, Calibration, FreeSurfaceTest, Kondo, NoSurfaceTension, SurfaceContext, SurfaceTension,
+    SurfaceTensionError, WallContact, WallView, akinci_adhesion_shape, akinci_cohesion_shape,
+    kondo_lattice_sum, kondo_shape,
 };
 
 const D: f64 = 1e-3;
@@ -352,4 +353,106 @@ fn wall_contact_finds_the_normal_the_nearest_particle_and_the_angle() {
     wall_contact_over_a_flat_wall::<D2<f64>>();
     wall_contact_over_a_flat_wall::<D3<f64>>();
     wall_contact_over_a_flat_wall::<D2<f32>>();
+}
+
+/// [`SurfaceContext::free_surface_normal`] of every particle of `pos` (all pairs within
+/// 2h = `RE` listed, volumes d^D) by `test`.
+fn surface_normals_of<S: Space>(pos: &[S::Vector], test: &FreeSurfaceTest) -> Vec<Option<S::Vector>> {
+    let n = pos.len();
+    let lists: Vec<Vec<u32>> = (0..n)
+        .map(|i| (0..n as u32).filter(|&j| (pos[j as usize] - pos[i]).length() < real::<S>(RE)).collect())
+        .collect();
+    let csr = Csr::from_lists(&lists);
+    let (mass, density) = (vec![real::<S>(1000.0 * D.powi(S::DIM as i32)); n], vec![real::<S>(1000.0); n]);
+    let periodic = Periodicity::<S>::none();
+    let kernel = WendlandC4::<S>::new(real::<S>(RE / 2.0)).unwrap();
+    let ctx = SurfaceContext::new(pos, &mass, &density, &csr, &[], &periodic, Par::Seq);
+    (0..n).map(|i| ctx.free_surface_normal(&kernel, real::<S>(D), test, i)).collect()
+}
+
+fn free_surface_of_a_block<S: Space>() {
+    // A lattice block of `m` particles a side: its outer layer is the free surface, every
+    // particle of it with a normal pointing out through its faces; nothing inside is.
+    let m = if S::DIM == 2 { 8 } else { 6 };
+    let pos = lattice::cell_centred_lattice::<S>(S::Vector::ZERO, [m; 3], real::<S>(D));
+    let normals = surface_normals_of::<S>(&pos, &FreeSurfaceTest::default());
+    let centre = 0.5 * m as f64 * D;
+    for (x, n) in pos.iter().zip(&normals) {
+        let c = x.to_components().map(Real::to_f64);
+        // Outward direction: the sum of the unit axes of the faces the particle lies on.
+        let mut out = [0.0f64; 3];
+        for k in 0..S::DIM {
+            if c[k] < D {
+                out[k] = -1.0;
+            } else if c[k] > (m as f64 - 1.0) * D {
+                out[k] = 1.0;
+            }
+        }
+        let len = out.iter().map(|v| v * v).sum::<f64>().sqrt();
+        match n {
+            None => assert!(len == 0.0, "outer particle at {c:?} not found on the surface"),
+            Some(n) => {
+                assert!(len > 0.0, "inner particle at {c:?} found on the surface");
+                let n = n.to_components().map(Real::to_f64);
+                assert!(((0..3).map(|k| n[k] * n[k]).sum::<f64>() - 1.0).abs() < 1e-5, "not unit: {n:?}");
+                let cos = (0..3).map(|k| n[k] * out[k]).sum::<f64>() / len;
+                assert!(cos > 0.95, "normal {n:?} at {c:?} against {out:?}");
+                // Near a face's centre line the normal is nearly the face's.
+                let on_axis = (0..S::DIM).filter(|&k| out[k] == 0.0).all(|k| (c[k] - centre).abs() < 0.6 * D);
+                if len == 1.0 && on_axis {
+                    assert!(cos > 0.99, "normal {n:?} at {c:?} against {out:?}");
+                }
+            }
+        }
+    }
+    // A particle placed 0.1 d outside a face particle (a pair closed up; the kernel gradient
+    // vanishes at r = 0, so the face particle's gradient still passes the gate, |g| h = 0.34)
+    // does not cover it (closer than the default 0.6 d), and does with a covering distance
+    // of 0.05 d. One 1 d out is the new outer row: the face particle is then inside.
+    let mid = (m / 2) as f64 + 0.5;
+    let face = pos
+        .iter()
+        .position(|x| {
+            let c = x.to_components().map(|v| v.to_f64() / D);
+            c[0] < 1.0 && (1..S::DIM).all(|k| (c[k] - mid).abs() < 0.1)
+        })
+        .unwrap();
+    for (gap, cover_min, still_surface) in [(0.1, 0.6, true), (0.1, 0.05, false), (1.0, 0.6, false)] {
+        let mut more = pos.clone();
+        let mut c = pos[face].to_components();
+        c[0] -= real::<S>(gap * D);
+        more.push(S::Vector::from_components(c));
+        let test = FreeSurfaceTest::new(0.2, core::f64::consts::FRAC_PI_4, cover_min).unwrap();
+        let normals = surface_normals_of::<S>(&more, &test);
+        assert_eq!(normals[face].is_some(), still_surface, "gap {gap} d, cover_min {cover_min}");
+        // The added particle is on the surface, facing out along -x.
+        let n = normals[more.len() - 1].expect("the outermost particle").to_components();
+        assert!(n[0].to_f64() < -0.9, "{:?}", n[0].to_f64());
+    }
+}
+
+#[test]
+fn free_surface_is_the_outer_layer_of_a_block() {
+    free_surface_of_a_block::<D2<f64>>();
+    free_surface_of_a_block::<D3<f64>>();
+    free_surface_of_a_block::<D2<f32>>();
+}
+
+#[test]
+fn free_surface_test_refuses_bad_parameters() {
+    let (gate, cone, cover) = FreeSurfaceTest::default().parameters();
+    assert_eq!((gate, cone, cover), (0.2, core::f64::consts::FRAC_PI_4, 0.6));
+    assert!(FreeSurfaceTest::new(gate, cone, cover).is_ok());
+    for (g, c, m, what) in [
+        (-0.1, cone, cover, "gradient gate"),
+        (f64::NAN, cone, cover, "gradient gate"),
+        (gate, 0.0, cover, "cone half-angle (rad)"),
+        (gate, 2.0, cover, "cone half-angle (rad)"),
+        (gate, cone, f64::INFINITY, "covering distance (spacings)"),
+    ] {
+        match FreeSurfaceTest::new(g, c, m) {
+            Err(SurfaceTensionError::InvalidSurfaceTest { what: w, .. }) => assert_eq!(w, what),
+            other => panic!("{g}, {c}, {m}: {other:?}"),
+        }
+    }
 }

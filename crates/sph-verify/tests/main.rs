@@ -33,20 +33,21 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // state: no swing back through zero at R/d = 10 (infinite: no period to measure).
     ("oscillating-drop", "period_rel_error_kondo_R10d", f64::INFINITY),
     ("oscillating-drop", "period_rel_error_akinci_R10d", f64::INFINITY),
-    // Static angles at R/d = 8 from a square start: 117, 122, 130, 166, 180 deg (Kondo) and 120,
-    // 128, 158, 180, 180 deg (Akinci) for 60, 90, 120, 150, 160 requested; contact lines pin.
-    // The pinned angles move by a few degrees with round-off (the continuity sweep's reordered
-    // products moved Akinci's 120 deg case from 153 to 158 deg) and with the density schedule
-    // (skipping the re-initialisation at rest, the default since, moved Kondo's 60 deg case
-    // from 104 to 117 deg and its 150 deg case from 162 to 166 deg).
-    ("contact-angle", "angle_error_deg_kondo_theta60_R8d", 61.5),
-    ("contact-angle", "angle_error_deg_kondo_theta90_R8d", 34.0),
-    ("contact-angle", "angle_error_deg_kondo_theta120_R8d", 11.0),
-    ("contact-angle", "angle_error_deg_kondo_theta150_R8d", 17.5),
+    // Static angles at R/d = 8 from a square start, by the circle through the free-surface
+    // particles: 125.6, 134.8, 133.6, 176.6, 180 deg (Kondo) and 123.3, 132.4, 166.2, 180,
+    // 180 deg (Akinci) for 60, 90, 120, 150, 160 requested; contact lines pin (the cap
+    // measure read 117, 122, 130, 166, 180 and 120, 128, 158, 180, 180). The pinned angles
+    // move by a few degrees with round-off (the continuity sweep's reordered products moved
+    // Akinci's 120 deg case from 153 to 158 deg by the cap measure) and with the density
+    // schedule; the 150 deg Kondo drop barely touches the wall and may let go (30).
+    ("contact-angle", "angle_error_deg_kondo_theta60_R8d", 72.0),
+    ("contact-angle", "angle_error_deg_kondo_theta90_R8d", 49.0),
+    ("contact-angle", "angle_error_deg_kondo_theta120_R8d", 15.0),
+    ("contact-angle", "angle_error_deg_kondo_theta150_R8d", 30.0),
     ("contact-angle", "angle_error_deg_kondo_theta160_R8d", 20.0),
-    ("contact-angle", "angle_error_deg_akinci_theta60_R8d", 66.0),
-    ("contact-angle", "angle_error_deg_akinci_theta90_R8d", 42.0),
-    ("contact-angle", "angle_error_deg_akinci_theta120_R8d", 41.9),
+    ("contact-angle", "angle_error_deg_akinci_theta60_R8d", 69.5),
+    ("contact-angle", "angle_error_deg_akinci_theta90_R8d", 46.5),
+    ("contact-angle", "angle_error_deg_akinci_theta120_R8d", 50.5),
     ("contact-angle", "angle_error_deg_akinci_theta150_R8d", 30.0),
     ("contact-angle", "angle_error_deg_akinci_theta160_R8d", 20.0),
     // The Akinci-type drop still rings at 4.4e-3 of its surface energy after 2e4 steps, with

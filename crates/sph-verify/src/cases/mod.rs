@@ -22,8 +22,10 @@ use crate::Case;
 /// ([`DROP_ETA`], Pa s) and Rayleigh's mode-2 period ([`drop_period`], s); and the
 /// `contact-angle` case's scene ([`cap_scene`], or [`cap_scene_on`] on other walls: the block
 /// on a wetting floor, radius [`CAP_R`], run for [`CAP_T`] at each of the requested
-/// [`ANGLES`]) and its measure ([`cap_angle`]); [`fitted_cap_angle`] measures a contact
-/// angle from the circle or sphere a model's free-surface particles lie on (2D and 3D);
+/// [`ANGLES`]) and its measure: [`fitted_cap_angle`], the contact angle of the circle or
+/// sphere a drop's free-surface particles lie on (2D and 3D; the case takes the particles
+/// from `Simulation::free_surface`), with [`cap_angle`] from the cap's height and base
+/// beside it;
 /// [`ZeroCrossings`] measures a period the way the `oscillating-drop` case does.
 pub use surface::{
     ANGLES, CAP_R, CAP_T, CapFit, DROP_ETA, ZeroCrossings, cap_angle, cap_scene, cap_scene_on, drop_broke_up,

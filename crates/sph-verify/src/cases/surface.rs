@@ -7,7 +7,7 @@ use core::ops::ControlFlow;
 use sph_sim::boundary::{WallSet, WallTreatment, Wetting};
 use sph_sim::core::{D2, Periodicity, lattice};
 use sph_sim::glam::DVec2;
-use sph_sim::surface_tension::{Akinci, Kondo, SurfaceTension};
+use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, SurfaceTension};
 use sph_sim::{Simulation, SimulationBuilder};
 
 use super::flow::{failure, stamp};
@@ -388,16 +388,53 @@ pub const CAP_T: f64 = 0.15;
 /// base half-width `b`: `tan(theta/2) = h_c / b` (exact for a circular cap). The wall surface is
 /// y = 0; `h_c` is the top particle's centre plus d/2; `b` is half the spread of the particles
 /// within d of the wall plus d/2.
-fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<(f64, usize, u64), Error> {
+/// One contact-angle drop's end state, as [`contact_angle`] reports it.
+struct ContactRun {
+    /// The angle of the circle the free surface lies on ([`drop_angle`]), degrees.
+    fitted: f64,
+    /// That circle's rms distance from the surface particles over d (0 when the drop let go).
+    rms_over_d: f64,
+    /// The cap measure [`cap_angle`], degrees.
+    cap: f64,
+    particles: usize,
+    steps: u64,
+}
+
+fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<ContactRun, Error> {
     let d = CAP_R / n as f64;
     let mut sim = cap_scene(n, theta)?.surface_tension(model).build()?;
     sim.run_until(CAP_T, |_, _| ControlFlow::Continue(()))?;
     crate::note_state(sim.state_hash());
-    let angle = cap_angle(sim.fluid().pos(), d);
-    if angle.is_nan() {
+    let cap = cap_angle(sim.fluid().pos(), d);
+    let fit = drop_angle(&sim);
+    let Some((fitted, rms_over_d)) = fit.filter(|_| !cap.is_nan()) else {
         return Err(format!("the drop broke up by {CAP_T} s (no cap to measure)").into());
+    };
+    let particles = sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len);
+    Ok(ContactRun { fitted, rms_over_d, cap, particles, steps: sim.steps() })
+}
+
+/// The contact angle of a 2D drop resting on the wall y = 0, degrees, and the fit's rms
+/// distance over d: [`fitted_cap_angle`] through the particles the default
+/// [`FreeSurfaceTest`] finds on the free surface ([`Simulation::free_surface`]), with the
+/// liquid's area `N d^2`; 180 (rms 0) when no particle is within d of the wall (the drop let
+/// go); `None` when the drop broke up ([`drop_broke_up`]) or the fit fails.
+fn drop_angle<T: SurfaceTension<S>>(sim: &Sim<T>) -> Option<(f64, f64)> {
+    let (pos, d) = (sim.fluid().pos(), sim.spacing());
+    if drop_broke_up(pos, d) {
+        return None;
     }
-    Ok((angle, sim.fluid().len() + sim.wall(0).map_or(0, sph_sim::core::Particles::len), sim.steps()))
+    if !pos.iter().any(|x| x.y < d) {
+        return Some((180.0, 0.0));
+    }
+    let surface: Vec<DVec2> = sim
+        .free_surface(&FreeSurfaceTest::default())
+        .iter()
+        .zip(pos)
+        .filter_map(|(n, x)| n.map(|_| *x))
+        .collect();
+    let fit = fitted_cap_angle(&surface, d, pos.len() as f64 * d * d)?;
+    Some((fit.angle, fit.rms / d))
 }
 
 /// The contact-angle scene without its surface-tension model: a block of the half-disc's area
@@ -580,18 +617,29 @@ pub(crate) fn contact_angle(opts: &RunOptions) -> Vec<CaseResult> {
         for theta in ANGLES {
             let res = (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| contact_one(m, n, theta)) })();
             match res {
-                Ok((angle, np, ns)) => {
+                Ok(run) => {
+                    let tag = format!("{}_theta{theta}_R{n}d", model.name());
                     let mut r = CaseResult::new(
                         CASE_CONTACT,
-                        &format!("angle_error_deg_{}_theta{theta}_R{n}d", model.name()),
-                        (angle - theta).abs(),
+                        &format!("angle_error_deg_{tag}"),
+                        (run.fitted - theta).abs(),
                         10.0,
                     );
                     r.reference = Some(theta);
-                    r.measured = Some(angle);
+                    r.measured = Some(run.fitted);
                     out.push(r);
-                    particles = particles.max(np);
-                    steps += ns;
+                    out.push(CaseResult::reported(
+                        CASE_CONTACT,
+                        &format!("fit_rms_over_d_{tag}_reported"),
+                        run.rms_over_d,
+                    ));
+                    out.push(CaseResult::reported(
+                        CASE_CONTACT,
+                        &format!("cap_measure_deg_{tag}_reported"),
+                        run.cap,
+                    ));
+                    particles = particles.max(run.particles);
+                    steps += run.steps;
                 }
                 Err(e) => out.extend(failure(CASE_CONTACT, &format!("{} theta {theta}", model.name()), &*e)),
             }
@@ -759,6 +807,39 @@ mod tests {
         assert!((super::cap_angle(&disc, d) - 90.0).abs() < 3.0, "{}", super::cap_angle(&disc, d));
         disc[0] = DVec2::new(150.0 * d, 200.0 * d);
         assert!(super::drop_broke_up(&disc, d) && super::cap_angle(&disc, d).is_nan());
+    }
+
+    #[test]
+    fn drop_angle_reads_lattice_caps_through_their_free_surface() {
+        // Circular caps of radius 10 d cut from the lattice (centre -R cos(theta) below the
+        // wall y = 0), built into the case's scene without a step: the free-surface particles'
+        // circle must give theta within 4 deg (the staircase of a lattice cap at R/d = 10);
+        // the same cap lifted 2 d off the wall has let go (180).
+        let d = super::CAP_R / 10.0;
+        let r = 10.0 * d;
+        for theta in [60.0f64, 90.0, 120.0, 150.0] {
+            let centre = DVec2::new(0.0, -r * theta.to_radians().cos());
+            let cap = |lift: f64| -> Vec<DVec2> {
+                sph_sim::core::lattice::cell_centred_lattice::<super::S>(
+                    DVec2::new(-12.0 * d, 0.0),
+                    [24, 24, 1],
+                    d,
+                )
+                .into_iter()
+                .filter(|x| (*x - centre).length() < r)
+                .map(|x| x + DVec2::new(0.0, lift))
+                .collect()
+            };
+            let build = |fluid: &[DVec2]| {
+                super::scene(d, super::CAP_C, super::CAP_NU * super::RHO0, fluid)
+                    .surface_tension(super::Kondo::new(super::SIGMA).unwrap())
+                    .build()
+                    .unwrap()
+            };
+            let (angle, rms) = super::drop_angle(&build(&cap(0.0))).expect("a cap");
+            assert!((angle - theta).abs() < 4.0 && rms < 0.5, "{theta} deg: {angle} (rms {rms} d)");
+            assert_eq!(super::drop_angle(&build(&cap(2.0 * d))), Some((180.0, 0.0)));
+        }
     }
 
     #[test]
