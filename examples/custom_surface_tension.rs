@@ -31,7 +31,10 @@
 //! solver hands the model (`SurfaceContext::vel`). An edge of the previous evaluation whose
 //! two ends both lack an edge now, and are still within 2h, is kept, so a particle the surface
 //! test drops for a step (hidden by a pair closer than 0.6 d, say) does not break the chain;
-//! the model thus keeps state by particle index (the solver must not reorder the fluid,
+//! and a particle on the chain stays a surface particle until a neighbour lies within 35 deg
+//! of its normal (`KEEP_CONE`; 45 deg to join), so that a neighbour sitting on the cone does
+//! not flip it in and out of the chain from step to step. The model thus keeps state by
+//! particle index (the solver must not reorder the fluid,
 //! `SimulationBuilder::sort_every` at its default 0).
 //!
 //! **At a wall** (`LineTension::contact_line`). The surface test takes the fluid's colour
@@ -50,36 +53,44 @@
 //! Wendland C4, the crate's default density scheme, c = 20 m/s; Kondo's figures from the
 //! verification cases):
 //! - Laplace drop (L = 10 mm square, sigma = 1 N/m, nu = 1e-4, 0.3 s, interior virial pressure
-//!   over the second half): -4.1 / -2.1 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (R/d = 40
-//!   measured before the kept edges and the cone test's 0.6 d floor; without the surface
-//!   viscosity -0.7 / -1.1 % and a blow-up at step 5,814); Kondo +4.4 / -23.0 / -47.9 %.
+//!   over the second half): -4.1 / -2.1 / -1.2 % of sigma/R at R/d = 10 / 20 / 40 (without
+//!   the surface viscosity -0.7 / -1.1 % and a blow-up at step 5,814); Kondo +4.4 / -23.0 /
+//!   -47.9 %.
 //! - Mode-2 drop (R = 10 mm, e = 0.1, nu = 1e-5, the ellipse cut from the lattice at rest): the
-//!   period is 0.2 % short of Rayleigh's at R/d = 20 and 1.3 % long at R/d = 10, swinging through
-//!   the circle to -0.76 / +0.66 / -0.56 / +0.53 of its starting moment at R/d = 20; both Kondo
-//!   and Akinci freeze there (no period). At R/d = 40 the run still stops early (step 659 with
-//!   beta = 3, before the kept edges; steps 688-1,039 with beta = 6-20). Without the surface
-//!   viscosity the R/d = 20 run stops at step 481 with a particle at 0.5 rho0: the chain is
-//!   2.9 % longer than the ellipse, the released energy agitates the surface, the surface test
-//!   drops particles and the broken chain's ends
-//!   are pulled along it by an unbalanced sigma. Keeping the previous edges moves the R/d = 40
-//!   stop from step 659 to step 8,848, past the first zero crossing (0.261 T).
+//!   period is 1.1 % short of Rayleigh's at R/d = 40, 2.1 % short at R/d = 20 and 1.3 % long at
+//!   R/d = 10, swinging through the circle to -0.81 / +0.73 / -0.68 / +0.63 of its starting
+//!   moment at R/d = 40 (-0.76 / +0.65 / -0.59 / +0.50 at R/d = 20); both Kondo and Akinci
+//!   freeze at R/d = 20 (no period). Before the surface test's hysteresis the R/d = 40 run
+//!   stopped at step 8,848 (a particle at 1.52 rho0; 659 before the kept edges): at 0.31 T a
+//!   chain particle's neighbour along a straight facet sat on the 45 deg cone (44.999 deg),
+//!   the particle left the chain, and the re-linked chain split in four places; R/d = 20
+//!   then read 0.2 % short. Without the surface viscosity the R/d = 20 run stops at step 481
+//!   with a particle at 0.5 rho0: the chain is 2.9 % longer than the ellipse, the released
+//!   energy agitates the surface, the surface test drops particles and the broken chain's
+//!   ends are pulled along it by an unbalanced sigma.
 //! - Contact angle (the case's half-disc block, R = 5 mm, released on an Adami floor, 0.15 s),
 //!   requested 60 / 90 / 120 / 150 / 160 deg, by the circle the chain lies on
 //!   (`fitted_cap_angle`, widened to hold the liquid's area): 59.6 / 92.5 / 122.2 / 148.2 /
 //!   158.6 deg at R/d = 10, all within 2.5 deg (the case's cap measure: 60.8 / 92.2 / 121.1 /
 //!   145.4 / 152.7, low past 90 deg); at R/d = 20 the 60 deg drop breaks up between 0.025
 //!   and 0.05 s (particles 600 d off by 0.15 s, which the cap measure, before it learnt to
-//!   refuse a drop that broke up, read as 64.8 deg) and the others read 90.9 / 120.7 /
-//!   150.2 / 158.6 deg. Kondo at R/d = 20 is 47 / 29 / 15 deg off at 60 / 90 / 120 deg and
-//!   lets go of the wall at 150 and 160.
+//!   refuse a drop that broke up, read as 64.8 deg; with the hysteresis it blows up at step
+//!   14,435 instead) and the others read 90.9 / 120.7 / 150.2 / 158.6 deg. Kondo at R/d = 20
+//!   is 54 / 36 / 12 deg off at 60 / 90 / 120 deg by the same circle and lets go of the wall
+//!   at 150 and 160.
 //!
 //! **What it does not do** (why it is an example, not a crate model yet): it is 2D (its 3D
 //! form, a membrane on the triangulated surface, is `surface_tension_3d.rs`, whose contact
-//! line misses at 150 and 160 deg); the R/d = 40 ellipse still stops early; the contact
-//! line is fragile where it must travel far: the 60 deg drop, which spreads from the
-//! block's 90 deg, breaks up at R/d = 20 with the default line friction of 6, blows up
-//! with 3, 10 and 20, and passes with 15 (62.5 deg, and all five within 4.7 deg; but at
-//! R/d = 10 160 deg then reads 150.3, not settled by 0.15 s); without the kept edges the
+//! line misses at 150 and 160 deg); the contact line is fragile where it must travel far:
+//! the 60 deg drop, which spreads from the block's 90 deg, fails at R/d = 20 with the
+//! default line friction of 6 (it blows up; before the hysteresis it broke up), and blew
+//! up with 3, 10 and 20 and passed with 15 (62.5 deg, and all five within 4.7 deg; 15 with
+//! the hysteresis: 62.5 deg again; but at R/d = 10 160 deg then reads 150.3, not settled
+//! by 0.15 s). What breaks it (traced with the hysteresis at 0.038 s): the contact-line
+//! particle, its normal pointing down along the wall, picks a second edge to the chain
+//! particle above, the three close into a triangle, the chain above loses its last edge,
+//! and its new end, off the wall, is pulled along the chain by an unbalanced sigma (1 m/s
+//! within 200 steps). Without the kept edges the
 //! 60 and 150 deg drops blew up with 6 or 15 (they passed with 10); the bending part of the
 //! surface viscosity conserves angular momentum only to `O(d^2 / R)`; and the wall terms
 //! are left out of `virial_pressure_into` and `potential_energy` (the free surface only).
@@ -106,6 +117,13 @@ const ALONG_WALL: f64 = 0.5;
 /// A particle touching a wall whose outward normal lies within this angle of the inward wall
 /// normal (rad) faces the wall, not the gas: the liquid's bottom row, not a free surface.
 const INTO_WALL: f64 = core::f64::consts::FRAC_PI_6;
+/// Cone half-angle (rad) of the surface test for a particle that was on the chain at the
+/// previous evaluation, narrower than the default test's 45 deg: a particle stays on the
+/// surface until a neighbour lies within 35 deg of its normal, and joins it only when none
+/// lies within 45 deg. Without this hysteresis a neighbour sitting on the 45 deg cone (the
+/// straight run of a staircase facet) flips the particle in and out of the chain from step
+/// to step, and at R/d = 40 those flips broke the chain and stopped the mode-2 drop.
+const KEEP_CONE: f64 = 35.0 * core::f64::consts::PI / 180.0;
 /// Stiffness of the wall's hold on a contact-line particle, sigma/d per spacing of height
 /// off its resting height d above the first wall row.
 const HOLD_STIFFNESS: f64 = 10.0;
@@ -242,17 +260,23 @@ impl LineTension {
     /// 0.6 d floor, because a pair at 0.2 d on a contact line otherwise hides the line's
     /// particles and breaks the chain), and a particle touching a wall does not face it (`n`
     /// not within `INTO_WALL` of the inward wall normal: the liquid's bottom row is
-    /// solid-liquid interface).
+    /// solid-liquid interface). A particle on the chain at the previous evaluation (`was`)
+    /// is tested with the narrower cone `KEEP_CONE`.
     fn surface_normals<K: Kernel<S>>(
         kernel: &K,
         ctx: &SurfaceContext<'_, S>,
         lattice: &Calibration,
         touching: &[Option<WallContact<S>>],
+        was: &[bool],
     ) -> Vec<Option<DVec2>> {
         let cos_into = INTO_WALL.cos();
+        let join = FreeSurfaceTest::default();
+        let (gate, _, cover) = join.parameters();
+        let keep = FreeSurfaceTest::new(gate, KEEP_CONE, cover).expect("a valid cone");
         (0..ctx.pos.len())
             .map(|i| {
-                let n = ctx.free_surface_normal(kernel, lattice.spacing, &FreeSurfaceTest::default(), i)?;
+                let test = if was[i] { &keep } else { &join };
+                let n = ctx.free_surface_normal(kernel, lattice.spacing, test, i)?;
                 // The liquid's bottom row along a wall faces the wall, not the gas.
                 match touching[i] {
                     Some(c) if n.dot(c.normal) < -cos_into => None,
@@ -271,7 +295,13 @@ impl LineTension {
         self.touching = (0..ctx.pos.len())
             .map(|i| ctx.wall_contact(kernel, wall_volume, i).filter(|c| c.distance < touch))
             .collect();
-        let normals = Self::surface_normals(kernel, ctx, &lattice, &self.touching);
+        let mut was = vec![false; ctx.pos.len()];
+        for k in self.previous.iter().flat_map(|&(i, j)| [i, j]) {
+            if let Some(w) = was.get_mut(k) {
+                *w = true;
+            }
+        }
+        let normals = Self::surface_normals(kernel, ctx, &lattice, &self.touching, &was);
         // The nearest surface neighbour of i with a positive (side = 1) or negative tangential
         // coordinate.
         let pick = |i: usize, side: f64| -> Option<usize> {

@@ -24,14 +24,14 @@
 //! `sigma / R` (the `kolmogorov` verification case measures this). The workspace's
 //! `examples/custom_surface_tension.rs` is the positive control: a force on the surface
 //! particles only (a 2D line tension with a surface viscosity, and a Young force where it
-//! meets a wall) gives the Laplace jump within 4.1 %, Rayleigh's period within 1.3 % at
-//! R/d = 10 and 20 and the five contact angles within 2.5 deg at R/d = 10 (at R/d = 20 the
-//! 60 deg drop breaks up) in the same scheme and
+//! meets a wall) gives the Laplace jump within 4.1 %, Rayleigh's period within 2.1 % at
+//! R/d = 10, 20 and 40 and the five contact angles within 2.5 deg at R/d = 10 (at R/d = 20
+//! the 60 deg drop fails) in the same scheme and
 //! cases; its 3D form (`examples/surface_tension_3d.rs`, a constant tension on the
 //! triangulated free surface) gives the 3D Laplace jump 11-12 % low at R/d = 10 and 14 and the
-//! l = 2 period within 6 %, but its contact line misses at 150 and 160 deg, the 2D form
-//! still blows up at R/d = 40 and its contact line is sensitive to its friction, so it is not
-//! a model here yet.
+//! l = 2 period within 6 %, but its contact line misses at 150 and 160 deg, and the 2D
+//! contact line is sensitive to its friction where it travels far, so it is not a model
+//! here yet.
 //! So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings in radius
 //! (22 % in 3D); read the pairwise cohesions as qualitative elsewhere.
 //!
