@@ -280,10 +280,10 @@ impl<S: Space> SurfaceContext<'_, S> {
 /// to one cone; the gradient gate spares the bulk the scan.
 ///
 /// The defaults (0.2, 45 deg, 0.6) are those both surface-tension examples run with: on a
-/// lattice at h/d = 1.15 the outer row of a block has `|g| h` of about 0.9 and the bulk
-/// zero; a liquid's disordered interior stays below 0.2; and a neighbour closer than 0.6 d
-/// sits where the particle itself is (a pair closed up on a contact line), so it does not
-/// cover it.
+/// square lattice at h/d = 1.15 (Wendland C4) the outer row of a block has `|g| h` = 0.55
+/// (0.68 at a corner) and the rows inside it below 1e-3, so the gate passes the outer row
+/// with room for disorder; and a neighbour closer than 0.6 d sits where the particle itself
+/// is (a pair closed up on a contact line), so it does not cover it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FreeSurfaceTest {
     gradient_gate: f64,

@@ -383,11 +383,6 @@ const CAP_C: f64 = 20.0;
 /// The `contact-angle` case's run time, s.
 pub const CAP_T: f64 = 0.15;
 
-/// Measured static angle (degrees) of a half-disc of radius R (R/d = n) released on a flat
-/// no-slip wall with wetting `theta` (degrees), zero gravity, from the cap height `h_c` and the
-/// base half-width `b`: `tan(theta/2) = h_c / b` (exact for a circular cap). The wall surface is
-/// y = 0; `h_c` is the top particle's centre plus d/2; `b` is half the spread of the particles
-/// within d of the wall plus d/2.
 /// One contact-angle drop's end state, as [`contact_angle`] reports it.
 struct ContactRun {
     /// The angle of the circle the free surface lies on ([`drop_angle`]), degrees.
@@ -400,6 +395,10 @@ struct ContactRun {
     steps: u64,
 }
 
+/// Runs the block of the half-disc's area (radius R, R/d = n) released on the case's floor
+/// with wetting `theta` (degrees), zero gravity, for [`CAP_T`], and measures its static angle
+/// by [`drop_angle`] (the case's metric) and by [`cap_angle`] (reported); an error when the
+/// drop broke up.
 fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<ContactRun, Error> {
     let d = CAP_R / n as f64;
     let mut sim = cap_scene(n, theta)?.surface_tension(model).build()?;
