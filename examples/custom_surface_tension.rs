@@ -566,10 +566,11 @@ fn oscillate(n: usize, tension: &LineTension) -> Result<(), Box<dyn std::error::
 }
 
 /// The static contact angle of physics.md §B.8(c) on the `contact-angle` case's scene (its
-/// block on a floor, R = 5 mm, 0.15 s, and its cap measure), on the walls `walls`, with the
-/// angle of the circle the chain lies on beside it ([`fitted_cap_angle`] through the chain's
-/// particles); each angle's run is reported, a blow-up included, and with one angle the
-/// angle every 0.025 s too.
+/// block on a floor, R = 5 mm, 0.15 s), on the walls `walls`: the cap measure [`cap_angle`]
+/// and, beside it, the angle of the circle the chain lies on ([`fitted_cap_angle`] through
+/// the chain's particles, the case's own measure through its free-surface particles); each
+/// angle's run is reported, a blow-up included, and with one angle the angle every 0.025 s
+/// too.
 fn contact(
     n: usize,
     tension: &LineTension,
