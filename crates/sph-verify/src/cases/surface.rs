@@ -414,25 +414,35 @@ fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<C
 }
 
 /// The contact angle of a 2D drop resting on the wall y = 0, degrees, and the fit's rms
-/// distance over d: [`fitted_cap_angle`] through the particles the default
-/// [`FreeSurfaceTest`] finds on the free surface ([`Simulation::free_surface`]), with the
-/// liquid's area `N d^2`; 180 (rms 0) when no particle is within d of the wall (the drop let
-/// go); `None` when the drop broke up ([`drop_broke_up`]) or the fit fails.
+/// distance over d, measured on the drop itself: the largest set of particles linked within
+/// 2h (`sph_post::droplets`; satellites left out). [`fitted_cap_angle`] through its
+/// particles the default [`FreeSurfaceTest`] finds on the free surface
+/// ([`Simulation::free_surface`]), with its area `N d^2`; 180 (rms 0) when none of its
+/// particles is within d of the wall (the drop let go); `None` when the drop broke up (its
+/// largest set holds less than 90 % of the particles) or the fit fails.
 fn drop_angle<T: SurfaceTension<S>>(sim: &Sim<T>) -> Option<(f64, f64)> {
-    let (pos, d) = (sim.fluid().pos(), sim.spacing());
-    if drop_broke_up(pos, d) {
+    let fl = sim.fluid();
+    let (pos, d) = (fl.pos(), sim.spacing());
+    let volume: Vec<f64> = fl.mass().iter().zip(fl.density()).map(|(m, rho)| m / rho).collect();
+    let sets =
+        sph_sim::post::droplets::<S>(pos, &volume, 2.0 * sim.smoothing_length(), sim.periodicity()).ok()?;
+    let main = sets.droplets.first()?;
+    if 10 * main.particles < 9 * pos.len() {
         return None;
     }
-    if !pos.iter().any(|x| x.y < d) {
+    // The largest droplet comes first: label 0.
+    let in_drop = |k: usize| sets.label[k] == 0;
+    if !(0..pos.len()).any(|k| in_drop(k) && pos[k].y < d) {
         return Some((180.0, 0.0));
     }
     let surface: Vec<DVec2> = sim
         .free_surface(&FreeSurfaceTest::default())
         .iter()
-        .zip(pos)
-        .filter_map(|(n, x)| n.map(|_| *x))
+        .enumerate()
+        .filter(|&(k, n)| n.is_some() && in_drop(k))
+        .map(|(k, _)| pos[k])
         .collect();
-    let fit = fitted_cap_angle(&surface, d, pos.len() as f64 * d * d)?;
+    let fit = fitted_cap_angle(&surface, d, main.particles as f64 * d * d)?;
     Some((fit.angle, fit.rms / d))
 }
 
@@ -838,6 +848,16 @@ mod tests {
             let (angle, rms) = super::drop_angle(&build(&cap(0.0))).expect("a cap");
             assert!((angle - theta).abs() < 4.0 && rms < 0.5, "{theta} deg: {angle} (rms {rms} d)");
             assert_eq!(super::drop_angle(&build(&cap(2.0 * d))), Some((180.0, 0.0)));
+            // Satellites (here three particles 30 d above) are not the drop: the same reading.
+            let mut with = cap(0.0);
+            with.extend((0..3).map(|k| DVec2::new(k as f64 * 4.0 * d, 30.0 * d)));
+            assert_eq!(super::drop_angle(&build(&with)), Some((angle, rms)));
+            // Split in two equal halves 40 d apart: broke up, no angle.
+            let halves: Vec<DVec2> = cap(0.0)
+                .into_iter()
+                .map(|x| if x.x < 0.0 { x - DVec2::new(40.0 * d, 0.0) } else { x })
+                .collect();
+            assert_eq!(super::drop_angle(&build(&halves)), None);
         }
     }
 
