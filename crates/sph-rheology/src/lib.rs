@@ -44,7 +44,9 @@ pub use models::{
     BiViscosity, BinghamPapanastasiou, CarreauYasuda, Cross, CrossMapping, HerschelBulkley, Newtonian,
     PowerLaw,
 };
-pub use shear::{shear_rate, velocity_gradient_at};
+pub use shear::{
+    PAIR_RATE_MAX_RATIO, PAIR_RATE_REGULARISER, pair_shear_rate, shear_rate, velocity_gradient_at,
+};
 
 use sph_core::Real;
 

@@ -67,3 +67,49 @@ pub fn shear_rate<M: Matrix>(grad: &M, dim: usize) -> M::Real {
     }
     (sum * M::Real::TWO).sqrt()
 }
+
+/// Relative regulariser `epsilon` of [`pair_shear_rate`]: `lambda^2 = (epsilon |L_ij|_F r)^2`
+/// keeps the ratio finite for a pair along which the mean gradient predicts no velocity
+/// change (a pair aligned with the streamlines of a shear flow), where it tends to 1.
+pub const PAIR_RATE_REGULARISER: f64 = 1e-3;
+
+/// Upper bound of the ratio `alpha_ij` of [`pair_shear_rate`]: a pair reads at most twice
+/// the shear rate of its mean gradient.
+pub const PAIR_RATE_MAX_RATIO: f64 = 2.0;
+
+/// The shear rate of the pair `i`, `j` (1/s): the shear rate of the pair's mean velocity
+/// gradient, scaled by how much of the velocity difference that gradient predicts the pair
+/// actually has,
+///
+/// `gdot_ij = alpha_ij gdot(L_ij)`, `L_ij = (L_i + L_j) / 2`, `p = L_ij x_ij`,
+/// `alpha_ij = min((|v_ij . p| + lambda^2) / (|p|^2 + lambda^2), 2)`,
+/// `lambda^2 = (1e-3 |L_ij|_F |x_ij|)^2`
+///
+/// with `L_i` the (corrected) velocity gradient of [`velocity_gradient_at`] (1/s),
+/// `x_ij = x_i - x_j` (m) and `v_ij = v_i - v_j` (m/s). For a linear velocity field
+/// `v_ij = L x_ij`, so `alpha_ij = 1` and the pair reads the field's shear rate; for a rigid
+/// rotation it reads zero like [`shear_rate`]. Where the gradient has a kink inside the pair,
+/// as at the yield surface of a Bingham plug, the two-point difference `v_ij` is what the
+/// pair's flux sees: in the shear flow `v = (u(y), 0)` the pair reads
+/// `|u_i - u_j| / |y_i - y_j|`, its own finite-volume face rate, whatever its orientation,
+/// where the mean of the two particles' gradients (and any mean of their viscosities)
+/// carries the sheared side's rate half a spacing into the plug (docs/verification.md,
+/// `bingham-poiseuille`). The viscous sum then takes the model's viscosity at this rate
+/// (`ViscosityMean::PairRate` in `sph-sim`). `dim` is the space dimension (2 or 3).
+pub fn pair_shear_rate<M: Matrix>(l_i: &M, l_j: &M, v_ij: M::Vector, x_ij: M::Vector, dim: usize) -> M::Real {
+    let l = (*l_i + *l_j).scale(M::Real::HALF);
+    let rate = shear_rate(&l, dim);
+    if rate == M::Real::ZERO {
+        return rate;
+    }
+    let p = l * x_ij;
+    let lambda = M::Real::from_f64(PAIR_RATE_REGULARISER) * l.frobenius_norm();
+    let lambda2 = lambda * lambda * x_ij.length_squared();
+    let denominator = p.length_squared() + lambda2;
+    if denominator.partial_cmp(&M::Real::ZERO) != Some(core::cmp::Ordering::Greater) {
+        // A pair at zero distance (no force) or a non-finite gradient (reported by the step).
+        return rate;
+    }
+    let alpha = (v_ij.dot(p).abs() + lambda2) / denominator;
+    rate * alpha.min(M::Real::from_f64(PAIR_RATE_MAX_RATIO))
+}

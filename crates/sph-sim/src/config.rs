@@ -448,6 +448,18 @@ pub enum ViscosityMean {
     /// (docs/verification.md). Equal viscosities give that viscosity to round-off.
     #[default]
     Geometric,
+    /// The model's viscosity at the pair's own shear rate, `eta_ij = eta(gdot_ij)` with
+    /// `gdot_ij` of [`sph_rheology::pair_shear_rate`]: the pair's mean velocity gradient
+    /// scaled to the velocity difference the pair actually has, so that a pair straddling a
+    /// yield surface carries the rate of its own two-point difference (a finite-volume face
+    /// rate) instead of a mean of its particles' viscosities. One viscosity evaluation per
+    /// pair instead of per particle, and the velocity gradient of every fluid particle is
+    /// kept (walls take the receiving particle's gradient and their viscous velocity). In the
+    /// Bingham slot (physics.md §B.4) it puts the plug edge (`gdot < 0.01 tau_B / eta_B`)
+    /// 0.5 d inside tau_B / G, where every particle mean leaves it 1.5 d or more
+    /// (docs/verification.md). Reduces to the particles' common viscosity for a linear
+    /// velocity field; constant-viscosity models ignore it.
+    PairRate,
 }
 
 /// The velocity gradient behind the shear rate (physics.md §A.5).

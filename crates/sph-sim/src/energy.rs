@@ -162,6 +162,8 @@ where
                 pressure: f.pressure(),
             };
             let mut acc = vec![S::Vector::ZERO; f.len()];
+            let rheology = self.rheology;
+            let viscosity = move |g: S::Real| rheology.viscosity(g);
             force_sweep(
                 &self.kernel,
                 &self.params,
@@ -169,6 +171,7 @@ where
                 &self.neighbors,
                 &self.walls,
                 &self.eta,
+                self.pair_rates(&viscosity),
                 &terms,
                 &mut acc,
             );

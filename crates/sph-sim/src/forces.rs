@@ -33,6 +33,9 @@ pub(crate) struct ForceInputs<'a, S: Space, K> {
     pub eta_field: &'a [S::Real],
     /// Pair average of a per-particle viscosity.
     pub mean: crate::ViscosityMean,
+    /// With [`ViscosityMean::PairRate`](crate::ViscosityMean::PairRate) and a viscosity
+    /// field: the pair viscosities' inputs (replacing `mean`).
+    pub pair: Option<PairRates<'a, S>>,
     /// Morris regulariser 0.01 h^2, m^2.
     pub eps: S::Real,
     /// `alpha c0 h` of the Monaghan artificial viscosity, m^2/s (zero: off).
@@ -42,6 +45,33 @@ pub(crate) struct ForceInputs<'a, S: Space, K> {
     pub gravity: S::Vector,
     /// External force per fluid particle, N (empty: none).
     pub external: &'a [S::Vector],
+}
+
+/// What the pair viscosity `eta(gdot_ij)` of
+/// [`ViscosityMean::PairRate`](crate::ViscosityMean::PairRate) needs.
+#[derive(Clone, Copy)]
+pub(crate) struct PairRates<'a, S: Space> {
+    /// Velocity gradient of every fluid particle, 1/s.
+    pub grads: &'a [S::Matrix],
+    /// The fluid velocities the gradients were computed from, m/s.
+    pub vel: &'a [S::Vector],
+    /// Each wall's viscous velocities at that time, m/s.
+    pub walls: &'a [Vec<S::Vector>],
+    /// The rheology's viscosity (Pa s) at a shear rate (1/s).
+    pub viscosity: &'a (dyn Fn(S::Real) -> S::Real + Sync),
+}
+
+impl<S: Space> PairRates<'_, S> {
+    /// The viscosity of the pair of fluid particle `i` and particle `j` of set `set` (0: the
+    /// fluid, `k > 0`: wall `k - 1`) at displacement `x_ij` (m), Pa s: `eta(gdot_ij)` of
+    /// [`sph_rheology::pair_shear_rate`] with the kept velocities and gradients (a wall
+    /// particle takes `L_i`).
+    #[inline]
+    pub fn eta(&self, i: usize, set: usize, j: usize, x_ij: S::Vector) -> S::Real {
+        let l_i = &self.grads[i];
+        let (l_j, v_j) = if set == 0 { (&self.grads[j], self.vel[j]) } else { (l_i, self.walls[set - 1][j]) };
+        (self.viscosity)(sph_rheology::pair_shear_rate(l_i, l_j, self.vel[i] - v_j, x_ij, S::DIM))
+    }
 }
 
 /// `a_i = -(1/m_i) sum_j (p_i V_i^2 + p_j V_j^2) grad_i W_ij
@@ -90,11 +120,13 @@ where
         for (set_index, set) in f.sets.iter().enumerate() {
             let use_visc = viscous && set.viscous;
             let args = (set, set_index, &me, use_visc, &disp);
-            match (f.eta_field.is_empty(), artificial) {
-                (true, false) => pair_blocks::<S, K, D, false, false>(f, args, &mut sums),
-                (true, true) => pair_blocks::<S, K, D, false, true>(f, args, &mut sums),
-                (false, false) => pair_blocks::<S, K, D, true, false>(f, args, &mut sums),
-                (false, true) => pair_blocks::<S, K, D, true, true>(f, args, &mut sums),
+            match (f.eta_field.is_empty(), artificial, f.pair.is_some()) {
+                (true, false, _) => pair_blocks::<S, K, D, false, false, false>(f, args, &mut sums),
+                (true, true, _) => pair_blocks::<S, K, D, false, true, false>(f, args, &mut sums),
+                (false, false, false) => pair_blocks::<S, K, D, true, false, false>(f, args, &mut sums),
+                (false, true, false) => pair_blocks::<S, K, D, true, true, false>(f, args, &mut sums),
+                (false, false, true) => pair_blocks::<S, K, D, true, false, true>(f, args, &mut sums),
+                (false, true, true) => pair_blocks::<S, K, D, true, true, true>(f, args, &mut sums),
             }
         }
         let [a_p, a_v, a_av] = sums;
@@ -130,9 +162,10 @@ struct Receiver<S: Space> {
 /// neighbour order, so each sum adds the same terms in the same order as a plain pair loop.
 /// `sums` holds the pressure, viscous and artificial sums. `FIELD`: a viscosity field;
 /// `ARTIFICIAL`: artificial viscosity on (compiled apart, so the common case carries
-/// neither). Pairs at zero distance are skipped.
+/// neither); `PAIR`: the pair viscosities of [`PairRates`] (with `FIELD`). Pairs at zero
+/// distance are skipped.
 #[inline]
-fn pair_blocks<S, K, D, const FIELD: bool, const ARTIFICIAL: bool>(
+fn pair_blocks<S, K, D, const FIELD: bool, const ARTIFICIAL: bool, const PAIR: bool>(
     f: &ForceInputs<'_, S, K>,
     (set, set_index, me, use_visc, disp): (&SetView<'_, S>, usize, &Receiver<S>, bool, &D),
     sums: &mut [S::Vector; 3],
@@ -170,8 +203,13 @@ fn pair_blocks<S, K, D, const FIELD: bool, const ARTIFICIAL: bool>(
             sp[q] = (me.pv + pressure[j] * vv_j) * fac;
             let mut k = (me.vv + vv_j) * fac * r2 / (r2 + f.eps);
             if field {
-                let eta_j = if etas.is_empty() { me.eta } else { etas[j.min(etas.len() - 1)] };
-                k *= pair_viscosity(f.mean, me.eta, eta_j);
+                match f.pair {
+                    Some(pair) if PAIR => k *= pair.eta(me.i, set_index, j, x_ij),
+                    _ => {
+                        let eta_j = if etas.is_empty() { me.eta } else { etas[j.min(etas.len() - 1)] };
+                        k *= pair_viscosity(f.mean, me.eta, eta_j);
+                    }
+                }
             }
             kv[q] = k;
             if artificial {
@@ -204,7 +242,8 @@ pub(crate) fn pair_viscosity<T: Real>(mean: crate::ViscosityMean, eta_i: T, eta_
     match mean {
         crate::ViscosityMean::Own => eta_i,
         crate::ViscosityMean::Harmonic => T::TWO * eta_i * eta_j / (eta_i + eta_j),
-        crate::ViscosityMean::Geometric => (eta_i * eta_j).sqrt(),
+        // PairRate without its pair inputs (never in a step) falls back to the default.
+        crate::ViscosityMean::Geometric | crate::ViscosityMean::PairRate => (eta_i * eta_j).sqrt(),
         _ => (eta_i + eta_j) * T::HALF,
     }
 }
@@ -701,6 +740,7 @@ mod tests {
                 eta: S::Real::from_f64(0.1),
                 eta_field,
                 mean: crate::ViscosityMean::default(),
+                pair: None,
                 eps: S::Real::from_f64(0.01) * h * h,
                 alpha_ch: S::Real::from_f64(alpha),
                 pressure_factor: S::Real::ONE,

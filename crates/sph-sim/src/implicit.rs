@@ -351,6 +351,9 @@ where
         sys.walls.resize_with(self.walls.len(), WallSystem::default);
         let (kernel, periodic, fl, eta) = (&self.kernel, &self.params.periodic, &self.fluid, &self.eta);
         let eta_of = |i: usize| constant.unwrap_or_else(|| eta[i]);
+        let rheology = self.rheology;
+        let viscosity = move |g: S::Real| rheology.viscosity(g);
+        let pair = crate::state::pair_rates::<S, R>(mean, &self.pair_state, n, &self.walls, &viscosity);
         let vv = |i: usize| {
             let vol = fl.mass()[i] / fl.density()[i];
             vol * vol
@@ -363,15 +366,16 @@ where
             par.for_each_mut(&mut sys.coef, |q, c| {
                 let (i, j) = (rows[q] as usize, idx[q] as usize);
                 let x_ij = periodic.displacement(fl.pos()[i], fl.pos()[j]);
-                let eta_ij = match constant {
-                    Some(e) => e,
-                    None => pair_viscosity(mean, eta[i], eta[j]),
+                let eta_ij = match (constant, pair) {
+                    (Some(e), _) => e,
+                    (None, Some(pair)) => pair.eta(i, 0, j, x_ij),
+                    (None, None) => pair_viscosity(mean, eta[i], eta[j]),
                 };
                 *c = scale.coefficient(kernel, x_ij, vv(i), vv(j), fl.mass()[i], eta_ij);
             });
         }
         // Wall pairs and the wall velocity extrapolation.
-        for (w, ws) in self.walls.iter().zip(sys.walls.iter_mut()) {
+        for (set, (w, ws)) in self.walls.iter().zip(sys.walls.iter_mut()).enumerate() {
             ws.coef.clear();
             ws.beta.clear();
             if w.slip != Slip::NoSlip {
@@ -385,8 +389,13 @@ where
                 let (i, k) = (rows[q] as usize, idx[q] as usize);
                 let x_ik = periodic.displacement(fl.pos()[i], wp.pos()[k]);
                 let vol_k = wp.mass()[k] / wp.density()[k];
-                // Walls take the receiving particle's viscosity, as in the explicit sum.
-                *c = scale.coefficient(kernel, x_ik, vv(i), vol_k * vol_k, fl.mass()[i], eta_of(i));
+                // Walls take the receiving particle's viscosity (or gradient), as in the
+                // explicit sum.
+                let eta_ik = match (constant, pair) {
+                    (None, Some(pair)) => pair.eta(i, set + 1, k, x_ik),
+                    _ => eta_of(i),
+                };
+                *c = scale.coefficient(kernel, x_ik, vv(i), vol_k * vol_k, fl.mass()[i], eta_ik);
             });
             let m = wp.len();
             ws.extrapolated = w.treatment != WallTreatment::Dynamic;

@@ -94,6 +94,9 @@ pub struct Simulation<
     pub(crate) shear: Vec<S::Real>,
     /// Viscosity per fluid particle, Pa s (empty for a constant-viscosity rheology).
     pub(crate) eta: Vec<S::Real>,
+    /// The velocity gradients and velocities kept for
+    /// [`ViscosityMean::PairRate`](crate::ViscosityMean::PairRate) (empty otherwise).
+    pub(crate) pair_state: crate::state::PairState<S>,
     pub(crate) fluid: Particles<S>,
     pub(crate) walls: Vec<Wall<S>>,
     pub(crate) grid: CellGrid<S>,
@@ -265,6 +268,7 @@ where
             surface,
             shear: Vec::new(),
             eta: Vec::new(),
+            pair_state: crate::state::PairState::default(),
             fluid: Particles::new(),
             walls,
             grid,
@@ -383,6 +387,12 @@ where
             if column.len() == keep.len() {
                 sph_core::retain_column(column, &keep);
             }
+        }
+        if self.pair_state.grads.len() == keep.len() && self.pair_state.vel.len() == keep.len() {
+            sph_core::retain_column(&mut self.pair_state.grads, &keep);
+            sph_core::retain_column(&mut self.pair_state.vel, &keep);
+        } else {
+            self.pair_state.clear();
         }
         for column in [&mut self.shift, &mut self.external, &mut self.reinit_ref] {
             if column.len() == keep.len() {
@@ -872,6 +882,13 @@ where
             if column.len() == perm.len() {
                 sph_core::permute_column(column, &perm, &mut scratch.reals);
             }
+        }
+        if self.pair_state.grads.len() == perm.len() && self.pair_state.vel.len() == perm.len() {
+            let old = core::mem::take(&mut self.pair_state.grads);
+            self.pair_state.grads.extend(perm.iter().map(|&p| old[p as usize]));
+            sph_core::permute_column(&mut self.pair_state.vel, &perm, &mut scratch.vectors);
+        } else {
+            self.pair_state.clear();
         }
         if self.external.len() == perm.len() {
             sph_core::permute_column(&mut self.external, &perm, &mut scratch.vectors);

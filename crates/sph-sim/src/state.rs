@@ -1,7 +1,7 @@
 //! The stages of one state evaluation: density, pressure, wall states, accelerations.
 
 use sph_boundary::{FluidView, WallMotion, WallTreatment, adami_extrapolate_into};
-use sph_core::{NeighborList, Pass, Real, Space, Vector};
+use sph_core::{Matrix, NeighborList, Pass, Real, Space, Vector};
 use sph_eos::EquationOfState;
 use sph_kernels::{
     DEFAULT_MAX_GRADIENT_CONDITION, Kernel, Neighborhood, SourceSet, gradient_correction_at,
@@ -11,10 +11,10 @@ use sph_rheology::Rheology;
 use sph_rheology::{shear_rate, velocity_gradient_at};
 use sph_surface_tension::{SurfaceContext, SurfaceTension, WallView};
 
-use crate::forces::{ContinuityInputs, ForceInputs, SetView, accelerations_into, continuity_into};
+use crate::forces::{ContinuityInputs, ForceInputs, PairRates, SetView, accelerations_into, continuity_into};
 use crate::sim::{Params, Simulation};
 use crate::wall::Wall;
-use crate::{DensityMode, NegativePressure, VelocityGradient};
+use crate::{DensityMode, NegativePressure, VelocityGradient, ViscosityMean};
 
 /// Calls `f` with `first` followed by `rest` as one slice: on the stack for up to seven more
 /// items (the fluid and its wall sets in any usual scene), so that a step does not allocate.
@@ -383,22 +383,61 @@ where
             SourceSet { pos: fl.pos(), mass: fl.mass(), density: fl.density(), neighbors: &self.neighbors };
         let corrected = self.params.gradient == VelocityGradient::Corrected;
         let (kernel, rheology, params, walls) = (&self.kernel, &self.rheology, &self.params, &self.walls);
-        let (shear, eta) = (&mut self.shear, &mut self.eta);
+        let keep = params.viscosity_mean == ViscosityMean::PairRate;
+        let (shear, eta, kept) = (&mut self.shear, &mut self.eta, &mut self.pair_state);
         with_slice(fluid, walls.iter().map(Wall::source), |sources| {
             with_slice(fl.vel(), walls.iter().map(Wall::viscous_velocities), |velocities| {
                 let hood = Neighborhood { targets: fl.pos(), sources, periodic: &params.periodic };
-                params.par.for_each_mut2(shear, eta, |i, g, e| {
+                let gradient = |i: usize| {
                     let l = if corrected {
                         gradient_correction_at(kernel, &hood, i, DEFAULT_MAX_GRADIENT_CONDITION)
                     } else {
                         None
                     };
-                    let grad = velocity_gradient_at(kernel, &hood, i, fl.vel()[i], velocities, l);
-                    *g = shear_rate(&grad, S::DIM);
-                    *e = rheology.viscosity(*g);
-                });
+                    velocity_gradient_at(kernel, &hood, i, fl.vel()[i], velocities, l)
+                };
+                if keep {
+                    // The pair viscosities need every particle's gradient and the velocities
+                    // behind it.
+                    kept.grads.resize(n, S::Matrix::ZERO);
+                    params.par.for_each_mut(&mut kept.grads, |i, l| *l = gradient(i));
+                    kept.vel.clear();
+                    kept.vel.extend_from_slice(fl.vel());
+                    kept.walls.resize_with(walls.len(), Vec::new);
+                    for (v, w) in kept.walls.iter_mut().zip(walls) {
+                        v.clear();
+                        v.extend_from_slice(w.viscous_velocities());
+                    }
+                    let grads = &kept.grads;
+                    params.par.for_each_mut2(shear, eta, |i, g, e| {
+                        *g = shear_rate(&grads[i], S::DIM);
+                        *e = rheology.viscosity(*g);
+                    });
+                } else {
+                    kept.clear();
+                    params.par.for_each_mut2(shear, eta, |i, g, e| {
+                        *g = shear_rate(&gradient(i), S::DIM);
+                        *e = rheology.viscosity(*g);
+                    });
+                }
             });
         });
+    }
+
+    /// The pair-viscosity inputs of [`ViscosityMean::PairRate`] (the kept velocity gradients
+    /// and `viscosity`), or `None` for another mean, a constant rheology or gradients not
+    /// (yet) computed for the current particles.
+    pub(crate) fn pair_rates<'a>(
+        &'a self,
+        viscosity: &'a (dyn Fn(S::Real) -> S::Real + Sync),
+    ) -> Option<PairRates<'a, S>> {
+        pair_rates::<S, R>(
+            self.params.viscosity_mean,
+            &self.pair_state,
+            self.fluid.len(),
+            &self.walls,
+            viscosity,
+        )
     }
 
     /// The surface-tension model's virial pressure of every fluid particle (Pa), or `None` when
@@ -502,6 +541,11 @@ where
             density: &*cols.density,
             pressure: &*cols.pressure,
         };
+        let rheology = self.rheology;
+        let viscosity = move |g: S::Real| rheology.viscosity(g);
+        let n = cols.pos.len();
+        let pair =
+            pair_rates::<S, R>(self.params.viscosity_mean, &self.pair_state, n, &self.walls, &viscosity);
         force_sweep(
             &self.kernel,
             &self.params,
@@ -509,6 +553,7 @@ where
             &self.neighbors,
             &self.walls,
             &self.eta,
+            pair,
             &terms,
             cols.acc,
         );
@@ -561,6 +606,7 @@ pub(crate) fn force_sweep<S: Space, K: Kernel<S>>(
     neighbors: &sph_core::Csr,
     walls: &[Wall<S>],
     eta_field: &[S::Real],
+    pair: Option<PairRates<'_, S>>,
     terms: &SweepTerms<'_, S>,
     acc: &mut [S::Vector],
 ) {
@@ -583,6 +629,7 @@ pub(crate) fn force_sweep<S: Space, K: Kernel<S>>(
             eta: terms.eta,
             eta_field,
             mean: params.viscosity_mean,
+            pair,
             eps: S::Real::from_f64(0.01 * h * h),
             pressure_factor: terms.pressure_factor,
             alpha_ch: terms.alpha_ch,
@@ -591,6 +638,45 @@ pub(crate) fn force_sweep<S: Space, K: Kernel<S>>(
         };
         accelerations_into(&inputs, params.par, acc);
     });
+}
+
+/// [`Simulation::pair_rates`] from the simulation's fields: `n` fluid particles and the
+/// current walls (`None` where what was kept no longer matches them).
+pub(crate) fn pair_rates<'a, S: Space, R: Rheology<S::Real>>(
+    mean: ViscosityMean,
+    kept: &'a PairState<S>,
+    n: usize,
+    walls: &[Wall<S>],
+    viscosity: &'a (dyn Fn(S::Real) -> S::Real + Sync),
+) -> Option<PairRates<'a, S>> {
+    let walls_match = kept.walls.len() == walls.len()
+        && kept.walls.iter().zip(walls).all(|(v, w)| v.len() == w.particles.len());
+    (!R::CONSTANT
+        && mean == ViscosityMean::PairRate
+        && kept.grads.len() == n
+        && kept.vel.len() == n
+        && walls_match)
+        .then_some(PairRates { grads: &kept.grads, vel: &kept.vel, walls: &kept.walls, viscosity })
+}
+
+/// What [`ViscosityMean::PairRate`] keeps from the viscosity update: every fluid particle's
+/// velocity gradient (1/s) and the fluid and wall (viscous) velocities it was computed from
+/// (m/s), so that the pair rates of an implicit solve, which runs after the step's explicit
+/// kick, see the same velocities as the gradients. Empty for another mean.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PairState<S: Space> {
+    pub grads: Vec<S::Matrix>,
+    pub vel: Vec<S::Vector>,
+    pub walls: Vec<Vec<S::Vector>>,
+}
+
+impl<S: Space> PairState<S> {
+    /// Forgets everything (the next viscosity update refills it).
+    pub fn clear(&mut self) {
+        self.grads.clear();
+        self.vel.clear();
+        self.walls.clear();
+    }
 }
 
 /// The wall sets as a surface-tension model sees them.

@@ -4,7 +4,7 @@
 use sph_sim::core::{D2, ParticleInit, Periodicity, lattice};
 use sph_sim::glam::{DVec2, Vec2};
 use sph_sim::rheology::{Cross, CrossMapping};
-use sph_sim::{BuildError, Limit, SimulationBuilder, StepError, ViscousIntegration};
+use sph_sim::{BuildError, Limit, SimulationBuilder, StepError, ViscosityMean, ViscousIntegration};
 
 use crate::S;
 
@@ -117,6 +117,15 @@ fn random_box_with(
     integration: ViscousIntegration,
     par: sph_sim::core::Par,
 ) -> sph_sim::Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), Cross<f64>> {
+    random_box_mean(integration, par, ViscosityMean::default())
+}
+
+/// [`random_box_with`] with the pair viscosity `mean`.
+fn random_box_mean(
+    integration: ViscousIntegration,
+    par: sph_sim::core::Par,
+    mean: ViscosityMean,
+) -> sph_sim::Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), Cross<f64>> {
     let cross = Cross::bingham_with(0.1, 20.0, 1000.0, CrossMapping::Matched).unwrap();
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     let mut noise = || {
@@ -132,6 +141,7 @@ fn random_box_with(
         .rheology(cross)
         .periodic(periodic)
         .viscous_integration(integration)
+        .viscosity_mean(mean)
         .par(par)
         .fluid_particles(&init)
         .build()
@@ -296,6 +306,89 @@ fn the_warm_start_survives_removed_and_added_particles() {
     assert!(removed > 0);
     for _ in 0..3 {
         assert!(sim.step().unwrap().viscous_iterations > 0);
+    }
+    let extra = [init_at(DVec2::new(12.5 * DS, 12.5 * DS), DVec2::ZERO)];
+    let _ = sim.remove_fluid(|_, x| (x - extra[0].pos).length() < 0.6 * DS);
+    sim.add_fluid(&extra).unwrap();
+    for _ in 0..3 {
+        let r = sim.step().unwrap();
+        assert!(r.viscous_residual <= 1e-6);
+    }
+    assert!(sim.fluid().vel().iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn the_pair_rate_viscosity_conserves_momentum_and_ignores_the_thread_count() {
+    // gdot_ij is symmetric in the pair, so the pair viscosities are, and the pair forces of
+    // the explicit sum and the coefficients of the implicit solve exchange momentum in pairs.
+    let momentum = |f: &sph_sim::core::Particles<S>| {
+        f.vel().iter().zip(f.mass()).fold(DVec2::ZERO, |p, (v, m)| p + *v * *m)
+    };
+    let total = |f: &sph_sim::core::Particles<S>| -> f64 {
+        f.vel().iter().zip(f.mass()).map(|(v, m)| v.length() * m).sum()
+    };
+    let tight = ViscousIntegration::Implicit { tolerance: 1e-12, max_iterations: 500 };
+    for integration in [ViscousIntegration::Explicit, tight] {
+        let mut seq = random_box_mean(integration, sph_sim::core::Par::Seq, ViscosityMean::PairRate);
+        let mut pool = random_box_mean(integration, sph_sim::core::Par::Rayon, ViscosityMean::PairRate);
+        let (p0, scale) = (momentum(seq.fluid()), total(seq.fluid()));
+        for _ in 0..5 {
+            seq.step().unwrap();
+            pool.step().unwrap();
+        }
+        assert_eq!(seq.state_hash(), pool.state_hash(), "{integration:?}");
+        let drift = (momentum(seq.fluid()) - p0).length() / scale;
+        assert!(drift < 1e-9, "{integration:?}: momentum drift {drift:e} of sum m|v|");
+    }
+}
+
+#[test]
+fn the_pair_rate_viscosity_is_the_particle_viscosity_in_a_linear_shear() {
+    // v = (S y, 0) on a block: every corrected gradient is S e_x e_y^T, each pair's velocity
+    // difference is what that gradient predicts (alpha = 1), so every pair carries eta(S) and
+    // the accelerations are those of any mean of the (equal) particle viscosities.
+    let cross = Cross::bingham_with(0.1, 20.0, 1000.0, CrossMapping::Matched).unwrap();
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [16, 16, 1], DS);
+    let shear = 3.0;
+    let init: Vec<_> = fluid.iter().map(|&x| init_at(x, DVec2::new(shear * x.y, 0.0))).collect();
+    let build = |mean: ViscosityMean| {
+        SimulationBuilder::<S>::new(DS)
+            .reference_density(RHO0)
+            .sound_speed(10.0)
+            .rheology(cross)
+            .viscosity_mean(mean)
+            .fluid_particles(&init)
+            .build()
+            .unwrap()
+    };
+    let (geometric, pair) = (build(ViscosityMean::Geometric), build(ViscosityMean::PairRate));
+    let peak = geometric.fluid().acc().iter().map(|a| a.length()).fold(0.0, f64::max);
+    let diff = geometric
+        .fluid()
+        .acc()
+        .iter()
+        .zip(pair.fluid().acc())
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    // The free surface's truncated sums give the block's edge a viscous acceleration.
+    assert!(peak > 1e-3, "peak {peak} m/s^2");
+    assert!(diff < 1e-9 * peak, "|a_geometric - a_pair| {diff:e} of {peak:e}");
+}
+
+#[test]
+fn the_pair_rate_viscosity_survives_sorted_removed_and_added_particles() {
+    // The kept gradients and velocities follow the particles through a cell sort and a
+    // removal, and are recomputed after particles are added.
+    let mut sim =
+        random_box_mean(ViscousIntegration::implicit(), sph_sim::core::Par::Rayon, ViscosityMean::PairRate);
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+    let _ = sim.sort_fluid_by_cell().unwrap();
+    let removed = sim.remove_fluid(|i, _| i % 7 == 0);
+    assert!(removed > 0);
+    for _ in 0..3 {
+        sim.step().unwrap();
     }
     let extra = [init_at(DVec2::new(12.5 * DS, 12.5 * DS), DVec2::ZERO)];
     let _ = sim.remove_fluid(|_, x| (x - extra[0].pos).length() < 0.6 * DS);

@@ -15,13 +15,11 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     ("dam-break", "front_rel_error_T1.219_n20", 0.165),
     // Between a/10 and a/20 the front still moves by 9 % (2 % between a/20 and a/40).
     ("dam-break", "front_change_n10_to_n20", 0.10),
-    // Bingham slot at H/8 (geometric viscosity mean): profile and plug velocity 3.3 % and
-    // 1.9 % off the exact regularised solution (1.2 % and 0.48 % at H/12, both passing).
-    ("bingham-poiseuille", "profile_e_inf_over_plug_n8", 0.037),
-    ("bingham-poiseuille", "plug_velocity_rel_n8", 0.021),
-    // The plug edge (gdot = 0.01 tau_B / eta_B, eta0 = 1e4 eta_B) sits 1.5 d inside
-    // tau_B / G at every resolution: the shear-rate stencil spreads the yield surface.
-    ("bingham-poiseuille", "plug_half_width_error_over_d_n8_r10000_implicit", 1.65),
+    // Bingham slot at H/8 (pair-rate viscosity): profile and plug velocity 2.2 % and 1.8 %
+    // (fast) off the exact regularised solution (1.4 % and 1.2 % at H/12, 0.93 % and 0.80 %
+    // at H/24). The plug edge passes (0.5 d).
+    ("bingham-poiseuille", "profile_e_inf_over_plug_n8", 0.025),
+    ("bingham-poiseuille", "plug_velocity_rel_n8", 0.0195),
     // The Akinci-type model's calibration (cohesion energy only) leaves its surface tension
     // about 3x too strong at R/d = 10 (virial pressure 524 Pa: 1.96).
     ("laplace", "pressure_jump_rel_error_akinci_R10d", 2.15),

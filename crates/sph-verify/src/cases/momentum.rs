@@ -107,8 +107,8 @@ fn worst_change<R: Rheology<f64>, T: SurfaceTension<S>>(
 }
 
 /// The case: per-step momentum change below 1e-12 of `M U_ref`, Newtonian and with the
-/// variable Bingham viscosity under the symmetric pair means (geometric, the default, and
-/// harmonic); with the paper's
+/// variable Bingham viscosity under the symmetric pair viscosities (geometric, the default,
+/// harmonic, and the pair-rate viscosity, symmetric because `gdot_ij` is); with the paper's
 /// own-particle viscosity the drift is reported and must be visible (physics.md §B.10).
 pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
     let n = opts.resolution.unwrap_or(40).clamp(8, 200);
@@ -116,6 +116,7 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
         ("newtonian", Viscous::Newtonian),
         ("bingham_geometric", Viscous::Bingham(ViscosityMean::Geometric)),
         ("bingham_harmonic", Viscous::Bingham(ViscosityMean::Harmonic)),
+        ("bingham_pair_rate", Viscous::Bingham(ViscosityMean::PairRate)),
         ("bingham_own", Viscous::Bingham(ViscosityMean::Own)),
         ("kondo_cohesion", Viscous::Kondo),
         ("akinci_cohesion", Viscous::Akinci),

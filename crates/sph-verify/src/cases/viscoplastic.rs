@@ -53,15 +53,18 @@ fn slot_profile(y: f64, gdot: impl Fn(f64) -> f64) -> f64 {
 type Rows = Vec<(f64, f64, f64)>;
 
 /// Runs the slot (8 particles long) with `model` at `n` particles across the half-width to
-/// `t_end` (s) with `scheme`; returns the centred y (m), x velocity (m/s), shear rate (1/s) of
-/// every fluid particle, particles, steps.
+/// `t_end` (s) with `scheme` and the pair viscosity `mean`; returns the centred y (m), x
+/// velocity (m/s), shear rate (1/s) of every fluid particle, particles, steps.
 fn run_slot<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
     model: R,
     n: usize,
     t_end: f64,
     scheme: &Scheme,
+    mean: ViscosityMean,
 ) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
-    let mut sim = slot_scheme::<S, K, R>(n, 8, model, TimeStep::default(), scheme)?;
+    let mut sim = slot_builder::<S, K, R>(n, 8, model, TimeStep::default(), scheme, 0.0)?
+        .viscosity_mean(mean)
+        .build()?;
     sim.run_until(t_end, |_, _| core::ops::ControlFlow::Continue(()))?;
     crate::note_state(sim.state_hash());
     let f = sim.fluid();
@@ -77,22 +80,29 @@ fn run_slot<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
 }
 
 /// [`run_slot`] of the Bingham slot (Cross m = 1, eta0 = `ratio` eta_B, matched K, yield
-/// stress `tau_b`, Pa) in the scheme's precision.
+/// stress `tau_b`, Pa) in the scheme's precision with the pair viscosity `mean`.
 fn run_bingham<S: Space, K: FromSmoothingLength<S>>(
     n: usize,
     ratio: f64,
     tau_b: f64,
     t_end: f64,
     scheme: &Scheme,
+    mean: ViscosityMean,
 ) -> Result<(Rows, usize, u64), Box<dyn std::error::Error>> {
     let real = S::Real::from_f64;
     let model = Cross::bingham_with(real(ETA_B), real(tau_b), real(ratio), CrossMapping::Matched)?;
-    run_slot::<S, K, _>(model, n, t_end, scheme)
+    run_slot::<S, K, _>(model, n, t_end, scheme, mean)
 }
 
+/// The pair viscosity of `bingham-poiseuille`: the model's viscosity at the pair's own shear
+/// rate ([`ViscosityMean::PairRate`]). With any mean of the particles' viscosities the plug
+/// edge sits 1.5 d (geometric, the library default) or more inside tau_B / G at every
+/// resolution; with the pair rate 0.5 d (docs/verification.md).
+const BINGHAM_MEAN: ViscosityMean = ViscosityMean::PairRate;
+
 /// Resolution (particles across the half-width) of the converged implicit run that the full
-/// tier of `bingham-poiseuille` adds: first-order convergence from the yield surface puts the
-/// 1 % plug-velocity target near H/30 (1.9 %, 1.1 %, 0.87 % at H/12, H/24, H/36).
+/// tier of `bingham-poiseuille` adds: with the pair-rate viscosity the plug is 1.19 % fast at
+/// H/12 (the target 1 %), 0.80 % at H/24 and 0.72 % at H/36.
 const CONVERGED_N: usize = 36;
 
 /// eta0 / eta_B of the run behind the default plug-width metric. The criterion (gdot below
@@ -103,11 +113,12 @@ const WIDTH_RATIO: f64 = 1e4;
 
 /// The `bingham-poiseuille` case (physics.md §B.4): Cross m = 1, eta0 = 100 eta_B (or
 /// `--eta-ratio`), matched K; metric names carry `_r{ratio}` off the default and `_implicit`
-/// with implicit viscosity. Without `--eta-ratio` the plug-width metric comes from a run at
-/// eta0 = [`WIDTH_RATIO`] eta_B with implicit viscosity (a few seconds) at the same resolution.
-/// The full tier (no `--resolution`, explicit) also runs H/36 with implicit viscosity (about
-/// 40 s; explicit, by the step and particle counts, about 15 minutes) for the profile and
-/// plug-velocity metrics. Every tier also runs the no-flow repeat ([`no_flow_metric`]) at the
+/// with implicit viscosity; every run takes the pair viscosity [`BINGHAM_MEAN`]. Without
+/// `--eta-ratio` the plug-width metric comes from a run at eta0 = [`WIDTH_RATIO`] eta_B with
+/// implicit viscosity (a few seconds) at the same resolution. The full tier (no
+/// `--resolution`, explicit) also runs H/36 with implicit viscosity (about 40 s; explicit, by
+/// the step and particle counts, about 15 minutes) for the profile, plug-velocity and
+/// plug-width metrics. Every tier also runs the no-flow repeat ([`no_flow_metric`]) at the
 /// case's resolution, ratio and scheme.
 pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     const CASE: &str = "bingham-poiseuille";
@@ -144,13 +155,21 @@ pub(crate) fn bingham(opts: &RunOptions) -> Vec<CaseResult> {
     if opts.resolution.is_none() && !opts.implicit_viscosity {
         match bingham_metrics(CONVERGED_N, ratio, &implicit) {
             Ok((m, p, s)) => {
-                // The plug width is reported once, at the default resolution: it is about
-                // 1.5 d at H/12, H/24 and H/36 alike (docs/verification.md).
                 out.extend([m.profile, m.plug]);
                 particles = particles.max(p);
                 steps += s;
             }
             Err(e) => return failure(CASE, "converged simulation", &*e),
+        }
+        // The plug width at the converged resolution too, so that all three targets are
+        // checked at one resolution and scheme.
+        match bingham_metrics(CONVERGED_N, WIDTH_RATIO, &implicit) {
+            Ok((m, p, s)) => {
+                out.push(m.width);
+                particles = particles.max(p);
+                steps += s;
+            }
+            Err(e) => return failure(CASE, "converged plug-width simulation", &*e),
         }
     }
     stamp(out, particles, steps)
@@ -190,7 +209,8 @@ fn bingham_metrics(
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let plug_exact = slot_profile(0.0, gdot);
     // Steady by t = 0.05 s: at H/10 the profile at 0.08 s and 0.16 s agree to 2e-4 of u_p.
-    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, TAU_B, 0.05, scheme))?;
+    let (rows, particles, steps) =
+        dispatch_2d!(scheme, run_bingham(n, ratio, TAU_B, 0.05, scheme, BINGHAM_MEAN))?;
     let d = H / n as f64;
     let e_inf =
         rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / plug_exact;
@@ -242,7 +262,8 @@ fn no_flow_metric(
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let centre = slot_profile(0.0, gdot);
     let t_end = no_flow_time(G * H / gdot(G * H));
-    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, NO_FLOW_TAU_B, t_end, scheme))?;
+    let (rows, particles, steps) =
+        dispatch_2d!(scheme, run_bingham(n, ratio, NO_FLOW_TAU_B, t_end, scheme, BINGHAM_MEAN))?;
     let e_inf = rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / centre;
     let u_max = rows.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
     let mut r = CaseResult::new(CASE, &format!("no_flow_tau2GH_profile_e_inf_over_creep_{tag}"), e_inf, 0.02);
@@ -275,7 +296,13 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
             let p = (index + 1.0) / index;
             index / (index + 1.0) * (G / k).powf(1.0 / index) * (H.powf(p) - y.abs().powf(p))
         };
-        let (rows, p, s) = match run_slot::<S, WendlandC4<S>, _>(model, res, t_end, &Scheme::default()) {
+        let (rows, p, s) = match run_slot::<S, WendlandC4<S>, _>(
+            model,
+            res,
+            t_end,
+            &Scheme::default(),
+            ViscosityMean::default(),
+        ) {
             Ok(r) => r,
             Err(e) => return failure(CASE, "simulation", &*e),
         };
@@ -293,7 +320,13 @@ pub(crate) fn power_law(opts: &RunOptions) -> Vec<CaseResult> {
             Ok(c) => c,
             Err(e) => return failure(CASE, "Cross model", &e),
         };
-        let (rows, p, s) = match run_slot::<S, WendlandC4<S>, _>(model, res, CROSS_T, &Scheme::default()) {
+        let (rows, p, s) = match run_slot::<S, WendlandC4<S>, _>(
+            model,
+            res,
+            CROSS_T,
+            &Scheme::default(),
+            ViscosityMean::default(),
+        ) {
             Ok(r) => r,
             Err(e) => return failure(CASE, "Cross simulation", &*e),
         };
@@ -438,7 +471,8 @@ fn slot_builder<S: Space, K: FromSmoothingLength<S>, R: Rheology<S::Real>>(
 
 /// The `bingham-poiseuille` error of `scheme` at `n` particles across the half-width, with
 /// eta0 = `ratio` eta_B, for the run-time against error runner: e_inf of the profile over the
-/// exact plug velocity at t = 0.05 s; also (particles, steps).
+/// exact plug velocity at t = 0.05 s, with the library's default pair viscosity (geometric;
+/// the case itself takes [`BINGHAM_MEAN`]); also (particles, steps).
 pub(crate) fn pareto_error(
     n: usize,
     ratio: f64,
@@ -448,7 +482,8 @@ pub(crate) fn pareto_error(
     let (eta0, eta_inf, k) = (exact.eta0(), exact.eta_inf(), exact.k());
     let gdot = |tau: f64| cross_shear_rate(tau, eta0, eta_inf, k);
     let plug = slot_profile(0.0, gdot);
-    let (rows, particles, steps) = dispatch_2d!(scheme, run_bingham(n, ratio, TAU_B, 0.05, scheme))?;
+    let (rows, particles, steps) =
+        dispatch_2d!(scheme, run_bingham(n, ratio, TAU_B, 0.05, scheme, ViscosityMean::default()))?;
     let e = rows.iter().map(|(y, u, _)| (u - slot_profile(*y, gdot)).abs()).fold(0.0, f64::max) / plug;
     Ok((e, particles, steps))
 }
@@ -800,11 +835,12 @@ pub(crate) fn ribbed_drop(spec: Ribbed) -> Result<RibbedRun, Box<dyn std::error:
 }
 
 /// The pair-viscosity means of the `viscosity-contrast` stress case and their metric names.
-const MEANS: [(ViscosityMean, &str); 4] = [
+const MEANS: [(ViscosityMean, &str); 5] = [
     (ViscosityMean::Own, "own"),
     (ViscosityMean::Arithmetic, "arithmetic"),
     (ViscosityMean::Harmonic, "harmonic"),
     (ViscosityMean::Geometric, "geometric"),
+    (ViscosityMean::PairRate, "pair_rate"),
 ];
 
 /// eta0 / eta_B of `viscosity-contrast`: the paper's regularisation (physics.md §D.2), a
@@ -852,7 +888,8 @@ fn row_means(rows: &[(f64, f64, f64)], d: f64, value: impl Fn(&(f64, f64, f64)) 
 /// fluid at eta_B, in the Bingham slot of `bingham-poiseuille` (tau_B = 25 Pa,
 /// eta0 = [`CONTRAST_RATIO`] eta_B, matched K, implicit viscosity, `resolution` particles
 /// across the half-width, default 12, steady at 0.05 s), once for each pair-viscosity mean
-/// ([`ViscosityMean`]: the paper's own-particle eta_i, arithmetic, harmonic, geometric), each
+/// ([`ViscosityMean`]: the paper's own-particle eta_i, arithmetic, harmonic, geometric, and
+/// the model's viscosity at the pair's own shear rate), each
 /// from the lattice and from a disordered start (each particle off its site by up to
 /// [`CONTRAST_JITTER`] d per axis; metrics `..._disordered`). Each run: eta stays within
 /// [eta_B, eta0] (count outside, 0 accepted); no checkerboard across the rows: the zig-zag
