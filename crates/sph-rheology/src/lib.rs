@@ -12,6 +12,11 @@
 //! A model whose viscosity does not depend on the shear rate says so with
 //! [`Rheology::CONSTANT`]` = true`; a solver then never computes a shear rate.
 //!
+//! [`pair_shear_rate`] is the shear rate of one pair of particles (the pair's mean gradient
+//! scaled to the velocity difference the pair has), for a pair viscosity evaluated at the
+//! pair's own rate: at a yield surface it reads the pair's finite-volume face rate where the
+//! particles' own rates carry the sheared side's rate into the plug.
+//!
 //! ## Example: a model of your own
 //!
 //! ```

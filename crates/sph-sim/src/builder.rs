@@ -191,7 +191,9 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
             kernel: self.kernel,
         }
     }
-    /// How a pair's viscosity is formed from the two particles' (default arithmetic mean).
+    /// How a pair's viscosity is formed (default [`ViscosityMean::Geometric`], the geometric
+    /// mean of the two particles' viscosities; [`ViscosityMean::PairRate`] evaluates the model
+    /// at the pair's own shear rate, for yield surfaces). Ignored by constant-viscosity models.
     pub fn viscosity_mean(mut self, mean: ViscosityMean) -> Self {
         self.core.viscosity_mean = mean;
         self
