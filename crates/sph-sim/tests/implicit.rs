@@ -281,26 +281,35 @@ fn implicit_and_explicit_agree_with_every_wall_treatment() {
             explicit.step().unwrap();
             implicit.step().unwrap();
         }
-        let peak = explicit.fluid().vel().iter().map(|v| v.length()).fold(0.0, f64::max);
-        let diff = explicit
-            .fluid()
-            .vel()
-            .iter()
-            .zip(implicit.fluid().vel())
-            .map(|(a, b)| (*a - *b).length())
-            .fold(0.0, f64::max);
+        let peak = max_length(explicit.fluid().vel());
+        let diff = max_difference(explicit.fluid().vel(), implicit.fluid().vel());
         assert!(peak > 1e-3, "{treatment:?} {slip:?}: the slot flows ({peak} m/s)");
         assert!(diff < 1e-2 * peak, "{treatment:?} {slip:?}: |v_exp - v_imp| {diff:e} of peak {peak:e}");
     }
 }
 
-#[test]
-fn the_warm_start_survives_removed_and_added_particles() {
-    // The solve starts from the last step's velocity change; after the particle set changes
-    // that guess is dropped, and stepping goes on.
-    let mut sim = random_box(ViscousIntegration::implicit());
+/// The largest length of `v`.
+fn max_length(v: &[DVec2]) -> f64 {
+    v.iter().map(|x| x.length()).fold(0.0, f64::max)
+}
+
+/// The largest `|a_i - b_i|`.
+fn max_difference(a: &[DVec2], b: &[DVec2]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (*x - *y).length()).fold(0.0, f64::max)
+}
+
+/// Steps an implicit scene three times, optionally cell-sorts it, removes every seventh
+/// particle, steps three times, replaces the particles near one point by one added particle
+/// and steps three more times: every solve runs and converges, and the velocities stay finite.
+fn change_particles_and_step<R: sph_sim::rheology::Rheology<f64>>(
+    sim: &mut sph_sim::Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), R>,
+    sort: bool,
+) {
     for _ in 0..3 {
         sim.step().unwrap();
+    }
+    if sort {
+        let _ = sim.sort_fluid_by_cell().unwrap();
     }
     let removed = sim.remove_fluid(|i, _| i % 7 == 0);
     assert!(removed > 0);
@@ -315,6 +324,13 @@ fn the_warm_start_survives_removed_and_added_particles() {
         assert!(r.viscous_residual <= 1e-6);
     }
     assert!(sim.fluid().vel().iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn the_warm_start_survives_removed_and_added_particles() {
+    // The solve starts from the last step's velocity change; after the particle set changes
+    // that guess is dropped, and stepping goes on.
+    change_particles_and_step(&mut random_box(ViscousIntegration::implicit()), false);
 }
 
 #[test]
@@ -362,14 +378,8 @@ fn the_pair_rate_viscosity_is_the_particle_viscosity_in_a_linear_shear() {
             .unwrap()
     };
     let (geometric, pair) = (build(ViscosityMean::Geometric), build(ViscosityMean::PairRate));
-    let peak = geometric.fluid().acc().iter().map(|a| a.length()).fold(0.0, f64::max);
-    let diff = geometric
-        .fluid()
-        .acc()
-        .iter()
-        .zip(pair.fluid().acc())
-        .map(|(a, b)| (*a - *b).length())
-        .fold(0.0, f64::max);
+    let peak = max_length(geometric.fluid().acc());
+    let diff = max_difference(geometric.fluid().acc(), pair.fluid().acc());
     // The free surface's truncated sums give the block's edge a viscous acceleration.
     assert!(peak > 1e-3, "peak {peak} m/s^2");
     assert!(diff < 1e-9 * peak, "|a_geometric - a_pair| {diff:e} of {peak:e}");
@@ -381,21 +391,5 @@ fn the_pair_rate_viscosity_survives_sorted_removed_and_added_particles() {
     // removal, and are recomputed after particles are added.
     let mut sim =
         random_box_mean(ViscousIntegration::implicit(), sph_sim::core::Par::Rayon, ViscosityMean::PairRate);
-    for _ in 0..3 {
-        sim.step().unwrap();
-    }
-    let _ = sim.sort_fluid_by_cell().unwrap();
-    let removed = sim.remove_fluid(|i, _| i % 7 == 0);
-    assert!(removed > 0);
-    for _ in 0..3 {
-        sim.step().unwrap();
-    }
-    let extra = [init_at(DVec2::new(12.5 * DS, 12.5 * DS), DVec2::ZERO)];
-    let _ = sim.remove_fluid(|_, x| (x - extra[0].pos).length() < 0.6 * DS);
-    sim.add_fluid(&extra).unwrap();
-    for _ in 0..3 {
-        let r = sim.step().unwrap();
-        assert!(r.viscous_residual <= 1e-6);
-    }
-    assert!(sim.fluid().vel().iter().all(|v| v.is_finite()));
+    change_particles_and_step(&mut sim, true);
 }
