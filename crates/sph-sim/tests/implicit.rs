@@ -393,3 +393,54 @@ fn the_pair_rate_viscosity_survives_sorted_removed_and_added_particles() {
         random_box_mean(ViscousIntegration::implicit(), sph_sim::core::Par::Rayon, ViscosityMean::PairRate);
     change_particles_and_step(&mut sim, true);
 }
+
+#[test]
+fn the_pair_rate_viscosity_runs_in_3d_and_conserves_momentum() {
+    // The same rule in 3D: a periodic 8^3 box of the Cross fluid with a random velocity field,
+    // explicit and implicit; the viscosities stay within [eta_B, eta0].
+    use sph_sim::core::D3;
+    use sph_sim::glam::DVec3;
+    type S3 = D3<f64>;
+    let cross = Cross::bingham_with(0.1, 20.0, 1000.0, CrossMapping::Matched).unwrap();
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut noise = || {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
+    };
+    let fluid = lattice::cell_centred_lattice::<S3>(DVec3::ZERO, [8, 8, 8], DS);
+    let init: Vec<_> = fluid
+        .iter()
+        .map(|&x| ParticleInit::<S3> {
+            pos: x,
+            vel: DVec3::new(noise(), noise(), noise()),
+            mass: RHO0 * DS.powi(3),
+            density: RHO0,
+        })
+        .collect();
+    let periodic = Periodicity::new(DVec3::ZERO, DVec3::splat(8.0 * DS), [true; 3]).unwrap();
+    let momentum = |f: &sph_sim::core::Particles<S3>| {
+        f.vel().iter().zip(f.mass()).fold(DVec3::ZERO, |p, (v, m)| p + *v * *m)
+    };
+    // Solved tightly: the implicit solve conserves momentum to its tolerance.
+    let tight = ViscousIntegration::Implicit { tolerance: 1e-12, max_iterations: 500 };
+    for integration in [ViscousIntegration::Explicit, tight] {
+        let mut sim = SimulationBuilder::<S3>::new(DS)
+            .reference_density(RHO0)
+            .sound_speed(10.0)
+            .rheology(cross)
+            .viscosity_mean(ViscosityMean::PairRate)
+            .viscous_integration(integration)
+            .periodic(periodic)
+            .fluid_particles(&init)
+            .build()
+            .unwrap();
+        let scale: f64 = sim.fluid().vel().iter().zip(sim.fluid().mass()).map(|(v, m)| v.length() * m).sum();
+        let p0 = momentum(sim.fluid());
+        for _ in 0..5 {
+            sim.step().unwrap();
+        }
+        let drift = (momentum(sim.fluid()) - p0).length() / scale;
+        assert!(drift < 1e-9, "{integration:?}: momentum drift {drift:e} of sum m|v|");
+        assert!(sim.viscosities().iter().all(|e| (0.1..=100.0 * (1.0 + 1e-12)).contains(e)));
+    }
+}
