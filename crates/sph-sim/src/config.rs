@@ -456,8 +456,9 @@ pub enum ViscosityMean {
     /// pair instead of per particle, and the velocity gradient of every fluid particle is
     /// kept (walls take the receiving particle's gradient and their viscous velocity). In the
     /// Bingham slot (physics.md §B.4) it puts the plug edge (`gdot < 0.01 tau_B / eta_B`)
-    /// 0.5 d inside tau_B / G, where every particle mean leaves it 1.5 d or more
-    /// (docs/verification.md). Reduces to the particles' common viscosity for a linear
+    /// 0.5 d inside tau_B / G with the plug velocity within 1.2 % (0.8 % from H/24 on), where
+    /// the geometric and harmonic means leave the edge 1.5 d and 2.5 d inside and the
+    /// arithmetic one reaches 0.5 d only by slowing the plug 11.6 % (docs/verification.md). Reduces to the particles' common viscosity for a linear
     /// velocity field; constant-viscosity models ignore it.
     PairRate,
 }

@@ -95,9 +95,10 @@ fn run_bingham<S: Space, K: FromSmoothingLength<S>>(
 }
 
 /// The pair viscosity of `bingham-poiseuille`: the model's viscosity at the pair's own shear
-/// rate ([`ViscosityMean::PairRate`]). With any mean of the particles' viscosities the plug
-/// edge sits 1.5 d (geometric, the library default) or more inside tau_B / G at every
-/// resolution; with the pair rate 0.5 d (docs/verification.md).
+/// rate ([`ViscosityMean::PairRate`]). With the geometric (the library default) and harmonic
+/// means the plug edge sits 1.5 d and 2.5 d inside tau_B / G at every resolution, with the
+/// arithmetic mean 0.5 d but the plug 11.6 % slow; with the pair rate 0.5 d, the plug within
+/// 1.2 % (docs/verification.md).
 const BINGHAM_MEAN: ViscosityMean = ViscosityMean::PairRate;
 
 /// Resolution (particles across the half-width) of the converged implicit run that the full
