@@ -112,6 +112,15 @@ fn random_box(
     random_box_with(integration, sph_sim::core::Par::Rayon)
 }
 
+/// A pseudo-random velocity component in [-1, 1) cm/s per call (a linear congruential
+/// sequence with Knuth's MMIX constants from `seed`, the same every run).
+fn velocity_noise(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
+    }
+}
+
 /// [`random_box`] with the given parallelism.
 fn random_box_with(
     integration: ViscousIntegration,
@@ -127,11 +136,7 @@ fn random_box_mean(
     mean: ViscosityMean,
 ) -> sph_sim::Simulation<S, sph_sim::kernels::WendlandC4<S>, sph_sim::eos::Tait<f64>, (), Cross<f64>> {
     let cross = Cross::bingham_with(0.1, 20.0, 1000.0, CrossMapping::Matched).unwrap();
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut noise = || {
-        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
-    };
+    let mut noise = velocity_noise(0x2545_f491_4f6c_dd1d);
     let fluid = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [24, 24, 1], DS);
     let init: Vec<_> = fluid.iter().map(|&x| init_at(x, DVec2::new(noise(), noise()))).collect();
     let periodic = Periodicity::new(DVec2::ZERO, DVec2::splat(24.0 * DS), [true, true, false]).unwrap();
@@ -402,11 +407,7 @@ fn the_pair_rate_viscosity_runs_in_3d_and_conserves_momentum() {
     use sph_sim::glam::DVec3;
     type S3 = D3<f64>;
     let cross = Cross::bingham_with(0.1, 20.0, 1000.0, CrossMapping::Matched).unwrap();
-    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-    let mut noise = || {
-        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
-    };
+    let mut noise = velocity_noise(0x9e37_79b9_7f4a_7c15);
     let fluid = lattice::cell_centred_lattice::<S3>(DVec3::ZERO, [8, 8, 8], DS);
     let init: Vec<_> = fluid
         .iter()
