@@ -1,6 +1,6 @@
-//! The line tension of `custom_surface_tension.rs` in 3D: a constant surface tension `sigma`
-//! on a triangulated free surface (a membrane of surface particles), in one
-//! `impl SurfaceTension`, run on the `laplace-3d` case's cube of liquid relaxing to a sphere
+//! The crate's 2D `LineTension` in 3D, written outside the crate against the trait: a
+//! constant surface tension `sigma` on a triangulated free surface (a membrane of surface
+//! particles), in one `impl SurfaceTension`, run on the `laplace-3d` case's cube of liquid relaxing to a sphere
 //! (physics.md §B.8(a) in 3D), with `--oscillate` on the l = 2 oscillation of a spheroid
 //! released at rest (§B.8(b) in 3D), and with `--contact` on a drop on a wetting floor
 //! (§B.8(c) in 3D; a first try, far from the target at high angles).
@@ -14,7 +14,7 @@
 //!
 //! **The model.** Each step, a fluid particle is a surface particle when its colour gradient
 //! `g_i = sum_j V_j grad_i W_ij` has `|g_i| h >= 0.2` and no neighbour farther than 0.6 d lies
-//! within 45 deg of its outward normal `n_i = -g_i / |g_i|` (the 2D example's test). Each
+//! within 45 deg of its outward normal `n_i = -g_i / |g_i|` (`LineTension`'s test). Each
 //! surface particle `i` builds its umbrella: the surface neighbours within the support,
 //! projected on its tangent plane, and among them its Delaunay neighbours there (the vertices
 //! of the convex hull of the projections inverted in the unit circle, in angular order); the
@@ -47,7 +47,7 @@
 //! angular momentum are kept to round-off (plain Shepard shares moved the point of
 //! application and left a net torque of 5e-4 of `sum |F| |x|` on a disordered ball).
 //!
-//! **At a wall** (`--contact`; the 2D example's terms per length of line). A particle touching
+//! **At a wall** (`--contact`; `LineTension`'s wall terms per length of line). A particle touching
 //! a wall (nearest wall particle within 1.5 d) whose normal lies within 30 deg of the inward
 //! wall normal faces the wall: the liquid's bottom layer, not surface; and a fan triangle of three wall-touching particles
 //! lying along the wall (`|n . n_wall| > 0.5`) is none. A wall-touching surface particle whose
@@ -193,7 +193,7 @@ struct AreaTension {
     /// Damping ratio beta of the surface viscosity (dimensionless, >= 0; 3 here, 0 for none).
     damping: f64,
     /// Damping ratio of the contact line's friction along the wall (dimensionless, >= 0; 6
-    /// here, the 2D example's).
+    /// here, `LineTension`'s).
     line_friction: f64,
     /// Each fluid particle's wall contact where it touches a wall (nearest wall particle
     /// within `WALL_TOUCH` d), rebuilt with the umbrellas.
@@ -419,7 +419,7 @@ impl AreaTension {
     ///   damping `-beta gamma_L (v . n) n`;
     /// - the line's friction `-beta_l gamma_L (v . t) t`,
     ///
-    /// with `gamma_L = sqrt(2 sigma rho0 d^3) L / d`, the 2D example's terms per length of line.
+    /// with `gamma_L = sqrt(2 sigma rho0 d^3) L / d`, `LineTension`'s wall terms per length of line.
     fn contact_line<K: Kernel<S>>(
         &self,
         kernel: &K,

@@ -101,7 +101,9 @@ pub mod prelude {
 
     pub use sph_boundary::{Slip, WallSet, WallTreatment, Wetting};
     pub use sph_eos::{EquationOfState, Linear, Tait};
-    pub use sph_surface_tension::{Akinci, FreeSurfaceTest, Kondo, NoSurfaceTension, SurfaceTension};
+    pub use sph_surface_tension::{
+        Akinci, FreeSurfaceTest, Kondo, LineTension, NoSurfaceTension, SurfaceTension,
+    };
 
     pub use crate::{
         BlowUp, BuildError, DensityMode, Limit, NegativePressure, Simulation, SimulationBuilder, StepError,

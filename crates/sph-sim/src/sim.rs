@@ -379,6 +379,7 @@ where
             .collect();
         self.extra.permute(&perm);
         self.extra.resize(keep.len() - gone);
+        self.surface.permute(&perm, keep.len() - gone);
         // Lengths agree by construction.
         let _ = self.fluid.retain(&keep);
         for column in
@@ -878,6 +879,7 @@ where
         // The grid's order is a permutation of 0..len by construction.
         let _ = self.fluid.permute(&perm, &mut scratch.particles);
         self.extra.permute(&perm);
+        self.surface.permute(&perm, perm.len());
         for column in [&mut self.shear, &mut self.eta, &mut self.drho_prev, &mut self.drho_start] {
             if column.len() == perm.len() {
                 sph_core::permute_column(column, &perm, &mut scratch.reals);

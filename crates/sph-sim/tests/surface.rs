@@ -3,9 +3,12 @@
 
 use sph_sim::boundary::{WallSet, Wetting};
 use sph_sim::core::lattice;
+use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
-use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, kondo_lattice_sum};
-use sph_sim::{BuildError, Limit, SimulationBuilder, TimeStep};
+use sph_sim::kernels::WendlandC4;
+use sph_sim::rheology::Newtonian;
+use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, LineTension, kondo_lattice_sum};
+use sph_sim::{BuildError, Limit, Simulation, SimulationBuilder, TimeStep};
 
 use crate::S;
 
@@ -382,4 +385,76 @@ fn free_surface_is_the_outer_layer_of_a_block_without_surface_tension() {
             }
         }
     }
+}
+
+/// A square lattice drop (side 12 d, d = 0.5 mm, sigma = 1 N/m) with the line tension.
+fn line_drop() -> Simulation<S, WendlandC4<S>, Tait<f64>, (), Newtonian<f64>, LineTension> {
+    let d = 5e-4;
+    let fluid = lattice::cell_centred_lattice::<S>(DVec2::splat(-6.0 * d), [12, 12, 1], d);
+    SimulationBuilder::<S>::new(d)
+        .sound_speed(20.0)
+        .viscosity(0.1)
+        .fluid_positions(&fluid)
+        .surface_tension(LineTension::new(1.0).unwrap())
+        .build()
+        .unwrap()
+}
+
+/// The line drop's positions after `steps` steps, sorting the fluid by cell every `sort`
+/// steps (0: never), in the original particle order.
+fn line_drop_positions(steps: u64, sort: u64) -> Vec<DVec2> {
+    let mut sim = line_drop();
+    // ids[k]: the original index of the particle now at k.
+    let mut ids: Vec<usize> = (0..sim.fluid().len()).collect();
+    for k in 1..=steps {
+        sim.step().unwrap();
+        if sort > 0 && k % sort == 0 {
+            let perm = sim.sort_fluid_by_cell().unwrap().to_vec();
+            ids = perm.iter().map(|&p| ids[p as usize]).collect();
+        }
+    }
+    let mut out = vec![DVec2::ZERO; ids.len()];
+    for (k, &i) in ids.iter().enumerate() {
+        out[i] = sim.fluid().pos()[k];
+    }
+    out
+}
+
+#[test]
+fn the_line_tension_follows_cell_sorts_and_removals() {
+    // The model keeps its chain by particle index (the hysteresis of its surface test and
+    // the kept edges read it): sorting the fluid every 7 steps must give the unsorted run's
+    // trajectory, to round-off (the sums run in another order), over 200 steps in which the
+    // square's chain rebuilds itself as the corners round off.
+    let d = 5e-4;
+    let (plain, sorted) = (line_drop_positions(200, 0), line_drop_positions(200, 7));
+    let worst = plain.iter().zip(&sorted).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max);
+    assert!(worst < 1e-9 * d, "sorted run off the plain one by {:e} d", worst / d);
+    // A removal: the chain's edges still join the same particles (by position), less the
+    // two edges of the removed chain particle.
+    let mut sim = line_drop();
+    for _ in 0..50 {
+        sim.step().unwrap();
+    }
+    let ends = |sim: &Simulation<_, _, _, _, _, LineTension>| -> Vec<(DVec2, DVec2)> {
+        let x = sim.fluid().pos();
+        sim.surface_tension().edges().iter().map(|&(i, j)| (x[i], x[j])).collect()
+    };
+    let before = ends(&sim);
+    let gone = sim.surface_tension().edges()[3].0;
+    let at = sim.fluid().pos()[gone];
+    assert_eq!(sim.remove_fluid(|i, _| i == gone), 1);
+    let want: Vec<(DVec2, DVec2)> = before.into_iter().filter(|&(a, b)| a != at && b != at).collect();
+    assert_eq!(ends(&sim), want);
+    assert_eq!(want.len(), sim.surface_tension().edges().len());
+    // and the drop runs on, its chain closed again.
+    for _ in 0..20 {
+        sim.step().unwrap();
+    }
+    let mut degree = vec![0; sim.fluid().len()];
+    for &(i, j) in sim.surface_tension().edges() {
+        degree[i] += 1;
+        degree[j] += 1;
+    }
+    assert!(degree.iter().all(|&k| k == 0 || k == 2), "an open chain after the removal");
 }

@@ -9,9 +9,12 @@
 //!   dimension and `r_e = 2h` in use, and wall adhesion `delta_fs = (1 + cos theta) / 2`.
 //! - [`Akinci`]: the cohesion, curvature and adhesion forces of Akinci, Akinci & Teschner (2013),
 //!   calibrated from sigma by the same lattice-energy argument, for comparison.
+//! - [`LineTension`] (2D): a constant tension sigma along the chain of free-surface particles,
+//!   with a surface viscosity and a Young force where the chain meets a wall; no force
+//!   between bulk particles.
 //! - [`NoSurfaceTension`]: nothing; a solver skips the sweep entirely.
 //!
-//! ## How accurate the pairwise models are
+//! ## How accurate the models are
 //!
 //! Measured in docs/verification.md (2D, h/d = 1.15, Wendland C4, the default density scheme):
 //! the Kondo potential's Laplace jump is +4.4 % / -23 % / -48 % off `sigma / R` at R/d = 10 /
@@ -21,27 +24,27 @@
 //! model is further off. Both are elastoplastic solids at these resolutions, not liquids: a
 //! pairwise cohesion has to be balanced in the bulk by a pressure of order `sigma / d`, and a
 //! particle arrangement under such a pressure holds shear stresses far above the capillary
-//! `sigma / R` (the `kolmogorov` verification case measures this). The workspace's
-//! `examples/custom_surface_tension.rs` is the positive control: a force on the surface
-//! particles only (a 2D line tension with a surface viscosity, and a Young force where it
-//! meets a wall) gives the Laplace jump within 4.1 %, Rayleigh's period within 2.1 % at
-//! R/d = 10, 20 and 40 and the five contact angles within 2.5 deg at R/d = 10 (at R/d = 20
-//! the 60 deg drop fails) in the same scheme and
-//! cases; its 3D form (`examples/surface_tension_3d.rs`, a constant tension on the
-//! triangulated free surface) gives the 3D Laplace jump 11-12 % low at R/d = 10 and 14 and the
-//! l = 2 period within 6 %, but its contact line misses at 150 and 160 deg, and the 2D
-//! contact line is sensitive to its friction where it travels far, so it is not a model
-//! here yet.
+//! `sigma / R` (the `kolmogorov` verification case measures this). [`LineTension`] acts on the
+//! surface particles only and so leaves the bulk a liquid: in the same scheme and cases its
+//! Laplace jump is within 4.1 % of `sigma / R` and its mode-2 period within 2.1 % of
+//! Rayleigh's at R/d = 10, 20 and 40, and its static angles on an Adami floor are within
+//! 3 deg of 60-160 deg at R/d = 8 and 10 and of 90-160 deg at R/d = 20, where the 60 deg drop,
+//! spreading far, fails. It has no repulsive core, so at a staircase corner of a lattice start
+//! the outer particle settles to about 0.57 d of the row below (the `cohesion-stability`
+//! case's clumping row misses). Its 3D form, a constant tension on the triangulated free
+//! surface, is the workspace's `examples/surface_tension_3d.rs`, written outside the crate
+//! against this trait: the 3D Laplace jump 11-12 % low at R/d = 10 and 14 and the l = 2
+//! period within 6 %, but its contact line misses at 150 and 160 deg.
 //! So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings in radius
 //! (22 % in 3D); read the pairwise cohesions as qualitative elsewhere.
 //!
 //! How a liquid wets each wall is a property of the wall
 //! ([`Wetting`], set with `WallSet::with_wetting`); each model maps it
 //! to its fluid-wall coefficient. A model with a contact line (a force along the wall where
-//! the free surface meets it, as in both examples) finds where each fluid particle meets the
+//! the free surface meets it, as in [`LineTension`] and the 3D example) finds where each fluid particle meets the
 //! walls with [`SurfaceContext::wall_contact`]: the walls' outward normal, the nearest wall
 //! particle's distance and height, and the cosine of the contact angle. A model acting on the
-//! free surface alone (both examples' tensions) finds its particles and their outward normals
+//! free surface alone ([`LineTension`] and the 3D example) finds its particles and their outward normals
 //! with [`SurfaceContext::free_surface_normal`] ([`FreeSurfaceTest`]: a colour-gradient gate
 //! and an empty cone on the gas side); the verification's contact angles fit a circle
 //! through the same particles.
@@ -63,10 +66,14 @@
 mod akinci;
 mod calibration;
 mod kondo;
+mod line;
 
 pub use akinci::{Akinci, akinci_adhesion_shape, akinci_cohesion_shape};
 pub use calibration::{Calibration, column_pair_sum};
 pub use kondo::{Kondo, kondo_lattice_sum, kondo_shape};
+pub use line::{
+    LINE_ALONG_WALL, LINE_HOLD_STIFFNESS, LINE_INTO_WALL, LINE_KEEP_CONE, LINE_WALL_TOUCH, LineTension,
+};
 
 use sph_boundary::Wetting;
 use sph_core::{Csr, NeighborList, Par, Periodicity, Real, Space, Vector};
@@ -109,6 +116,15 @@ pub enum SurfaceTensionError {
     DegenerateLatticeSum {
         /// The sum found.
         sum: f64,
+    },
+    /// A dimensionless ratio of a model (a damping or friction ratio) is negative or not
+    /// finite.
+    #[error("{what} {value} must be finite and >= 0")]
+    InvalidRatio {
+        /// Which ratio.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
     },
     /// A parameter of a [`FreeSurfaceTest`] is out of its range.
     #[error("free-surface test: {what} = {value} is out of range ({range})")]
@@ -365,11 +381,10 @@ impl<S: Space> SurfaceContext<'_, S> {
 /// A solver calls [`calibrate`](Self::calibrate) once when it knows the particle spacing, cut-off
 /// and rest density, then [`accelerate`](Self::accelerate) every time it evaluates forces, and
 /// adds [`limits`](Self::limits) to its time-step control. Implementing a model is one `impl`;
-/// the workspace's `examples/custom_surface_tension.rs` writes a 2D line tension along the
-/// free-surface particles this way (with a surface viscosity that reads
-/// [`SurfaceContext::vel`]) and a Young force at walls, and measures its Laplace pressure,
-/// mode-2 period and contact angles; `examples/surface_tension_3d.rs` writes its 3D form, a
-/// constant tension on the triangulated free surface.
+/// the workspace's `examples/surface_tension_3d.rs` writes a 3D constant tension on the
+/// triangulated free surface this way (with a surface viscosity that reads
+/// [`SurfaceContext::vel`] and a Young force at walls) and measures its Laplace pressure,
+/// l = 2 period and contact angles; [`LineTension`] is its 2D form in this crate.
 pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
     /// False for [`NoSurfaceTension`]: a solver then skips the sweep and its limits.
     const ACTIVE: bool = true;
@@ -409,6 +424,15 @@ pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
     fn potential_energy<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>) -> Option<f64> {
         let _ = (kernel, ctx);
         None
+    }
+    /// Follows a reordering of the fluid particles, for models that keep state by particle
+    /// index (the default does nothing): the particle now at index `k` was at `perm[k]`
+    /// (`new[k] = old[perm[k]]`), and only the first `kept` of the new order remain (the rest
+    /// were removed; `kept = perm.len()` for a pure reordering). The `sph-sim` solver calls
+    /// it on every cell sort and every removal; particles it adds are appended, keeping
+    /// the indices of the others.
+    fn permute(&mut self, perm: &[u32], kept: usize) {
+        let _ = (perm, kept);
     }
 }
 

@@ -1,13 +1,13 @@
 //! Surface tension and wetting (physics.md §B.8, §C.3): Laplace pressure, oscillating drop,
-//! static contact angle and a strong-cohesion stability run, each for the Kondo potential and
-//! the Akinci-type alternative.
+//! static contact angle and a strong-cohesion stability run, each for the Kondo potential, the
+//! Akinci-type alternative and the line tension along the free surface.
 
 use core::ops::ControlFlow;
 
 use sph_sim::boundary::{WallSet, WallTreatment, Wetting};
 use sph_sim::core::{D2, Periodicity, lattice};
 use sph_sim::glam::DVec2;
-use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, SurfaceTension};
+use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, LineTension, SurfaceTension};
 use sph_sim::{Simulation, SimulationBuilder};
 
 use super::flow::{failure, stamp};
@@ -30,19 +30,32 @@ pub(crate) const SIGMA: f64 = 1.0;
 /// h/d of the scheme.
 const RATIO: f64 = 1.15;
 
-/// The two models, run side by side.
+/// The models, run side by side.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Model {
     Kondo,
     Akinci,
+    /// [`LineTension`] with its default ratios.
+    Line,
 }
 
 impl Model {
-    const ALL: [Model; 2] = [Model::Kondo, Model::Akinci];
+    const ALL: [Model; 3] = [Model::Kondo, Model::Akinci, Model::Line];
     pub(crate) fn name(self) -> &'static str {
         match self {
             Model::Kondo => "kondo",
             Model::Akinci => "akinci",
+            Model::Line => "line",
+        }
+    }
+    /// The `contact-angle` case's floor for the model: dynamic boundary particles for the
+    /// pairwise cohesions (an adhesive Adami floor draws their drops in) and an Adami floor
+    /// for the line tension (its hold rests the contact line one spacing above the first wall
+    /// row, an Adami floor's resting height).
+    fn floor(self) -> WallTreatment {
+        match self {
+            Model::Kondo | Model::Akinci => WallTreatment::Dynamic,
+            Model::Line => WallTreatment::Adami2012,
         }
     }
 }
@@ -57,6 +70,10 @@ macro_rules! with_model {
             }
             Model::Akinci => {
                 let $m = Akinci::new($sigma)?;
+                $body
+            }
+            Model::Line => {
+                let $m = LineTension::new($sigma)?;
                 $body
             }
         }
@@ -399,9 +416,14 @@ struct ContactRun {
 /// with wetting `theta` (degrees), zero gravity, for [`CAP_T`], and measures its static angle
 /// by [`drop_angle`] (the case's metric) and by [`cap_angle`] (reported); an error when the
 /// drop broke up.
-fn contact_one<T: SurfaceTension<S>>(model: T, n: usize, theta: f64) -> Result<ContactRun, Error> {
+fn contact_one<T: SurfaceTension<S>>(
+    model: T,
+    floor: WallTreatment,
+    n: usize,
+    theta: f64,
+) -> Result<ContactRun, Error> {
     let d = CAP_R / n as f64;
-    let mut sim = cap_scene(n, theta)?.surface_tension(model).build()?;
+    let mut sim = cap_scene_on(n, theta, floor)?.surface_tension(model).build()?;
     sim.run_until(CAP_T, |_, _| ControlFlow::Continue(()))?;
     crate::note_state(sim.state_hash());
     let cap = cap_angle(sim.fluid().pos(), d);
@@ -624,7 +646,9 @@ pub(crate) fn contact_angle(opts: &RunOptions) -> Vec<CaseResult> {
     let (mut particles, mut steps) = (0, 0);
     for model in Model::ALL {
         for theta in ANGLES {
-            let res = (|| -> Result<_, Error> { with_model!(model, SIGMA, |m| contact_one(m, n, theta)) })();
+            let res = (|| -> Result<_, Error> {
+                with_model!(model, SIGMA, |m| contact_one(m, model.floor(), n, theta))
+            })();
             match res {
                 Ok(run) => {
                     let tag = format!("{}_theta{theta}_R{n}d", model.name());

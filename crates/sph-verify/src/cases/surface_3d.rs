@@ -158,6 +158,8 @@ pub(crate) fn laplace_3d(opts: &RunOptions) -> Vec<CaseResult> {
             Model::Akinci => {
                 Akinci::new(SIGMA).map_err(Error::from).and_then(|m| laplace_3d_one(m, side, density))
             }
+            // The line tension is 2D (its 3D form is the workspace's surface_tension_3d example).
+            Model::Line => Err("the line tension is a 2D model".into()),
         };
         let tag = format!("{}{variant}_R{r_over_d}d", model.name());
         match res {
