@@ -295,6 +295,9 @@ where
         load(&mut self.reinit_ref, p.reference);
         self.resting = p.resting;
         self.rest_ke_peak = p.rest_ke_peak;
+        // A surface model's per-particle state is not part of the checkpoint: every particle
+        // is new to it.
+        self.surface.permute(&[], 0);
         for (w, cols) in self.walls.iter_mut().zip(&p.walls) {
             let c = w.particles.split_mut();
             fill(c.pos, cols[0]);

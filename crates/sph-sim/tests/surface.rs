@@ -458,3 +458,29 @@ fn the_line_tension_follows_cell_sorts_and_removals() {
     }
     assert!(degree.iter().all(|&k| k == 0 || k == 2), "an open chain after the removal");
 }
+
+#[test]
+fn a_restored_checkpoint_starts_the_line_tension_chain_afresh() {
+    // The chain is not in a checkpoint: restoring one (here into the run that wrote it, 30
+    // steps on, whose chain would be stale) must leave the model nothing to bridge with, and
+    // the next step finds a closed chain again.
+    let mut sim = line_drop();
+    for _ in 0..20 {
+        sim.step().unwrap();
+    }
+    let bytes = sim.checkpoint_bytes();
+    for _ in 0..30 {
+        sim.step().unwrap();
+    }
+    assert!(!sim.surface_tension().edges().is_empty());
+    sim.restore_checkpoint_bytes(&bytes).unwrap();
+    assert!(sim.surface_tension().edges().is_empty());
+    sim.step().unwrap();
+    let mut degree = vec![0; sim.fluid().len()];
+    for &(i, j) in sim.surface_tension().edges() {
+        degree[i] += 1;
+        degree[j] += 1;
+    }
+    assert!(degree.iter().filter(|&&k| k > 0).count() >= 40, "a chain of {degree:?}");
+    assert!(degree.iter().all(|&k| k == 0 || k == 2), "an open chain after the restore");
+}

@@ -428,9 +428,11 @@ pub trait SurfaceTension<S: Space>: Send + core::fmt::Debug {
     /// Follows a reordering of the fluid particles, for models that keep state by particle
     /// index (the default does nothing): the particle now at index `k` was at `perm[k]`
     /// (`new[k] = old[perm[k]]`), and only the first `kept` of the new order remain (the rest
-    /// were removed; `kept = perm.len()` for a pure reordering). The `sph-sim` solver calls
-    /// it on every cell sort and every removal; particles it adds are appended, keeping
-    /// the indices of the others.
+    /// were removed; `kept = perm.len()` for a pure reordering; an empty `perm` with `kept =
+    /// 0`: every particle is new to the model, so it forgets what it kept). The `sph-sim`
+    /// solver calls it on every cell sort and every removal, and with `(&[], 0)` when it
+    /// restores a checkpoint; particles it adds are appended, keeping the indices of the
+    /// others.
     fn permute(&mut self, perm: &[u32], kept: usize) {
         let _ = (perm, kept);
     }
