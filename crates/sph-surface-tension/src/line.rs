@@ -83,8 +83,8 @@ pub const LINE_HOLD_STIFFNESS: f64 = 10.0;
 /// `examples/surface_tension_3d.rs`). The model keeps the previous chain by particle index;
 /// the `sph-sim` solver hands it every reordering and removal through
 /// [`SurfaceTension::permute`], and a restored checkpoint (which does not carry the chain)
-/// starts it afresh, so a restored run need not be bit for bit the one that went on. The wall terms are not in
-/// [`virial_pressure_into`](SurfaceTension::virial_pressure_into) or
+/// starts it afresh, so a restored run need not be bit for bit the one that went on. The
+/// wall terms are not in [`virial_pressure_into`](SurfaceTension::virial_pressure_into) or
 /// [`potential_energy`](SurfaceTension::potential_energy) (the free surface only), and the
 /// Young force and the hold act on the fluid alone, so a drop on a wall exchanges momentum
 /// with it.
