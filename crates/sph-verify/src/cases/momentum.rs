@@ -6,7 +6,7 @@ use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
 use sph_sim::kernels::WendlandC4;
 use sph_sim::rheology::{Cross, Rheology};
-use sph_sim::surface_tension::{Akinci, Kondo, SurfaceTension};
+use sph_sim::surface_tension::{Akinci, Kondo, LineTension, SurfaceTension};
 use sph_sim::{Simulation, SimulationBuilder, ViscosityMean};
 
 use super::flow::{failure, stamp};
@@ -34,6 +34,8 @@ enum Viscous {
     Kondo,
     /// Newtonian with the Akinci-type surface tension, sigma = 0.07 N/m.
     Akinci,
+    /// Newtonian with the line tension (and its surface viscosity), sigma = 0.07 N/m.
+    Line,
 }
 
 /// Largest per-step change of total momentum, relative to `M U_ref`, over `STEPS` steps of a
@@ -70,6 +72,9 @@ fn drift(n: usize, viscous: Viscous) -> Result<(f64, f64, usize), Box<dyn std::e
         }
         Viscous::Akinci => {
             worst_change(&mut builder.viscosity(1e-3).surface_tension(Akinci::new(0.07)?).build()?)
+        }
+        Viscous::Line => {
+            worst_change(&mut builder.viscosity(1e-3).surface_tension(LineTension::new(0.07)?).build()?)
         }
     }
 }
@@ -120,6 +125,7 @@ pub(crate) fn run(opts: &RunOptions) -> Vec<CaseResult> {
         ("bingham_own", Viscous::Bingham(ViscosityMean::Own)),
         ("kondo_cohesion", Viscous::Kondo),
         ("akinci_cohesion", Viscous::Akinci),
+        ("line_tension", Viscous::Line),
     ];
     let mut out = Vec::new();
     let mut particles = 0;
