@@ -28,8 +28,7 @@
 //! surface particles only and so leaves the bulk a liquid: in the same scheme and cases its
 //! Laplace jump is within 4.1 % of `sigma / R` and its mode-2 period within 2.1 % of
 //! Rayleigh's at R/d = 10, 20 and 40, and its static angles on an Adami floor are within
-//! 3 deg of 60-160 deg at R/d = 8 and 10 and of 90-160 deg at R/d = 20, where the 60 deg drop,
-//! spreading far, fails. It has no repulsive core, so at a staircase corner of a lattice start
+//! 3 deg of 60-160 deg at R/d = 8, 10 and 20. It has no repulsive core, so at a staircase corner of a lattice start
 //! the outer particle settles to about 0.57 d of the row below (the `cohesion-stability`
 //! case's clumping row misses). Its 3D form, a constant tension on the triangulated free
 //! surface, is the workspace's `examples/surface_tension_3d.rs`, written outside the crate

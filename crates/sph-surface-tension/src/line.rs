@@ -68,7 +68,11 @@ pub const LINE_HOLD_STIFFNESS: f64 = 10.0;
 /// damped by `-gamma (v . n) n`; and a line friction `-gamma_l (v . t) t` with `gamma_l =
 /// beta_l sqrt(2 sigma rho0 d)` ([`with_line_friction`](Self::with_line_friction), default
 /// 6). So the end feels `sigma (cos theta - cos phi)` along the wall, `phi` its edge's angle
-/// inside the liquid, and the line moves until Young's equation holds. The spring's resting
+/// inside the liquid, and the line moves until Young's equation holds. The Young force is
+/// one per contact point: wall-touching chain ends closer than `2h` to each other (a chain
+/// broken at the line, or two ends closed onto one spot) share it equally. Counted once per
+/// end, such a pair pushed the 60 deg drop's line with twice the force, and at R/d = 20 the
+/// drop blew up at step 14,435; shared, it settles within 1.8 deg (docs/verification.md). The spring's resting
 /// height of one spacing is that of an Adami wall (`WallTreatment::Adami`); on dynamic
 /// boundary particles the fluid rests further off and the angles read 9-12 deg off at 60 and
 /// 160 deg (docs/verification.md).
@@ -76,8 +80,10 @@ pub const LINE_HOLD_STIFFNESS: f64 = 10.0;
 /// **Measured** (docs/verification.md; h/d = 1.15, Wendland C4, the default density scheme,
 /// c = 20 m/s, f64): Laplace jump -4.1 / -2.1 / -1.2 % of `sigma / R` at R/d = 10 / 20 / 40;
 /// mode-2 period +1.3 / -2.1 / -1.1 % of Rayleigh's; static angles on an Adami floor within
-/// 2.5 deg of 60-160 deg at R/d = 10 and of 90-160 deg at R/d = 20, where the 60 deg drop,
-/// spreading far from its start, fails.
+/// 2.8 deg of 60-160 deg at R/d = 8, 10 and 20. The smallest pair distance of a drop under ten
+/// times the tension stays above 0.5 d, but with no repulsive core a quarter of the particles
+/// of a lattice-disc start sit within 0.8 d of another (the outer row settling into the
+/// second at staircase corners; the `cohesion-stability` case's clumping row misses).
 ///
 /// **Limits.** 2D only (a 3D form, a membrane on the triangulated surface, is the workspace's
 /// `examples/surface_tension_3d.rs`). The model keeps the previous chain by particle index;
@@ -146,9 +152,9 @@ impl LineTension {
     }
 
     /// The contact line's friction ratio `beta_l` (dimensionless, finite and >= 0; default
-    /// 6). Without friction the line runs ahead of the liquid and the drop breaks up; at
-    /// R/d = 20 the 60 deg drop passes with 15 and fails with 3, 6, 10 and 20
-    /// (docs/verification.md). Errors: [`SurfaceTensionError::InvalidRatio`].
+    /// 6). Without friction the line runs ahead of the liquid and the drop breaks up; more
+    /// friction slows the spreading (with 15 the 160 deg drop has not settled by the
+    /// `contact-angle` case's 0.15 s at R/d = 8 and 10; docs/verification.md). Errors: [`SurfaceTensionError::InvalidRatio`].
     pub fn with_line_friction(mut self, beta_l: f64) -> Result<Self, SurfaceTensionError> {
         self.line_friction = check_ratio("line friction ratio", beta_l)?;
         Ok(self)
@@ -213,7 +219,12 @@ impl LineTension {
         }
         let d = lattice.spacing;
         let scale = self.damping_scale();
-        for i in (0..n).filter(|&i| degree[i] == 1) {
+        let ends: Vec<usize> = (0..n).filter(|&i| degree[i] == 1 && self.touching[i].is_some()).collect();
+        let shares =
+            young_shares(&ends.iter().map(|&i| ctx.pos[i]).collect::<Vec<_>>(), lattice.cutoff, |a, b| {
+                ctx.periodic.displacement(a, b).length()
+            });
+        for (&i, share) in ends.iter().zip(shares) {
             let x_i = ctx.pos[i];
             let Some(contact) = self.touching[i] else { continue };
             let normal = contact.normal;
@@ -236,7 +247,7 @@ impl LineTension {
             let e = ctx.periodic.displacement(ctx.pos[partner[i]], x_i).normalize();
             let hold =
                 -self.sigma * e.dot(normal) + LINE_HOLD_STIFFNESS * self.sigma * (1.0 - contact.height / d);
-            let mut f = t * (self.sigma * contact.cos_theta) + normal * hold;
+            let mut f = t * (share * self.sigma * contact.cos_theta) + normal * hold;
             if let Some(vel) = ctx.vel {
                 f -= normal * (self.damping * scale * vel[i].dot(normal));
                 f -= t * (self.line_friction * scale * vel[i].dot(t));
@@ -335,6 +346,20 @@ impl LineTension {
     }
 }
 
+/// Each contact-line end's share of the Young force: `1 / (1 + k)` for an end with `k` other
+/// ends (wall-touching chain ends) closer than `reach` (m; the cut-off `2h`) by `distance`,
+/// so that a contact point where the chain has broken into two ends, or where two ends have
+/// closed onto one spot, pulls with `sigma cos(theta)` once, not twice.
+fn young_shares(ends: &[DVec2], reach: f64, distance: impl Fn(DVec2, DVec2) -> f64) -> Vec<f64> {
+    ends.iter()
+        .enumerate()
+        .map(|(k, &x)| {
+            let others = ends.iter().enumerate().filter(|&(j, &y)| j != k && distance(x, y) < reach).count();
+            1.0 / (1 + others) as f64
+        })
+        .collect()
+}
+
 impl SurfaceTension<S> for LineTension {
     fn name(&self) -> &'static str {
         "line-tension"
@@ -421,5 +446,27 @@ impl SurfaceTension<S> for LineTension {
         self.edges = self.edges.iter().filter_map(|&(i, j)| Some((map(i)?, map(j)?))).collect();
         // Rebuilt with the chain at the next evaluation.
         self.touching.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_young_force_is_shared_by_the_ends_at_one_contact_point() {
+        let d = 1e-3;
+        let reach = 2.3 * d;
+        let dist = |a: DVec2, b: DVec2| (a - b).length();
+        // A drop's two contact points, 20 d apart: one end each, a full share each.
+        assert_eq!(young_shares(&[DVec2::ZERO, DVec2::new(20.0 * d, 0.0)], reach, dist), vec![1.0, 1.0]);
+        // The chain broken at the left contact point (two ends 0.3 d apart): they share the
+        // force, so each contact point pulls with sigma cos(theta) once.
+        let ends = [DVec2::ZERO, DVec2::new(0.3 * d, 0.0), DVec2::new(20.0 * d, 0.0)];
+        let shares = young_shares(&ends, reach, dist);
+        assert_eq!(shares, vec![0.5, 0.5, 1.0]);
+        assert_eq!(shares[0] + shares[1], 1.0);
+        // Beyond the cut-off two ends are two contact points.
+        assert_eq!(young_shares(&[DVec2::ZERO, DVec2::new(2.4 * d, 0.0)], reach, dist), vec![1.0, 1.0]);
     }
 }
