@@ -72,10 +72,10 @@ pub const LINE_HOLD_STIFFNESS: f64 = 10.0;
 /// one per contact point: wall-touching chain ends closer than `2h` to each other (a chain
 /// broken at the line, or two ends closed onto one spot) share it equally. Counted once per
 /// end, such a pair pushed the 60 deg drop's line with twice the force, and at R/d = 20 the
-/// drop blew up at step 14,435; shared, it settles within 1.8 deg (docs/verification.md). The spring's resting
-/// height of one spacing is that of an Adami wall (`WallTreatment::Adami`); on dynamic
-/// boundary particles the fluid rests further off and the angles read 9-12 deg off at 60 and
-/// 160 deg (docs/verification.md).
+/// drop blew up at step 14,435; shared, it settles within 1.8 deg (docs/verification.md).
+/// The spring's resting height of one spacing is that of an Adami wall
+/// (`WallTreatment::Adami2012`); on dynamic boundary particles the fluid rests further off
+/// and the angles read +11.0 / +8.8 / +1.7 / -5.5 / -11.7 deg off 60-160 deg at R/d = 10.
 ///
 /// **Measured** (docs/verification.md; h/d = 1.15, Wendland C4, the default density scheme,
 /// c = 20 m/s, f64): Laplace jump -4.1 / -2.1 / -1.2 % of `sigma / R` at R/d = 10 / 20 / 40;
