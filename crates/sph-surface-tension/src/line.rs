@@ -110,13 +110,12 @@ pub struct LineTension {
     lattice: Option<Calibration>,
     /// The chain's edges `(i, j)` of the last force evaluation.
     edges: Vec<(usize, usize)>,
-    /// Each fluid particle's wall contact where it touches a wall, with the edges.
-    touching: Vec<Option<WallContact<S>>>,
 }
 
 /// The chain an evaluation finds.
 struct Chain {
     edges: Vec<(usize, usize)>,
+    /// Each fluid particle's wall contact where it touches a wall.
     touching: Vec<Option<WallContact<S>>>,
 }
 
@@ -139,7 +138,6 @@ impl LineTension {
             line_friction: 6.0,
             lattice: None,
             edges: Vec::new(),
-            touching: Vec::new(),
         })
     }
 
@@ -208,8 +206,14 @@ impl LineTension {
     }
 
     /// The wall's part at the contact line (the Young force, the hold, the line friction),
-    /// added to `acc` (m/s^2) on every chain end touching a wall.
-    fn contact_line<K: Kernel<S>>(&self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [DVec2]) {
+    /// added to `acc` (m/s^2) on every chain end touching a wall (`touching`, from the chain).
+    fn contact_line<K: Kernel<S>>(
+        &self,
+        kernel: &K,
+        ctx: &SurfaceContext<'_, S>,
+        touching: &[Option<WallContact<S>>],
+        acc: &mut [DVec2],
+    ) {
         let Some(lattice) = self.lattice else { return };
         let n = ctx.pos.len();
         let (mut degree, mut partner) = (vec![0u8; n], vec![0usize; n]);
@@ -219,14 +223,14 @@ impl LineTension {
         }
         let d = lattice.spacing;
         let scale = self.damping_scale();
-        let ends: Vec<usize> = (0..n).filter(|&i| degree[i] == 1 && self.touching[i].is_some()).collect();
+        let ends: Vec<usize> = (0..n).filter(|&i| degree[i] == 1 && touching[i].is_some()).collect();
         let shares =
             young_shares(&ends.iter().map(|&i| ctx.pos[i]).collect::<Vec<_>>(), lattice.cutoff, |a, b| {
                 ctx.periodic.displacement(a, b).length()
             });
         for (&i, share) in ends.iter().zip(shares) {
             let x_i = ctx.pos[i];
-            let Some(contact) = self.touching[i] else { continue };
+            let Some(contact) = touching[i] else { continue };
             let normal = contact.normal;
             // The fluid colour gradient points into the liquid; t points away from it.
             let g_fluid: DVec2 = ctx
@@ -376,15 +380,15 @@ impl SurfaceTension<S> for LineTension {
     }
 
     fn accelerate<K: Kernel<S>>(&mut self, kernel: &K, ctx: &SurfaceContext<'_, S>, acc: &mut [DVec2]) {
-        let chain = self.chain(kernel, ctx);
-        (self.edges, self.touching) = (chain.edges, chain.touching);
+        let Chain { edges, touching } = self.chain(kernel, ctx);
+        self.edges = edges;
         for &(i, j) in &self.edges {
             let x_ji = ctx.periodic.displacement(ctx.pos[j], ctx.pos[i]);
             let f = x_ji * (self.sigma / x_ji.length());
             acc[i] += f / ctx.mass[i];
             acc[j] -= f / ctx.mass[j];
         }
-        self.contact_line(kernel, ctx, acc);
+        self.contact_line(kernel, ctx, &touching, acc);
         self.damp(ctx, acc);
     }
 
@@ -444,8 +448,6 @@ impl SurfaceTension<S> for LineTension {
         }
         let map = |i: usize| new_index.get(i).copied().filter(|&k| k < kept);
         self.edges = self.edges.iter().filter_map(|&(i, j)| Some((map(i)?, map(j)?))).collect();
-        // Rebuilt with the chain at the next evaluation.
-        self.touching.clear();
     }
 }
 
