@@ -13,7 +13,14 @@
 //! cargo run --release --example line_tension -- --oscillate --resolution 20 --damping 0
 //! cargo run --release --example line_tension -- --contact   # five angles, R/d = 10, ~2 min
 //! cargo run --release --example line_tension -- --contact --angle 150 --resolution 20
+//! cargo run --release --example line_tension -- --shifting 2  # with Fickian shifting, A = 2
 //! ```
+//!
+//! Like the cases it runs the default scheme, without particle shifting; `--shifting A` adds
+//! the solver's Fickian shifting (`sph_sim::Shifting::Fickian`), which keeps the spacing that
+//! a surface force without bulk pairs leaves to the pressure alone, but at A = 2 throws a
+//! particle off the `--contact` drops at R/d = 20 (docs/verification.md, the line tension's
+//! clumping row).
 //!
 //! The model and its measured figures are documented on `LineTension` and in
 //! docs/verification.md (the surface-tension findings). This example prints what the cases
@@ -24,6 +31,7 @@
 //! `examples/surface_tension_3d.rs` (the same tension in 3D, on the triangulated surface).
 
 use clap::Parser;
+use sph_sim::Shifting;
 use sph_sim::boundary::WallTreatment;
 use sph_sim::core::{D2, lattice};
 use sph_sim::glam::DVec2;
@@ -63,6 +71,10 @@ struct Args {
     /// walls.
     #[arg(long, requires = "contact")]
     dynamic_walls: bool,
+    /// Fickian particle shifting with this coefficient A (dimensionless, >= 0; 0, the
+    /// default and the cases' scheme, runs without it; Skillen et al. use 2).
+    #[arg(long, default_value_t = 0.0)]
+    shifting: f64,
 }
 
 /// The drop simulation: the crate's defaults with the line tension as the surface model.
@@ -77,8 +89,15 @@ fn centroid(p: &[DVec2]) -> DVec2 {
 
 /// A zero-gravity 2D drop of `fluid` particles at spacing `d` (m) with viscosity `eta` (Pa s)
 /// and the surface model `tension`.
-fn drop(d: f64, eta: f64, tension: &LineTension, fluid: &[DVec2]) -> Result<Drop, BuildError> {
+fn drop(
+    d: f64,
+    eta: f64,
+    tension: &LineTension,
+    shifting: Shifting,
+    fluid: &[DVec2],
+) -> Result<Drop, BuildError> {
     SimulationBuilder::<S>::new(d)
+        .shifting(shifting)
         .smoothing_ratio(1.15)
         .reference_density(RHO0)
         .sound_speed(20.0)
@@ -97,11 +116,11 @@ fn square(radius: f64, n: usize) -> (Vec<DVec2>, f64) {
 }
 
 /// The Laplace drop of physics.md §B.8(a): interior virial pressure against sigma / R.
-fn laplace(n: usize, tension: &LineTension) -> Result<(), Box<dyn std::error::Error>> {
+fn laplace(n: usize, tension: &LineTension, shifting: Shifting) -> Result<(), Box<dyn std::error::Error>> {
     let radius = 0.01 / core::f64::consts::PI.sqrt();
     let (fluid, d) = square(radius, n);
     let h = 1.15 * d;
-    let mut sim = drop(d, 0.1, tension, &fluid)?;
+    let mut sim = drop(d, 0.1, tension, shifting, &fluid)?;
     let (t_end, want) = (0.3, SIGMA / radius);
     println!(
         "Laplace drop: R = {:.2} mm, R/d = {n}, {} particles; sigma/R = {want:.1} Pa",
@@ -146,11 +165,11 @@ fn laplace(n: usize, tension: &LineTension) -> Result<(), Box<dyn std::error::Er
 }
 
 /// The mode-2 oscillation of physics.md §B.8(b) from a smooth start.
-fn oscillate(n: usize, tension: &LineTension) -> Result<(), Box<dyn std::error::Error>> {
+fn oscillate(n: usize, tension: &LineTension, shifting: Shifting) -> Result<(), Box<dyn std::error::Error>> {
     // The case's own scene: the ellipse a = R (1 + e), b = R / (1 + e) (R = 10 mm, e = 0.1) cut
     // from the lattice at R/d = n, at rest, with the case's viscosity.
     let e = 0.1;
-    let mut sim = ellipse_scene(n, DROP_ETA).surface_tension(tension.clone()).build()?;
+    let mut sim = ellipse_scene(n, DROP_ETA).shifting(shifting).surface_tension(tension.clone()).build()?;
     let period = drop_period();
     println!("Mode-2 drop: R = 10 mm, R/d = {n}, e = {e}; Rayleigh period {:.2} ms", 1e3 * period);
     let moment = |x: &[DVec2]| {
@@ -191,6 +210,7 @@ fn oscillate(n: usize, tension: &LineTension) -> Result<(), Box<dyn std::error::
 fn contact(
     n: usize,
     tension: &LineTension,
+    shifting: Shifting,
     walls: WallTreatment,
     angles: &[f64],
 ) -> Result<(), Box<dyn std::error::Error>> {
@@ -216,7 +236,8 @@ fn contact(
         fitted_cap_angle(&points, d, area).map_or(f64::NAN, |f| f.angle)
     };
     for &theta in angles {
-        let mut sim = cap_scene_on(n, theta, walls)?.surface_tension(tension.clone()).build()?;
+        let mut sim =
+            cap_scene_on(n, theta, walls)?.shifting(shifting).surface_tension(tension.clone()).build()?;
         let mut next_print = 0.0;
         while sim.time() < CAP_T {
             if let Err(e) = sim.step() {
@@ -262,16 +283,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The model names a bad ratio in its error.
     let tension =
         LineTension::new(SIGMA)?.with_damping(args.damping)?.with_line_friction(args.line_friction)?;
+    if !(args.shifting.is_finite() && args.shifting >= 0.0) {
+        return Err(format!("--shifting {} must be a finite coefficient >= 0", args.shifting).into());
+    }
+    let shifting =
+        if args.shifting > 0.0 { Shifting::Fickian { coefficient: args.shifting } } else { Shifting::Off };
     if args.contact {
         let angles = args.angle.map_or(ANGLES.to_vec(), |a| vec![a]);
         if angles.iter().any(|a| !(0.0..=180.0).contains(a)) {
             return Err(format!("--angle {:?} must be within 0..=180 degrees", args.angle).into());
         }
         let walls = if args.dynamic_walls { WallTreatment::Dynamic } else { WallTreatment::Adami2012 };
-        contact(args.resolution, &tension, walls, &angles)
+        contact(args.resolution, &tension, shifting, walls, &angles)
     } else if args.oscillate {
-        oscillate(args.resolution, &tension)
+        oscillate(args.resolution, &tension, shifting)
     } else {
-        laplace(args.resolution, &tension)
+        laplace(args.resolution, &tension, shifting)
     }
 }

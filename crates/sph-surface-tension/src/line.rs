@@ -81,9 +81,18 @@ pub const LINE_HOLD_STIFFNESS: f64 = 10.0;
 /// c = 20 m/s, f64): Laplace jump -4.1 / -2.1 / -1.2 % of `sigma / R` at R/d = 10 / 20 / 40;
 /// mode-2 period +1.3 / -2.1 / -1.1 % of Rayleigh's; static angles on an Adami floor within
 /// 2.8 deg of 60-160 deg at R/d = 8, 10 and 20. The smallest pair distance of a drop under ten
-/// times the tension stays above 0.5 d, but with no repulsive core a quarter of the particles
-/// of a lattice-disc start sit within 0.8 d of another (the outer row settling into the
-/// second at staircase corners; the `cohesion-stability` case's clumping row misses).
+/// times the tension stays above 0.5 d, but a quarter of the particles of a lattice-disc start
+/// sit within 0.8 d of another (the `cohesion-stability` case's clumping row misses).
+///
+/// **Particle spacing.** The model puts no force between bulk particles, so only the pressure
+/// keeps their spacing, and the continuity density barely sees a pair close in: where a
+/// lattice start relaxes, particles settle to 0.55-0.58 d of a neighbour (at sigma = 1 and
+/// 10 N/m alike). The solver's Fickian shifting (`sph_sim::Shifting::Fickian`, A = 2) removes
+/// that: no particle of the stability drop within 0.8 d of another (the smallest distance
+/// 0.89 d), with the Laplace jump +1.8 % at R/d = 10 and the period -1.9 / -1.5 % at R/d = 10
+/// / 20. But it also shifts the rows just beneath the surface outward, and in the fast
+/// collapse of the `contact-angle` case's block at R/d = 20 it throws a particle off the top
+/// of every drop, so the cases run without it (docs/verification.md).
 ///
 /// **Limits.** 2D only (a 3D form, a membrane on the triangulated surface, is the workspace's
 /// `examples/surface_tension_3d.rs`). The model keeps the previous chain by particle index;
