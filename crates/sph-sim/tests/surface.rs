@@ -484,3 +484,48 @@ fn a_restored_checkpoint_starts_the_line_tension_chain_afresh() {
     assert!(degree.iter().filter(|&&k| k > 0).count() >= 40, "a chain of {degree:?}");
     assert!(degree.iter().all(|&k| k == 0 || k == 2), "an open chain after the restore");
 }
+
+/// The smallest distance between two of `pos`, m, and the fraction of them with a neighbour
+/// closer than `close` (m).
+fn pair_statistics(pos: &[DVec2], close: f64) -> (f64, f64) {
+    let mut min = f64::MAX;
+    let mut crowded = 0usize;
+    for (i, a) in pos.iter().enumerate() {
+        let nearest = pos.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, b)| (*a - *b).length());
+        let nearest = nearest.fold(f64::MAX, f64::min);
+        min = min.min(nearest);
+        crowded += usize::from(nearest < close);
+    }
+    (min, crowded as f64 / pos.len() as f64)
+}
+
+#[test]
+fn shifting_keeps_the_line_tension_drop_free_of_close_pairs() {
+    // The `cohesion-stability` drop at R/d = 8 (R = 10 mm, sigma = 10 N/m, c = 60 m/s,
+    // 0.05 s). The line tension has no bulk pairs, so only the pressure spaces the particles;
+    // without shifting 15.4 % of them end within 0.8 d of another (the smallest distance
+    // 0.57 d, docs/verification.md). Fickian shifting (A = 2) must leave none there and
+    // every pair above 0.85 d throughout (measured: 0.897 d).
+    let (r, n) = (0.01, 8);
+    let d = r / n as f64;
+    let m = n + 1;
+    let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
+    let fluid: Vec<DVec2> = block.into_iter().filter(|x| x.length() < r).collect();
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .reference_density(1000.0)
+        .sound_speed(60.0)
+        .viscosity(0.1)
+        .fluid_positions(&fluid)
+        .shifting(sph_sim::Shifting::Fickian { coefficient: 2.0 })
+        .surface_tension(LineTension::new(10.0).unwrap())
+        .build()
+        .unwrap();
+    let mut smallest = f64::MAX;
+    for k in 1..=10 {
+        sim.run_until(0.005 * f64::from(k), |_, _| core::ops::ControlFlow::Continue(())).unwrap();
+        smallest = smallest.min(pair_statistics(sim.fluid().pos(), 0.8 * d).0);
+    }
+    let (_, crowded) = pair_statistics(sim.fluid().pos(), 0.8 * d);
+    assert!(smallest > 0.85 * d, "smallest pair distance {} d", smallest / d);
+    assert_eq!(crowded, 0.0, "{:.1} % of the particles within 0.8 d of another", 100.0 * crowded);
+}
