@@ -28,11 +28,11 @@
 //! surface particles only and so leaves the bulk a liquid: in the same scheme and cases its
 //! Laplace jump is within 4.1 % of `sigma / R` and its mode-2 period within 2.1 % of
 //! Rayleigh's at R/d = 10, 20 and 40, and its static angles on an Adami floor are within
-//! 3 deg of 60-160 deg at R/d = 8, 10 and 20. Nothing but the pressure keeps its particles apart, so where a
-//! lattice start relaxes particles settle to about 0.57 d of a neighbour (the
-//! `cohesion-stability` case's clumping row misses; the solver's Fickian shifting removes
-//! that but throws a particle off the contact-angle drops at R/d = 20). Its 3D form, a constant tension on the triangulated free
-//! surface, is the workspace's `examples/surface_tension_3d.rs`, written outside the crate
+//! 3 deg of 60-160 deg at R/d = 8, 10 and 20. Nothing but the pressure keeps its particles
+//! apart, so where a lattice start relaxes particles settle to about 0.57 d of a neighbour
+//! (the `cohesion-stability` case's clumping row misses; the solver's Fickian shifting
+//! removes that but throws a particle off the contact-angle drops at R/d = 20). Its 3D form,
+//! a constant tension on the triangulated free surface, is the workspace's `examples/surface_tension_3d.rs`, written outside the crate
 //! against this trait: the 3D Laplace jump 11-12 % low at R/d = 10 and 14 and the l = 2
 //! period within 6 %, but its contact line misses at 150 and 160 deg.
 //! So Kondo's capillary pressure is within 5 % only for 2D drops about ten spacings in radius
