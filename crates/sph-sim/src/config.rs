@@ -419,6 +419,10 @@ pub enum Shifting {
     /// `dr_i = -A h |v_i| dt sum_j V_j (1 + 0.2 (W_ij / W(d))^4) grad_i W_ij`.
     /// Applied only to particles with a full neighbourhood (Shepard sum `sum_j V_j W_ij >=
     /// 0.95`, walls included), so free surfaces are not smeared; each shift is capped at 0.1 d.
+    /// Near a fast free surface the rows beneath it (full Shepard sums) are shifted outward
+    /// through it: at A = 2 each `contact-angle` drop at R/d = 20 loses a particle from the
+    /// top of its collapsing block (docs/verification.md, the line tension's clumping row),
+    /// so it is not yet for free-surface flows.
     Fickian {
         /// Dimensionless coefficient A, typically 1..6 (Skillen et al. use 2).
         coefficient: f64,
