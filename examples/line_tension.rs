@@ -283,11 +283,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The model names a bad ratio in its error.
     let tension =
         LineTension::new(SIGMA)?.with_damping(args.damping)?.with_line_friction(args.line_friction)?;
-    if !(args.shifting.is_finite() && args.shifting >= 0.0) {
-        return Err(format!("--shifting {} must be a finite coefficient >= 0", args.shifting).into());
-    }
+    // The builder names a bad coefficient in its error.
     let shifting =
-        if args.shifting > 0.0 { Shifting::Fickian { coefficient: args.shifting } } else { Shifting::Off };
+        if args.shifting == 0.0 { Shifting::Off } else { Shifting::Fickian { coefficient: args.shifting } };
     if args.contact {
         let angles = args.angle.map_or(ANGLES.to_vec(), |a| vec![a]);
         if angles.iter().any(|a| !(0.0..=180.0).contains(a)) {
