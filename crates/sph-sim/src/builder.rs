@@ -728,7 +728,8 @@ impl<S: Space, K, E, P, R, T> SimulationBuilder<S, K, E, P, R, T> {
         if !(self.core.artificial.is_finite() && self.core.artificial >= 0.0) {
             return Err(BuildError::ArtificialViscosityInvalid { alpha: self.core.artificial });
         }
-        if let Shifting::Fickian { coefficient } = self.core.shifting {
+        if let Shifting::Fickian { coefficient } | Shifting::FreeSurface { coefficient } = self.core.shifting
+        {
             if !(coefficient.is_finite() && coefficient >= 0.0) {
                 return Err(BuildError::ShiftingCoefficientInvalid { coefficient });
             }

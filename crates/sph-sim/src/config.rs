@@ -421,10 +421,34 @@ pub enum Shifting {
     /// 0.95`, walls included), so free surfaces are not smeared; each shift is capped at 0.1 d.
     /// Near a fast free surface the rows beneath it (full Shepard sums) are shifted outward
     /// through it: at A = 2 each `contact-angle` drop at R/d = 20 loses a particle from the
-    /// top of its collapsing block (docs/verification.md, the line tension's clumping row),
-    /// so it is not yet for free-surface flows.
+    /// top of its collapsing block (docs/verification.md, the line tension's rows), so for
+    /// free-surface flows use [`FreeSurface`](Self::FreeSurface).
     Fickian {
         /// Dimensionless coefficient A, typically 1..6 (Skillen et al. use 2).
+        coefficient: f64,
+    },
+    /// The Fickian shift with a free-surface band (after the free-surface treatments of
+    /// Lind et al. 2012 §3.3 and the delta+-SPH of Sun et al. 2017, J. Comput. Phys.
+    /// 340:439). The free-surface particles are those of the default `FreeSurfaceTest`
+    /// (fluid colour gradient `|g| h >= 0.2` and an empty 45 deg cone on the gas side,
+    /// [`Simulation::free_surface`](crate::Simulation::free_surface)) with no wall particle
+    /// in that cone either; they are not shifted. A particle with one of them within its
+    /// support loses the outward part of its shift, `dr_i <- dr_i - n_i max(0, n_i . dr_i)`
+    /// with `n_i` the kernel-weighted mean outward normal of those surface particles,
+    /// whatever its Shepard sum; the others are shifted as by [`Fickian`](Self::Fickian).
+    /// So no row is pushed out through the surface (the `contact-angle` drops at R/d = 20
+    /// keep every particle, where the Fickian shift throws one off each), while a hole under
+    /// the surface can still be filled. Measured (docs/verification.md, the line tension's
+    /// rows): keeping only the tangential part instead tore the R/d = 40 Laplace square
+    /// (holes near its surface read as free surface and stayed open; a particle at
+    /// 0.496 rho0, step 7,025), and shifting the surface particles along the surface as
+    /// well raised a resting drop's kinetic energy to 1.3e-3 of its surface energy (with
+    /// the re-initialisation every 100 steps). Without a free surface it is
+    /// [`Fickian`](Self::Fickian) bitwise; with one it costs a free-surface test and one
+    /// more sweep over the neighbor pairs per step. The `sph-verify` cases run the line
+    /// tension with it (A = 2).
+    FreeSurface {
+        /// Dimensionless coefficient A, as for [`Fickian`](Self::Fickian).
         coefficient: f64,
     },
 }

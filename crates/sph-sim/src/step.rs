@@ -70,8 +70,10 @@ where
         let floor =
             S::Real::from_f64(S::Real::EPSILON.to_f64().powi(2) * self.eos.reference_sound_speed().to_f64());
         self.kick_and_drift(half, dtr, floor);
-        if let crate::Shifting::Fickian { coefficient } = self.params.shifting {
-            self.shift_particles(coefficient, dt);
+        match self.params.shifting {
+            crate::Shifting::Off => {}
+            crate::Shifting::Fickian { coefficient } => self.shift_particles(coefficient, dt, false),
+            crate::Shifting::FreeSurface { coefficient } => self.shift_particles(coefficient, dt, true),
         }
         for w in &mut self.walls {
             w.advance(dtr, &self.params);
@@ -332,10 +334,14 @@ where
     }
 
     /// Fickian shifting (see [`Shifting::Fickian`](crate::Shifting::Fickian)) with the
-    /// neighbor lists of the previous evaluation (particles moved less than a spacing since).
-    fn shift_particles(&mut self, coefficient: f64, dt: f64) {
+    /// neighbor lists of the previous evaluation (particles moved less than a spacing since);
+    /// with `surface_band`, the free-surface band of
+    /// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface).
+    fn shift_particles(&mut self, coefficient: f64, dt: f64, surface_band: bool) {
         let n = self.fluid.len();
         self.shift.resize(n, S::Vector::ZERO);
+        // With the band: each particle's place in it (`Band`), empty otherwise.
+        let band = if surface_band { self.surface_band() } else { Vec::new() };
         let kernel = &self.kernel;
         let periodic = &self.params.periodic;
         let d = S::Real::from_f64(self.params.spacing);
@@ -371,8 +377,20 @@ where
                     add(p.pos()[j], p.mass()[j] / p.density()[j]);
                 }
             }
-            *out = if shepard >= full {
-                let dr = grad_c * (-(a * h * fl.vel()[i].length()));
+            let place = band.get(i).copied().unwrap_or(Band::Outside);
+            let shifted = match place {
+                Band::Surface => false,
+                Band::Under(_) => true,
+                Band::Outside => shepard >= full,
+            };
+            *out = if shifted {
+                let mut dr = grad_c * (-(a * h * fl.vel()[i].length()));
+                if let Band::Under(n) = place {
+                    let outward = dr.dot(n);
+                    if outward > S::Real::ZERO {
+                        dr -= n * outward;
+                    }
+                }
                 let len = dr.length();
                 if len > cap { dr * (cap / len) } else { dr }
             } else {
@@ -385,6 +403,73 @@ where
             *x = periodic.wrap(*x + *dr);
         }
     }
+
+    /// Each fluid particle's place in the free-surface band of
+    /// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface). A surface particle is one the
+    /// default [`FreeSurfaceTest`](sph_surface_tension::FreeSurfaceTest) finds on the free
+    /// surface whose gas-side cone holds no wall particle either (the liquid's row along a
+    /// wall faces the wall, not a gas); a particle under it has a surface particle within its
+    /// support and carries the unit normal `n_i = sum_s W_is n_s / |sum_s W_is n_s|` over
+    /// those surface particles `s`.
+    fn surface_band(&self) -> Vec<Band<S::Vector>> {
+        let test = sph_surface_tension::FreeSurfaceTest::default();
+        let mut normals = self.free_surface(&test);
+        let (_, cone, cover) = test.parameters();
+        let near = S::Real::from_f64(cover * self.params.spacing);
+        let cos_cone = S::Real::from_f64(cone.cos());
+        let fl = &self.fluid;
+        let walls = &self.walls;
+        let periodic = &self.params.periodic;
+        self.params.par.for_each_mut(&mut normals, |i, n| {
+            if let Some(normal) = *n {
+                let x_i = fl.pos()[i];
+                let walled = walls.iter().any(|w| {
+                    sph_core::NeighborList::neighbors(&w.from_fluid, i).iter().any(|&j| {
+                        let x = periodic.displacement(x_i, w.particles.pos()[j as usize]);
+                        x.length() > near && -x.dot(normal) > x.length() * cos_cone
+                    })
+                });
+                if walled {
+                    *n = None;
+                }
+            }
+        });
+        let kernel = &self.kernel;
+        let neighbors = &self.neighbors;
+        let mut band = vec![Band::Outside; fl.len()];
+        self.params.par.for_each_mut(&mut band, |i, out| {
+            if normals[i].is_some() {
+                *out = Band::Surface;
+                return;
+            }
+            let x_i = fl.pos()[i];
+            let mut sum = S::Vector::ZERO;
+            for &j in sph_core::NeighborList::neighbors(neighbors, i) {
+                if let Some(n_j) = normals[j as usize] {
+                    let r = periodic.displacement(x_i, fl.pos()[j as usize]).length();
+                    sum += n_j * kernel.w(r);
+                }
+            }
+            let len = sum.length();
+            if len > S::Real::ZERO {
+                *out = Band::Under(sum / len);
+            }
+        });
+        band
+    }
+}
+
+/// A fluid particle's place in the free-surface band of
+/// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Band<V> {
+    /// On the free surface: not shifted.
+    Surface,
+    /// Within the kernel support of a surface particle, with the band's outward unit normal
+    /// there: shifted without the shift's outward part.
+    Under(V),
+    /// Neither: the Fickian shift where the Shepard sum is full.
+    Outside,
 }
 
 /// Sets the components of `v` below `floor` (m/s) in magnitude to zero.

@@ -451,8 +451,13 @@ fn velocity_components_below_the_floor_are_zeroed_and_others_kept() {
 }
 
 /// End positions of a 2D Taylor-Green vortex (12 x 12 in a periodic unit square, Re = 100,
-/// c = 10 m/s) after 0.05 s in `steps` equal steps under `scheme` and `density`.
-fn vortex_positions(steps: u32, scheme: sph_sim::TimeScheme, density: sph_sim::DensityMode) -> Vec<DVec2> {
+/// c = 10 m/s) after 0.05 s in `steps` equal steps under `scheme`, `density` and `shifting`.
+fn vortex_positions(
+    steps: u32,
+    scheme: sph_sim::TimeScheme,
+    density: sph_sim::DensityMode,
+    shifting: sph_sim::Shifting,
+) -> Vec<DVec2> {
     use std::f64::consts::PI;
     let n = 12;
     let d = 1.0 / f64::from(n);
@@ -479,6 +484,7 @@ fn vortex_positions(steps: u32, scheme: sph_sim::TimeScheme, density: sph_sim::D
         .periodic(periodic)
         .density_mode(density)
         .time_scheme(scheme)
+        .shifting(shifting)
         // 0.05 s in `steps` steps; 30 steps are within the acoustic limit here.
         .time_step(sph_sim::TimeStep::Fixed(0.05 / f64::from(steps)))
         .fluid_particles(&fluid)
@@ -493,7 +499,8 @@ fn vortex_positions(steps: u32, scheme: sph_sim::TimeScheme, density: sph_sim::D
 /// Ratios of the RMS position differences between runs at dt, dt/2 and dt/4: 2 for a first
 /// order scheme, 4 for a second-order one.
 fn convergence_ratio(scheme: sph_sim::TimeScheme, density: sph_sim::DensityMode) -> f64 {
-    let runs: Vec<Vec<DVec2>> = [30, 60, 120].iter().map(|&k| vortex_positions(k, scheme, density)).collect();
+    let runs: Vec<Vec<DVec2>> =
+        [30, 60, 120].iter().map(|&k| vortex_positions(k, scheme, density, sph_sim::Shifting::Off)).collect();
     let rms = |a: &[DVec2], b: &[DVec2]| {
         let s: f64 = a
             .iter()
@@ -523,6 +530,67 @@ fn the_second_order_scheme_converges_at_second_order_in_dt() {
     // The default evaluates the state at x^{n+1} with v^{n+1/2}: first order.
     let ratio = convergence_ratio(TimeScheme::KickDriftKick, continuity);
     assert!((1.8..2.2).contains(&ratio), "default: ratio {ratio}, first order is 2");
+}
+
+#[test]
+fn free_surface_shifting_without_a_free_surface_is_the_fickian_shift() {
+    use sph_sim::{DensityMode, Shifting, TimeScheme};
+    let run = |shifting| vortex_positions(30, TimeScheme::KickDriftKick, DensityMode::default(), shifting);
+    let fickian = run(Shifting::Fickian { coefficient: 2.0 });
+    // The periodic vortex has no free surface: the band is empty and the shift is Fickian's,
+    // bitwise.
+    assert_eq!(run(Shifting::FreeSurface { coefficient: 2.0 }), fickian);
+    // And the shift does act: the end positions move off the unshifted ones.
+    let off = run(Shifting::Off);
+    let moved = fickian.iter().zip(&off).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max);
+    assert!(moved > 1e-6, "the shift moved no particle more than {moved} m");
+}
+
+/// The y positions, m, of a film 12 d wide (periodic in x) and 8 d thick, free above and
+/// below, translating at 1 m/s along x without gravity, after 20 steps with `shifting`.
+fn film_heights(shifting: sph_sim::Shifting) -> Vec<f64> {
+    use sph_sim::core::Periodicity;
+    let (nx, ny) = (12, 8);
+    let periodic =
+        Periodicity::new(DVec2::ZERO, DVec2::new(nx as f64 * crate::D, 1.0), [true, false, false]).unwrap();
+    let fluid: Vec<ParticleInit<S>> = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, ny, 1], crate::D)
+        .into_iter()
+        .map(|pos| ParticleInit {
+            pos,
+            vel: DVec2::new(1.0, 0.0),
+            mass: 1000.0 * crate::D * crate::D,
+            density: 1000.0,
+        })
+        .collect();
+    let mut sim = SimulationBuilder::<S>::new(crate::D)
+        .reference_density(1000.0)
+        .sound_speed(10.0)
+        .viscosity(1e-3)
+        .periodic(periodic)
+        .shifting(shifting)
+        .fluid_particles(&fluid)
+        .build()
+        .unwrap();
+    for _ in 0..20 {
+        sim.step().unwrap();
+    }
+    sim.fluid().pos().iter().map(|x| x.y).collect()
+}
+
+#[test]
+fn free_surface_shifting_pushes_no_row_out_through_the_surface() {
+    use sph_sim::Shifting;
+    let off = film_heights(Shifting::Off);
+    let largest = |a: &[f64]| a.iter().zip(&off).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    // The Fickian shift moves the rows under the surfaces (full Shepard sums, concentration
+    // falling outwards) out through them: 2.3e-4 d in 20 steps.
+    let fickian = largest(&film_heights(Shifting::Fickian { coefficient: 2.0 }));
+    assert!(fickian > 1e-4 * crate::D, "the Fickian shift moved no row: {fickian} m");
+    // The band takes the outward part (along the surfaces' normals, y) off every shift
+    // within 2h of a surface, and here every such shift points straight out of the film:
+    // the heights are the unshifted ones to round-off (measured: identical).
+    let band = largest(&film_heights(Shifting::FreeSurface { coefficient: 2.0 }));
+    assert!(band < 1e-9 * crate::D, "the band moved a particle {band} m across the surface");
 }
 
 /// A periodic 8 x 8 block of water (no walls, no gravity) moving uniformly at `u` m/s along x,

@@ -499,13 +499,10 @@ fn pair_statistics(pos: &[DVec2], close: f64) -> (f64, f64) {
     (min, crowded as f64 / pos.len() as f64)
 }
 
-#[test]
-fn shifting_keeps_the_line_tension_drop_free_of_close_pairs() {
-    // The `cohesion-stability` drop at R/d = 8 (R = 10 mm, sigma = 10 N/m, c = 60 m/s,
-    // 0.05 s). The line tension has no bulk pairs, so only the pressure spaces the particles;
-    // without shifting 15.4 % of them end within 0.8 d of another (the smallest distance
-    // 0.57 d, docs/verification.md). Fickian shifting (A = 2) must leave none there and
-    // every pair above 0.85 d throughout (measured: 0.897 d).
+/// The `cohesion-stability` drop at R/d = 8 (R = 10 mm, sigma = 10 N/m, c = 60 m/s) over
+/// 0.05 s with `shifting`: the smallest pair distance at the ten samples (every 5 ms), in
+/// d, and the fraction of particles with a neighbour closer than 0.8 d at the end.
+fn strong_line_drop(shifting: sph_sim::Shifting) -> (f64, f64) {
     let (r, n) = (0.01, 8);
     let d = r / n as f64;
     let m = n + 1;
@@ -516,7 +513,7 @@ fn shifting_keeps_the_line_tension_drop_free_of_close_pairs() {
         .sound_speed(60.0)
         .viscosity(0.1)
         .fluid_positions(&fluid)
-        .shifting(sph_sim::Shifting::Fickian { coefficient: 2.0 })
+        .shifting(shifting)
         .surface_tension(LineTension::new(10.0).unwrap())
         .build()
         .unwrap();
@@ -525,7 +522,20 @@ fn shifting_keeps_the_line_tension_drop_free_of_close_pairs() {
         sim.run_until(0.005 * f64::from(k), |_, _| core::ops::ControlFlow::Continue(())).unwrap();
         smallest = smallest.min(pair_statistics(sim.fluid().pos(), 0.8 * d).0);
     }
-    let (_, crowded) = pair_statistics(sim.fluid().pos(), 0.8 * d);
-    assert!(smallest > 0.85 * d, "smallest pair distance {} d", smallest / d);
-    assert_eq!(crowded, 0.0, "{:.1} % of the particles within 0.8 d of another", 100.0 * crowded);
+    (smallest / d, pair_statistics(sim.fluid().pos(), 0.8 * d).1)
+}
+
+#[test]
+fn shifting_keeps_the_line_tension_drop_free_of_close_pairs() {
+    // The line tension has no bulk pairs, so only the pressure spaces the particles; without
+    // shifting 15.4 % of them end within 0.8 d of another (the smallest distance 0.57 d,
+    // docs/verification.md). The Fickian shift (A = 2) and the cases' shift, with its
+    // free-surface band, must keep every pair above 0.85 d throughout (measured 0.897 d and
+    // 0.880 d) and leave no particle within 0.8 d of another at the end.
+    use sph_sim::Shifting;
+    for shifting in [Shifting::Fickian { coefficient: 2.0 }, Shifting::FreeSurface { coefficient: 2.0 }] {
+        let (smallest, crowded) = strong_line_drop(shifting);
+        assert!(smallest > 0.85, "{shifting:?}: smallest pair distance {smallest} d");
+        assert_eq!(crowded, 0.0, "{shifting:?}: {:.1} % of the particles within 0.8 d", 100.0 * crowded);
+    }
 }

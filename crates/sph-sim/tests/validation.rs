@@ -43,6 +43,18 @@ fn bad_density_viscosity_sound_speed() {
     assert_eq!(e, BuildError::BackgroundPressureNegative { pressure: -1.0 });
     let e = tank_builder().artificial_viscosity(-0.1).build().unwrap_err();
     assert_eq!(e, BuildError::ArtificialViscosityInvalid { alpha: -0.1 });
+    for shifting in [
+        sph_sim::Shifting::Fickian { coefficient: -2.0 },
+        sph_sim::Shifting::FreeSurface { coefficient: -2.0 },
+    ] {
+        let e = tank_builder().shifting(shifting).build().unwrap_err();
+        assert_eq!(e, BuildError::ShiftingCoefficientInvalid { coefficient: -2.0 });
+    }
+    let e = tank_builder()
+        .shifting(sph_sim::Shifting::FreeSurface { coefficient: f64::NAN })
+        .build()
+        .unwrap_err();
+    assert!(matches!(e, BuildError::ShiftingCoefficientInvalid { coefficient } if coefficient.is_nan()));
 }
 
 #[test]
