@@ -435,7 +435,9 @@ pub enum Shifting {
     /// in that cone either; they are not shifted. A particle with one of them within its
     /// support loses the outward part of its shift, `dr_i <- dr_i - n_i max(0, n_i . dr_i)`
     /// with `n_i` the kernel-weighted mean outward normal of those surface particles,
-    /// whatever its Shepard sum; the others are shifted as by [`Fickian`](Self::Fickian).
+    /// whatever its Shepard sum, and one with a wall particle within its support as well
+    /// (at a contact line) is not shifted; the others are shifted as by
+    /// [`Fickian`](Self::Fickian).
     /// So no row is pushed out through the surface (the `contact-angle` drops at R/d = 20
     /// keep every particle, where the Fickian shift throws one off each), while a hole under
     /// the surface can still be filled. Measured (docs/verification.md, the line tension's
@@ -443,7 +445,9 @@ pub enum Shifting {
     /// (holes near its surface read as free surface and stayed open; a particle at
     /// 0.496 rho0, step 7,025), and shifting the surface particles along the surface as
     /// well raised a resting drop's kinetic energy to 1.3e-3 of its surface energy (with
-    /// the re-initialisation every 100 steps). Without a free surface it is
+    /// the re-initialisation every 100 steps), and shifting the particles at a contact line
+    /// grew a foot along the wall under the 150 deg drop at R/d = 8 (the liquid's row along
+    /// the wall, full by its Shepard sum, shifted out past the line). Without a free surface it is
     /// [`Fickian`](Self::Fickian) bitwise; with one it costs a free-surface test and one
     /// more sweep over the neighbor pairs per step. The `sph-verify` cases run the line
     /// tension with it (A = 2).

@@ -410,7 +410,8 @@ where
     /// surface whose gas-side cone holds no wall particle either (the liquid's row along a
     /// wall faces the wall, not a gas); a particle under it has a surface particle within its
     /// support and carries the unit normal `n_i = sum_s W_is n_s / |sum_s W_is n_s|` over
-    /// those surface particles `s`.
+    /// those surface particles `s`, unless a wall particle is within its support too (the
+    /// contact line), where it counts as a surface particle.
     fn surface_band(&self) -> Vec<Band<S::Vector>> {
         let test = sph_surface_tension::FreeSurfaceTest::default();
         let mut normals = self.free_surface(&test);
@@ -452,7 +453,10 @@ where
             }
             let len = sum.length();
             if len > S::Real::ZERO {
-                *out = Band::Under(sum / len);
+                // Under the surface and touching a wall: at the contact line.
+                let walled =
+                    walls.iter().any(|w| !sph_core::NeighborList::neighbors(&w.from_fluid, i).is_empty());
+                *out = if walled { Band::Surface } else { Band::Under(sum / len) };
             }
         });
         band
@@ -463,7 +467,8 @@ where
 /// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Band<V> {
-    /// On the free surface: not shifted.
+    /// On the free surface, or under it with a wall particle within the support (at a
+    /// contact line): not shifted.
     Surface,
     /// Within the kernel support of a surface particle, with the band's outward unit normal
     /// there: shifted without the shift's outward part.
