@@ -11,16 +11,18 @@
 //! cargo run --release --example line_tension -- --resolution 20
 //! cargo run --release --example line_tension -- --oscillate  # mode-2 period, ~5 s
 //! cargo run --release --example line_tension -- --oscillate --resolution 20 --damping 0
-//! cargo run --release --example line_tension -- --contact   # five angles, R/d = 10, ~2 min
+//! cargo run --release --example line_tension -- --contact   # five angles, R/d = 10, ~15 s
 //! cargo run --release --example line_tension -- --contact --angle 150 --resolution 20
-//! cargo run --release --example line_tension -- --shifting 2  # with Fickian shifting, A = 2
+//! cargo run --release --example line_tension -- --shifting 0  # without particle shifting
 //! ```
 //!
-//! Like the cases it runs the default scheme, without particle shifting; `--shifting A` adds
-//! the solver's Fickian shifting (`sph_sim::Shifting::Fickian`), which keeps the spacing that
-//! a surface force without bulk pairs leaves to the pressure alone, but at A = 2 throws a
-//! particle off the `--contact` drops at R/d = 20 (docs/verification.md, the line tension's
-//! clumping row).
+//! Like the cases it runs the default scheme with the line rows' particle shifting,
+//! `sph_verify::cases::LINE_SHIFTING` (`sph_sim::Shifting::FreeSurface`, A = 2; `--shifting
+//! A` sets A, 0 turns it off): a surface force without bulk pairs leaves the spacing to the
+//! pressure alone, and without the shift a quarter of the strong-tension drop's particles
+//! close to within 0.8 d of another. `--shift-rule fickian` runs the plain Fickian shift
+//! instead, which throws a particle off each `--contact` drop at R/d = 20
+//! (docs/verification.md, "Findings").
 //!
 //! The model and its measured figures are documented on `LineTension` and in
 //! docs/verification.md (the surface-tension findings). This example prints what the cases
@@ -37,8 +39,8 @@ use sph_sim::core::{D2, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::prelude::*;
 use sph_verify::cases::{
-    ANGLES, CAP_R, CAP_T, DROP_ETA, ZeroCrossings, cap_angle, cap_scene_on, drop_broke_up, drop_period,
-    ellipse_scene, fitted_cap_angle,
+    ANGLES, CAP_R, CAP_T, DROP_ETA, LINE_SHIFTING, ZeroCrossings, cap_angle, cap_scene_on, drop_broke_up,
+    drop_period, ellipse_scene, fitted_cap_angle,
 };
 
 type S = D2<f64>;
@@ -71,10 +73,31 @@ struct Args {
     /// walls.
     #[arg(long, requires = "contact")]
     dynamic_walls: bool,
-    /// Fickian particle shifting with this coefficient A (dimensionless, >= 0; 0, the
-    /// default and the cases' scheme, runs without it; Skillen et al. use 2).
-    #[arg(long, default_value_t = 0.0)]
+    /// Particle shifting with its free-surface band (`sph_sim::Shifting::FreeSurface`) with
+    /// this coefficient A (dimensionless, >= 0; default 2, the cases' scheme; 0 runs
+    /// without shifting).
+    #[arg(long, default_value_t = LINE_A)]
     shifting: f64,
+    /// With `--shifting A`: `band` (default), the cases' shift with its free-surface band;
+    /// `fickian`, the plain Fickian shift (`sph_sim::Shifting::Fickian`), which pushes the
+    /// rows beneath a fast surface out through it.
+    #[arg(long, value_enum, default_value_t = ShiftRule::Band)]
+    shift_rule: ShiftRule,
+}
+
+/// The cases' shifting coefficient for the line tension.
+const LINE_A: f64 = match LINE_SHIFTING {
+    Shifting::FreeSurface { coefficient } | Shifting::Fickian { coefficient } => coefficient,
+    _ => 0.0,
+};
+
+/// Which shifting `--shifting A` runs.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum ShiftRule {
+    /// `Shifting::FreeSurface`.
+    Band,
+    /// `Shifting::Fickian`.
+    Fickian,
 }
 
 /// The drop simulation: the crate's defaults with the line tension as the surface model.
@@ -284,8 +307,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let tension =
         LineTension::new(SIGMA)?.with_damping(args.damping)?.with_line_friction(args.line_friction)?;
     // The builder names a bad coefficient in its error.
-    let shifting =
-        if args.shifting == 0.0 { Shifting::Off } else { Shifting::Fickian { coefficient: args.shifting } };
+    let shifting = match (args.shifting, args.shift_rule) {
+        (0.0, _) => Shifting::Off,
+        (coefficient, ShiftRule::Fickian) => Shifting::Fickian { coefficient },
+        (coefficient, ShiftRule::Band) => Shifting::FreeSurface { coefficient },
+    };
     if args.contact {
         let angles = args.angle.map_or(ANGLES.to_vec(), |a| vec![a]);
         if angles.iter().any(|a| !(0.0..=180.0).contains(a)) {

@@ -25,13 +25,13 @@
 //! pairwise cohesion has to be balanced in the bulk by a pressure of order `sigma / d`, and a
 //! particle arrangement under such a pressure holds shear stresses far above the capillary
 //! `sigma / R` (the `kolmogorov` verification case measures this). [`LineTension`] acts on the
-//! surface particles only and so leaves the bulk a liquid: in the same scheme and cases its
-//! Laplace jump is within 4.1 % of `sigma / R` and its mode-2 period within 2.1 % of
-//! Rayleigh's at R/d = 10, 20 and 40, and its static angles on an Adami floor are within
-//! 3 deg of 60-160 deg at R/d = 8, 10 and 20. Nothing but the pressure keeps its particles
-//! apart, so where a lattice start relaxes particles settle to about 0.57 d of a neighbour
-//! (the `cohesion-stability` case's clumping row misses; the solver's Fickian shifting
-//! removes that but throws a particle off the contact-angle drops at R/d = 20). Its 3D form,
+//! surface particles only and so leaves the bulk a liquid. Nothing but the pressure keeps its
+//! particles apart, so the cases run it with the solver's particle shifting
+//! (`Shifting::FreeSurface`, A = 2; without it, particles of a relaxing lattice settle to
+//! about 0.57 d of a neighbour): its Laplace jump is within 8.3 % of `sigma / R` at R/d =
+//! 10, 20 and 40 (1.4 % at R/d = 40), its mode-2 period within 1.4 % of Rayleigh's, its
+//! static angles on an Adami floor within 3.3 deg of 60-160 deg at R/d = 20, and no particle
+//! of a drop under ten times the tension comes within 0.8 d of another. Its 3D form,
 //! a constant tension on the triangulated free surface, is the workspace's `examples/surface_tension_3d.rs`, written outside the crate
 //! against this trait: the 3D Laplace jump 11-12 % low at R/d = 10 and 14 and the l = 2
 //! period within 6 %, but its contact line misses at 150 and 160 deg.

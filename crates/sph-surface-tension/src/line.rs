@@ -77,22 +77,24 @@ pub const LINE_HOLD_STIFFNESS: f64 = 10.0;
 /// (`WallTreatment::Adami2012`); on dynamic boundary particles the fluid rests further off
 /// and the angles read +11.0 / +8.8 / +1.7 / -5.5 / -11.7 deg off 60-160 deg at R/d = 10.
 ///
-/// **Measured** (docs/verification.md; h/d = 1.15, Wendland C4, the default density scheme,
-/// c = 20 m/s, f64): Laplace jump -4.1 / -2.1 / -1.2 % of `sigma / R` at R/d = 10 / 20 / 40;
-/// mode-2 period +1.3 / -2.1 / -1.1 % of Rayleigh's; static angles on an Adami floor within
-/// 2.8 deg of 60-160 deg at R/d = 8, 10 and 20. The smallest pair distance of a drop under ten
-/// times the tension stays above 0.5 d, but a quarter of the particles of a lattice-disc start
-/// sit within 0.8 d of another (the `cohesion-stability` case's clumping row misses).
-///
 /// **Particle spacing.** The model puts no force between bulk particles, so only the pressure
-/// keeps their spacing, and the continuity density barely sees a pair close in: where a
-/// lattice start relaxes, particles settle to 0.55-0.58 d of a neighbour (at sigma = 1 and
-/// 10 N/m alike). The solver's Fickian shifting (`sph_sim::Shifting::Fickian`, A = 2) removes
-/// that: no particle of the stability drop within 0.8 d of another (the smallest distance
-/// 0.89 d), with the Laplace jump +1.8 % at R/d = 10 and the period -1.9 / -1.5 % at R/d = 10
-/// / 20. But it also shifts the rows just beneath the surface outward, and in the fast
-/// collapse of the `contact-angle` case's block at R/d = 20 it throws a particle off the top
-/// of every drop, so the cases run without it (docs/verification.md).
+/// keeps their spacing, and the continuity density barely sees a pair close in: on the plain
+/// scheme, where a lattice start relaxes, particles settle to 0.55-0.58 d of a neighbour (at
+/// sigma = 1 and 10 N/m alike; a quarter of the strong-tension drop's particles within 0.8 d
+/// of another). Run it with particle shifting: the verification cases use the Fickian shift
+/// with a free-surface band (`sph_sim::Shifting::FreeSurface`, A = 2), which leaves no
+/// particle of that drop within 0.8 d of another. The plain Fickian shift
+/// (`Shifting::Fickian`) does that too, but it pushes the rows beneath a fast surface out
+/// through it and throws a particle off every `contact-angle` drop at R/d = 20.
+///
+/// **Measured** (docs/verification.md; h/d = 1.15, Wendland C4, the default density scheme
+/// with `Shifting::FreeSurface`, A = 2, c = 20 m/s, f64): Laplace jump -8.3 % of `sigma / R`
+/// at R/d = 10 and 4.1 / 1.4 % off at R/d = 20 / 40; mode-2 period -0.9 / -1.3 % of
+/// Rayleigh's at R/d = 10 / 20; static angles on an Adami floor within 3.3 deg of 60-160 deg
+/// at R/d = 20 (5.3 deg at R/d = 8); under ten times the tension no particle within 0.8 d of
+/// another (the smallest distance 0.88 d at R/d = 8).
+/// Without shifting: Laplace -4.1 / -2.1 / -1.2 %, period -2.1 %, angles within 1.8 deg at
+/// R/d = 20, and the clumping above.
 ///
 /// **Limits.** 2D only (a 3D form, a membrane on the triangulated surface, is the workspace's
 /// `examples/surface_tension_3d.rs`). The model keeps the previous chain by particle index;

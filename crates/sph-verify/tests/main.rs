@@ -53,11 +53,6 @@ const KNOWN_MISSES: &[(&str, &str, f64)] = &[
     // the rest.
     ("cohesion-stability", "resting_ke_over_surface_energy_akinci_R8d_20000_steps", 4.8e-3),
     ("cohesion-stability", "resting_ke_over_surface_energy_akinci_R8d_20000_steps_reinit_always", 4.8e-3),
-    // The line tension has no repulsive core: where the square-lattice disc's chain turns a
-    // staircase corner, the outer particle settles into the row below it, at 0.57 d (0.56 d
-    // with sigma = 1 N/m too), so 15.4 % of the particles have a neighbour closer than
-    // 0.8 d; the smallest pair distance stays above 0.5 d and the drop is quiet.
-    ("cohesion-stability", "fraction_closer_than_0.8d_line_sigma10_R8d", 0.17),
     // The energy audit does not close in the default scheme (docs/verification.md, `energy`):
     // the Kondo drop at R/d = 10 loses 43.5 (viscous) and 60.3 (inviscid) times the ellipse's
     // excess surface energy beyond its dissipation, mostly to the MLS re-initialisations; the

@@ -8,7 +8,7 @@ use sph_sim::boundary::{WallSet, WallTreatment, Wetting};
 use sph_sim::core::{D2, Periodicity, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, LineTension, SurfaceTension};
-use sph_sim::{Simulation, SimulationBuilder};
+use sph_sim::{Shifting, Simulation, SimulationBuilder};
 
 use super::flow::{failure, stamp};
 use crate::{CaseResult, RunOptions};
@@ -58,6 +58,39 @@ impl Model {
             Model::Line => WallTreatment::Adami2012,
         }
     }
+}
+
+/// A model with the scheme its rows run with.
+pub(crate) trait CaseModel: SurfaceTension<S> {
+    /// The particle shifting of the model's scenes: [`Shifting::Off`] (the paper's scheme)
+    /// for the pairwise cohesions; [`LINE_SHIFTING`] for the line tension, which puts no
+    /// force between bulk particles and on the plain scheme leaves a quarter of them within
+    /// 0.8 d of another (docs/verification.md, "Findings").
+    const SHIFTING: Shifting = Shifting::Off;
+}
+impl CaseModel for Kondo {}
+impl CaseModel for Akinci {}
+impl CaseModel for LineTension {
+    const SHIFTING: Shifting = LINE_SHIFTING;
+}
+
+/// The line tension's shifting in every case: the Fickian shift with its free-surface band,
+/// A = 2 (Skillen et al. 2013).
+pub const LINE_SHIFTING: Shifting = Shifting::FreeSurface { coefficient: 2.0 };
+
+/// `builder` with `model` and the shifting its rows run with ([`CaseModel::SHIFTING`]).
+fn with_model<T: CaseModel>(
+    builder: SimulationBuilder<S>,
+    model: T,
+) -> SimulationBuilder<
+    S,
+    sph_sim::kernels::WendlandC4<S>,
+    sph_sim::eos::Tait<f64>,
+    (),
+    sph_sim::rheology::Newtonian<f64>,
+    T,
+> {
+    builder.shifting(T::SHIFTING).surface_tension(model)
 }
 
 /// Runs `f` with the model's concrete type.
@@ -152,7 +185,7 @@ const LAPLACE_T: f64 = 0.3;
 /// outside is empty). The film's interior has no jump to carry: its virial pressure is the
 /// in-plane stress that the periodic box and the particle arrangement leave in the film,
 /// the structural noise of the measure, reported beside the jump.
-fn laplace_one<T: SurfaceTension<S> + Clone>(
+fn laplace_one<T: CaseModel + Clone>(
     model: T,
     side_particles: usize,
 ) -> Result<(f64, f64, f64, usize, u64), Error> {
@@ -160,16 +193,14 @@ fn laplace_one<T: SurfaceTension<S> + Clone>(
     let h = RATIO * d;
     let square = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [side_particles, side_particles, 1], d);
     let radius = LAPLACE_SIDE / core::f64::consts::PI.sqrt();
-    let mut drop = scene(d, LAPLACE_C, LAPLACE_NU * RHO0, &square).surface_tension(model.clone()).build()?;
+    let mut drop = with_model(scene(d, LAPLACE_C, LAPLACE_NU * RHO0, &square), model.clone()).build()?;
     let p_drop = averaged_pressure(&mut drop, LAPLACE_T, |x, c| (x - c).length() < radius - 2.0 * h)?;
     // Film: periodic in x (12 d), 2R thick in y.
     let (nx, ny) = (12, (2.0 * radius / d).round() as usize);
     let film_pos = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, ny, 1], d);
     let periodic = Periodicity::<S>::new(DVec2::ZERO, DVec2::new(nx as f64 * d, 1.0), [true, false, false])?;
-    let mut film = scene(d, LAPLACE_C, LAPLACE_NU * RHO0, &film_pos)
-        .periodic(periodic)
-        .surface_tension(model)
-        .build()?;
+    let mut film =
+        with_model(scene(d, LAPLACE_C, LAPLACE_NU * RHO0, &film_pos).periodic(periodic), model).build()?;
     let half = 0.5 * ny as f64 * d;
     let p_film = averaged_pressure(&mut film, LAPLACE_T, |x, c| (x.y - c.y).abs() < half - 2.0 * h)?;
     Ok((p_drop, p_film, radius, drop.fluid().len(), drop.steps() + film.steps()))
@@ -325,11 +356,8 @@ impl ZeroCrossings {
 /// Measured mode-2 period (s) of an ellipse `a = R(1+e)`, `b = R/(1+e)` released at rest,
 /// from the zero crossings of `Q = sum (x - x_c)^2 - (y - y_c)^2` over 2.3 Rayleigh periods
 /// (`None` with fewer than two crossings), and the last `Q / Q(0)`.
-fn oscillation_one<T: SurfaceTension<S>>(
-    model: T,
-    n: usize,
-) -> Result<(Option<f64>, f64, usize, u64), Error> {
-    let mut sim = ellipse_scene(n, DROP_NU * RHO0).surface_tension(model).build()?;
+fn oscillation_one<T: CaseModel>(model: T, n: usize) -> Result<(Option<f64>, f64, usize, u64), Error> {
+    let mut sim = with_model(ellipse_scene(n, DROP_NU * RHO0), model).build()?;
     let t_theory = drop_period();
     let q = |s: &Sim<T>| {
         let p = s.fluid().pos();
@@ -416,14 +444,14 @@ struct ContactRun {
 /// with wetting `theta` (degrees), zero gravity, for [`CAP_T`], and measures its static angle
 /// by [`drop_angle`] (the case's metric) and by [`cap_angle`] (reported); an error when the
 /// drop broke up.
-fn contact_one<T: SurfaceTension<S>>(
+fn contact_one<T: CaseModel>(
     model: T,
     floor: WallTreatment,
     n: usize,
     theta: f64,
 ) -> Result<ContactRun, Error> {
     let d = CAP_R / n as f64;
-    let mut sim = cap_scene_on(n, theta, floor)?.surface_tension(model).build()?;
+    let mut sim = with_model(cap_scene_on(n, theta, floor)?, model).build()?;
     sim.run_until(CAP_T, |_, _| ControlFlow::Continue(()))?;
     crate::note_state(sim.state_hash());
     let cap = cap_angle(sim.fluid().pos(), d);
@@ -705,12 +733,12 @@ fn pair_statistics(pos: &[DVec2], close: f64) -> (f64, f64) {
 /// Strong cohesion (sigma x 10, 10 N/m; c = 60 m/s keeps the cohesive compression near
 /// 2 %): the smallest pair distance over 0.05 s, in d, and the final fraction of particles
 /// with a neighbour closer than 0.8 d.
-fn strong_one<T: SurfaceTension<S>>(model: T, n: usize) -> Result<(f64, f64, usize, u64), Error> {
+fn strong_one<T: CaseModel>(model: T, n: usize) -> Result<(f64, f64, usize, u64), Error> {
     let d = DROP_R / n as f64;
     let m = n + 1;
     let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
     let fluid: Vec<DVec2> = block.into_iter().filter(|x| x.length() < DROP_R).collect();
-    let mut sim = scene(d, 60.0, 1e-4 * RHO0, &fluid).surface_tension(model).build()?;
+    let mut sim = with_model(scene(d, 60.0, 1e-4 * RHO0, &fluid), model).build()?;
     let mut min = f64::MAX;
     for k in 1..=10 {
         sim.run_until(0.005 * k as f64, |_, _| ControlFlow::Continue(()))?;
@@ -725,18 +753,13 @@ fn strong_one<T: SurfaceTension<S>>(model: T, n: usize) -> Result<(f64, f64, usi
 /// re-initialisation skipped at rest by the motion fraction `motion` (0: never skipped): the
 /// largest kinetic energy over the second half, over the surface energy `2 pi R sigma` (J/m
 /// in 2D).
-fn resting_one<T: SurfaceTension<S>>(
-    model: T,
-    n: usize,
-    steps: u64,
-    motion: f64,
-) -> Result<(f64, usize), Error> {
+fn resting_one<T: CaseModel>(model: T, n: usize, steps: u64, motion: f64) -> Result<(f64, usize), Error> {
     let d = DROP_R / n as f64;
     let m = n + 1;
     let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
     let fluid: Vec<DVec2> = block.into_iter().filter(|x| x.length() < DROP_R).collect();
     let mut sim =
-        scene(d, DROP_C, 1e-4 * RHO0, &fluid).surface_tension(model).reinit_after_motion(motion).build()?;
+        with_model(scene(d, DROP_C, 1e-4 * RHO0, &fluid), model).reinit_after_motion(motion).build()?;
     let mut worst = 0.0f64;
     for k in 0..steps {
         sim.step()?;
