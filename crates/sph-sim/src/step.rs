@@ -379,7 +379,7 @@ where
             }
             let place = band.get(i).copied().unwrap_or(Band::Outside);
             let shifted = match place {
-                Band::Surface => false,
+                Band::Held => false,
                 Band::Under(_) => true,
                 Band::Outside => shepard >= full,
             };
@@ -411,7 +411,7 @@ where
     /// wall faces the wall, not a gas); a particle under it has a surface particle within its
     /// support and carries the unit normal `n_i = sum_s W_is n_s / |sum_s W_is n_s|` over
     /// those surface particles `s`, unless a wall particle is within its support too (the
-    /// contact line), where it counts as a surface particle.
+    /// contact line), where it is held in place like the surface particles.
     fn surface_band(&self) -> Vec<Band<S::Vector>> {
         let test = sph_surface_tension::FreeSurfaceTest::default();
         let mut normals = self.free_surface(&test);
@@ -440,7 +440,7 @@ where
         let mut band = vec![Band::Outside; fl.len()];
         self.params.par.for_each_mut(&mut band, |i, out| {
             if normals[i].is_some() {
-                *out = Band::Surface;
+                *out = Band::Held;
                 return;
             }
             let x_i = fl.pos()[i];
@@ -456,7 +456,7 @@ where
                 // Under the surface and touching a wall: at the contact line.
                 let walled =
                     walls.iter().any(|w| !sph_core::NeighborList::neighbors(&w.from_fluid, i).is_empty());
-                *out = if walled { Band::Surface } else { Band::Under(sum / len) };
+                *out = if walled { Band::Held } else { Band::Under(sum / len) };
             }
         });
         band
@@ -469,7 +469,7 @@ where
 enum Band<V> {
     /// On the free surface, or under it with a wall particle within the support (at a
     /// contact line): not shifted.
-    Surface,
+    Held,
     /// Within the kernel support of a surface particle, with the band's outward unit normal
     /// there: shifted without the shift's outward part.
     Under(V),
