@@ -130,6 +130,11 @@ pub struct Simulation<
     pub(crate) drho_start: Vec<S::Real>,
     pub(crate) vel_half: Vec<S::Vector>,
     pub(crate) shift: Vec<S::Vector>,
+    /// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface): each fluid particle's place
+    /// in the free-surface band and the free-surface normals behind it (scratch, within a
+    /// step only).
+    pub(crate) band: Vec<crate::step::Band<S::Vector>>,
+    pub(crate) surface_normals: Vec<Option<S::Vector>>,
     /// Velocity corrections of the wall guard (scratch).
     pub(crate) guard_dv: Vec<S::Vector>,
     pub(crate) external: Vec<S::Vector>,
@@ -286,6 +291,8 @@ where
             drho_start: Vec::new(),
             vel_half: Vec::new(),
             shift: Vec::new(),
+            band: Vec::new(),
+            surface_normals: Vec::new(),
             guard_dv: Vec::new(),
             external: Vec::new(),
             time: 0.0,
@@ -635,6 +642,13 @@ where
     /// a wall counts as free surface (it faces the wall; a caller that must not count it
     /// filters it by height or with [`SurfaceContext::wall_contact`]).
     pub fn free_surface(&self, test: &FreeSurfaceTest) -> Vec<Option<S::Vector>> {
+        let mut out = Vec::new();
+        self.free_surface_into(test, &mut out);
+        out
+    }
+
+    /// [`free_surface`](Self::free_surface) into `out` (cleared and resized to the fluid).
+    pub(crate) fn free_surface_into(&self, test: &FreeSurfaceTest, out: &mut Vec<Option<S::Vector>>) {
         let fl = &self.fluid;
         let periodic = &self.params.periodic;
         let ctx = SurfaceContext::new(
@@ -648,9 +662,9 @@ where
         );
         let spacing = S::Real::from_f64(self.params.spacing);
         let kernel = &self.kernel;
-        let mut out = vec![None; fl.len()];
-        self.params.par.for_each_mut(&mut out, |i, n| *n = ctx.free_surface_normal(kernel, spacing, test, i));
-        out
+        out.clear();
+        out.resize(fl.len(), None);
+        self.params.par.for_each_mut(out, |i, n| *n = ctx.free_surface_normal(kernel, spacing, test, i));
     }
 
     /// Initial particle spacing d, m.

@@ -340,8 +340,13 @@ where
     fn shift_particles(&mut self, coefficient: f64, dt: f64, surface_band: bool) {
         let n = self.fluid.len();
         self.shift.resize(n, S::Vector::ZERO);
-        // With the band: each particle's place in it (`Band`), empty otherwise.
-        let band = if surface_band { self.surface_band() } else { Vec::new() };
+        // With the band: each particle's place in it (`Band`), empty otherwise. The
+        // scratch columns are taken out while the sweep borrows the rest of `self`.
+        let mut band = core::mem::take(&mut self.band);
+        band.clear();
+        if surface_band {
+            self.surface_band_into(&mut band);
+        }
         let kernel = &self.kernel;
         let periodic = &self.params.periodic;
         let d = S::Real::from_f64(self.params.spacing);
@@ -397,6 +402,7 @@ where
                 S::Vector::ZERO
             };
         });
+        self.band = band;
         let periodic = self.params.periodic;
         let cols = self.fluid.split_mut();
         for (x, dr) in cols.pos.iter_mut().zip(&self.shift) {
@@ -411,10 +417,12 @@ where
     /// wall faces the wall, not a gas); a particle under it has a surface particle within its
     /// support and carries the unit normal `n_i = sum_s W_is n_s / |sum_s W_is n_s|` over
     /// those surface particles `s`, unless a wall particle is within its support too (the
-    /// contact line), where it is held in place like the surface particles.
-    fn surface_band(&self) -> Vec<Band<S::Vector>> {
+    /// contact line), where it is held in place like the surface particles. Written into
+    /// `band`; the surface normals go through the scratch column `surface_normals`.
+    fn surface_band_into(&mut self, band: &mut Vec<Band<S::Vector>>) {
         let test = sph_surface_tension::FreeSurfaceTest::default();
-        let mut normals = self.free_surface(&test);
+        let mut normals = core::mem::take(&mut self.surface_normals);
+        self.free_surface_into(&test, &mut normals);
         let (_, cone, cover) = test.parameters();
         let near = S::Real::from_f64(cover * self.params.spacing);
         let cos_cone = S::Real::from_f64(cone.cos());
@@ -437,8 +445,9 @@ where
         });
         let kernel = &self.kernel;
         let neighbors = &self.neighbors;
-        let mut band = vec![Band::Outside; fl.len()];
-        self.params.par.for_each_mut(&mut band, |i, out| {
+        band.clear();
+        band.resize(fl.len(), Band::Outside);
+        self.params.par.for_each_mut(band, |i, out| {
             if normals[i].is_some() {
                 *out = Band::Held;
                 return;
@@ -459,14 +468,14 @@ where
                 *out = if walled { Band::Held } else { Band::Under(sum / len) };
             }
         });
-        band
+        self.surface_normals = normals;
     }
 }
 
 /// A fluid particle's place in the free-surface band of
 /// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface).
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Band<V> {
+pub(crate) enum Band<V> {
     /// On the free surface, or under it with a wall particle within the support (at a
     /// contact line): not shifted.
     Held,

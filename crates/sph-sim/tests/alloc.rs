@@ -1,7 +1,7 @@
 //! Steady-state steps allocate nothing: `allocation_counter::measure` (a counting global
 //! allocator) over 200 steps of a Newtonian and a Cross scene with walls (the Cross one also
-//! with implicit viscosity, sequentially), once the scratch
-//! buffers have grown to the scene. Buffers grow (amortised doubling) only when a neighbour
+//! with implicit viscosity, sequentially; the Newtonian one also with the second-order scheme
+//! and with the free-surface shift), once the scratch buffers have grown to the scene. Buffers grow (amortised doubling) only when a neighbour
 //! count passes its largest so far. The counter is per thread: the sequential runs see every
 //! allocation, the rayon runs those of the calling thread. The Newtonian window includes
 //! rebuilds of the Verlet lists (asserted). (The workspace forbids `unsafe`,
@@ -70,6 +70,13 @@ fn steady_state_steps_do_not_allocate() {
             sim.step().unwrap();
         });
         assert_eq!(n, 0, "second-order scheme, {par:?}: {n} allocations in 200 steps");
+        // The free-surface shift's band (the column's top is a free surface, its sides walls).
+        let shifting = sph_sim::Shifting::FreeSurface { coefficient: 2.0 };
+        let mut sim = builder(par).viscosity(1e-3).shifting(shifting).build().unwrap();
+        let n = allocations(&mut || {
+            sim.step().unwrap();
+        });
+        assert_eq!(n, 0, "free-surface shifting, {par:?}: {n} allocations in 200 steps");
     }
 }
 

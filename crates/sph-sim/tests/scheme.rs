@@ -546,6 +546,31 @@ fn free_surface_shifting_without_a_free_surface_is_the_fickian_shift() {
     assert!(moved > 1e-6, "the shift moved no particle more than {moved} m");
 }
 
+/// A `cells` lattice of water (spacing `D`, rest density, c = 10 m/s, mu = 1e-3 Pa s, no
+/// gravity) moving uniformly at `u` m/s along x in the box `periodic`.
+fn drifting_lattice(
+    cells: [usize; 2],
+    u: f64,
+    periodic: sph_sim::core::Periodicity<S>,
+) -> SimulationBuilder<S> {
+    let fluid: Vec<ParticleInit<S>> =
+        lattice::cell_centred_lattice::<S>(DVec2::ZERO, [cells[0], cells[1], 1], crate::D)
+            .into_iter()
+            .map(|pos| ParticleInit {
+                pos,
+                vel: DVec2::new(u, 0.0),
+                mass: 1000.0 * crate::D * crate::D,
+                density: 1000.0,
+            })
+            .collect();
+    SimulationBuilder::<S>::new(crate::D)
+        .reference_density(1000.0)
+        .sound_speed(10.0)
+        .viscosity(1e-3)
+        .periodic(periodic)
+        .fluid_particles(&fluid)
+}
+
 /// The y positions, m, of a film 12 d wide (periodic in x) and 8 d thick, free above and
 /// below, translating at 1 m/s along x without gravity, after 20 steps with `shifting`.
 fn film_heights(shifting: sph_sim::Shifting) -> Vec<f64> {
@@ -553,24 +578,7 @@ fn film_heights(shifting: sph_sim::Shifting) -> Vec<f64> {
     let (nx, ny) = (12, 8);
     let periodic =
         Periodicity::new(DVec2::ZERO, DVec2::new(nx as f64 * crate::D, 1.0), [true, false, false]).unwrap();
-    let fluid: Vec<ParticleInit<S>> = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, ny, 1], crate::D)
-        .into_iter()
-        .map(|pos| ParticleInit {
-            pos,
-            vel: DVec2::new(1.0, 0.0),
-            mass: 1000.0 * crate::D * crate::D,
-            density: 1000.0,
-        })
-        .collect();
-    let mut sim = SimulationBuilder::<S>::new(crate::D)
-        .reference_density(1000.0)
-        .sound_speed(10.0)
-        .viscosity(1e-3)
-        .periodic(periodic)
-        .shifting(shifting)
-        .fluid_particles(&fluid)
-        .build()
-        .unwrap();
+    let mut sim = drifting_lattice([nx, ny], 1.0, periodic).shifting(shifting).build().unwrap();
     for _ in 0..20 {
         sim.step().unwrap();
     }
@@ -604,22 +612,8 @@ fn periodic_block(u: f64, fraction: Option<f64>) -> sph_sim::Simulation<S> {
         [true, true, false],
     )
     .unwrap();
-    let fluid: Vec<ParticleInit<S>> = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [n, n, 1], crate::D)
-        .into_iter()
-        .map(|pos| ParticleInit {
-            pos,
-            vel: DVec2::new(u, 0.0),
-            mass: 1000.0 * crate::D * crate::D,
-            density: 1000.0,
-        })
-        .collect();
-    let mut b = SimulationBuilder::<S>::new(crate::D)
-        .reference_density(1000.0)
-        .sound_speed(10.0)
-        .viscosity(1e-3)
-        .periodic(periodic)
-        .density_mode(sph_sim::DensityMode::Continuity { reinit_every: 5 })
-        .fluid_particles(&fluid);
+    let mut b = drifting_lattice([n, n], u, periodic)
+        .density_mode(sph_sim::DensityMode::Continuity { reinit_every: 5 });
     if let Some(f) = fraction {
         b = b.reinit_after_motion(f);
     }
