@@ -11,6 +11,9 @@
 //! - [`coincidence`]: how much of one run's holdup volume sits where another run's does;
 //! - [`piece_contacts`] and [`projected_areas`]: droplets touching each solid piece against the
 //!   piece's projected area (the paper's Fig. 9);
+//! - [`nearest_distances`] and [`Crowding`]: each particle's distance to its nearest
+//!   neighbour, the smallest pair distance and the fraction of crowded particles (the
+//!   clumping test of physics.md §C.3);
 //! - [`log_histogram`], [`fit_through_origin`], [`convex_hull_area`]: the statistics behind
 //!   the droplet-size and projected-area figures;
 //! - [`modified_capillary_number`] and [`ohgusu_static_holdup`]: the Ohgusu et al. (1992)
@@ -28,6 +31,7 @@ mod holdup;
 pub mod output;
 mod pieces;
 pub mod plot;
+mod spacing;
 mod stats;
 
 pub use capillary::{modified_capillary_number, ohgusu_static_holdup};
@@ -35,4 +39,5 @@ pub use droplets::{Coincidence, Droplet, Droplets, coincidence, droplets};
 pub use error::PostError;
 pub use holdup::{Holdup, StaticClassifier, holdup, vertical_profile};
 pub use pieces::{PieceContact, piece_contacts, projected_areas};
+pub use spacing::{Crowding, nearest_distances};
 pub use stats::{Bin, convex_hull_area, fit_through_origin, log_histogram};

@@ -2,10 +2,11 @@
 //! pressure, wetting; and the density diffusion option.
 
 use sph_sim::boundary::{WallSet, Wetting};
-use sph_sim::core::lattice;
+use sph_sim::core::{Periodicity, lattice};
 use sph_sim::eos::Tait;
 use sph_sim::glam::DVec2;
 use sph_sim::kernels::WendlandC4;
+use sph_sim::post::{Crowding, nearest_distances};
 use sph_sim::rheology::Newtonian;
 use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, LineTension, kondo_lattice_sum};
 use sph_sim::{BuildError, Limit, Simulation, SimulationBuilder, TimeStep};
@@ -485,18 +486,10 @@ fn a_restored_checkpoint_starts_the_line_tension_chain_afresh() {
     assert!(degree.iter().all(|&k| k == 0 || k == 2), "an open chain after the restore");
 }
 
-/// The smallest distance between two of `pos`, m, and the fraction of them with a neighbour
-/// closer than `close` (m).
-fn pair_statistics(pos: &[DVec2], close: f64) -> (f64, f64) {
-    let mut min = f64::MAX;
-    let mut crowded = 0usize;
-    for (i, a) in pos.iter().enumerate() {
-        let nearest = pos.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, b)| (*a - *b).length());
-        let nearest = nearest.fold(f64::MAX, f64::min);
-        min = min.min(nearest);
-        crowded += usize::from(nearest < close);
-    }
-    (min, crowded as f64 / pos.len() as f64)
+/// The nearest-neighbour spacing of `pos` (m), searched within 2 `d`.
+fn crowding(pos: &[DVec2], d: f64) -> Crowding {
+    let nearest = nearest_distances::<S>(pos, 2.0 * d, &Periodicity::none()).unwrap();
+    Crowding::new(&nearest, 0.8 * d)
 }
 
 /// The `cohesion-stability` drop at R/d = 8 (R = 10 mm, sigma = 10 N/m, c = 60 m/s) over
@@ -520,9 +513,9 @@ fn strong_line_drop(shifting: sph_sim::Shifting) -> (f64, f64) {
     let mut smallest = f64::MAX;
     for k in 1..=10 {
         sim.run_until(0.005 * f64::from(k), |_, _| core::ops::ControlFlow::Continue(())).unwrap();
-        smallest = smallest.min(pair_statistics(sim.fluid().pos(), 0.8 * d).0);
+        smallest = smallest.min(crowding(sim.fluid().pos(), d).smallest);
     }
-    (smallest / d, pair_statistics(sim.fluid().pos(), 0.8 * d).1)
+    (smallest / d, crowding(sim.fluid().pos(), d).fraction_closer)
 }
 
 #[test]

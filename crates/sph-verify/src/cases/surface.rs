@@ -7,6 +7,7 @@ use core::ops::ControlFlow;
 use sph_sim::boundary::{WallSet, WallTreatment, Wetting};
 use sph_sim::core::{D2, Periodicity, lattice};
 use sph_sim::glam::DVec2;
+use sph_sim::post::{Crowding, nearest_distances};
 use sph_sim::surface_tension::{Akinci, FreeSurfaceTest, Kondo, LineTension, SurfaceTension};
 use sph_sim::{Shifting, Simulation, SimulationBuilder};
 
@@ -351,6 +352,45 @@ impl ZeroCrossings {
             2.0 * half_periods.iter().sum::<f64>() / half_periods.len() as f64
         })
     }
+}
+
+/// Follows an oscillating mode and prints what it does: `step` advances the run by one step
+/// and returns its time (s), the mode's moment (its unit) and the steps taken so far. Until
+/// the time reaches `t_end` (s), each zero crossing of the moment is printed in units of the
+/// reference `period` (s) with the extreme since the crossing before as a fraction of the
+/// starting moment `q0`; then the measured period ([`ZeroCrossings::period`]) against
+/// `period`, or that there were fewer than two crossings. Returns the measured period, s.
+pub fn print_mode_crossings<E>(
+    q0: f64,
+    period: f64,
+    t_end: f64,
+    mut step: impl FnMut() -> Result<(f64, f64, u64), E>,
+) -> Result<Option<f64>, E> {
+    let mut crossings = ZeroCrossings::new(0.0, q0);
+    let (mut t, mut steps) = (0.0, 0);
+    while t < t_end {
+        let (time, q, taken) = step()?;
+        (t, steps) = (time, taken);
+        if let Some((t_cross, extreme)) = crossings.observe(t, q) {
+            println!(
+                "mode-2 moment crosses zero at t = {:.3} T (extreme since the last crossing: {:+.2} of the start)",
+                t_cross / period,
+                extreme / q0
+            );
+        }
+    }
+    let measured = crossings.period();
+    match measured {
+        Some(m) => {
+            println!(
+                "period {:.2} ms, {:+.1} % of Rayleigh's ({steps} steps)",
+                1e3 * m,
+                100.0 * (m / period - 1.0)
+            );
+        }
+        None => println!("fewer than two zero crossings: no period"),
+    }
+    Ok(measured)
 }
 
 /// Measured mode-2 period (s) of an ellipse `a = R(1+e)`, `b = R/(1+e)` released at rest,
@@ -712,24 +752,6 @@ pub(crate) fn contact_angle(opts: &RunOptions) -> Vec<CaseResult> {
 // ----- Stability -------------------------------------------------------------------------
 
 pub(crate) const CASE_STABILITY: &str = "cohesion-stability";
-/// Smallest pair distance of a particle set, m, and the fraction of particles with a neighbour
-/// closer than `close` (m).
-fn pair_statistics(pos: &[DVec2], close: f64) -> (f64, f64) {
-    let mut min = f64::MAX;
-    let mut crowded = 0usize;
-    for (i, a) in pos.iter().enumerate() {
-        let mut nearest = f64::MAX;
-        for (j, b) in pos.iter().enumerate() {
-            if i != j {
-                nearest = nearest.min((*a - *b).length());
-            }
-        }
-        min = min.min(nearest);
-        crowded += usize::from(nearest < close);
-    }
-    (min, crowded as f64 / pos.len() as f64)
-}
-
 /// Strong cohesion (sigma x 10, 10 N/m; c = 60 m/s keeps the cohesive compression near
 /// 2 %): the smallest pair distance over 0.05 s, in d, and the final fraction of particles
 /// with a neighbour closer than 0.8 d.
@@ -739,12 +761,15 @@ fn strong_one<T: CaseModel>(model: T, n: usize) -> Result<(f64, f64, usize, u64)
     let block = lattice::cell_centred_lattice::<S>(DVec2::splat(-(m as f64) * d), [2 * m, 2 * m, 1], d);
     let fluid: Vec<DVec2> = block.into_iter().filter(|x| x.length() < DROP_R).collect();
     let mut sim = with_model(scene(d, 60.0, 1e-4 * RHO0, &fluid), model).build()?;
+    let crowding = |pos: &[DVec2]| -> Result<Crowding, Error> {
+        Ok(Crowding::new(&nearest_distances::<S>(pos, 2.0 * d, &Periodicity::none())?, 0.8 * d))
+    };
     let mut min = f64::MAX;
     for k in 1..=10 {
         sim.run_until(0.005 * k as f64, |_, _| ControlFlow::Continue(()))?;
-        min = min.min(pair_statistics(sim.fluid().pos(), 0.8 * d).0);
+        min = min.min(crowding(sim.fluid().pos())?.smallest);
     }
-    let crowded = pair_statistics(sim.fluid().pos(), 0.8 * d).1;
+    let crowded = crowding(sim.fluid().pos())?.fraction_closer;
     crate::note_state(sim.state_hash());
     Ok((min / d, crowded, sim.fluid().len(), sim.steps()))
 }
