@@ -39,8 +39,8 @@ use sph_sim::core::{D2, lattice};
 use sph_sim::glam::DVec2;
 use sph_sim::prelude::*;
 use sph_verify::cases::{
-    ANGLES, CAP_R, CAP_T, DROP_ETA, LINE_SHIFTING, ZeroCrossings, cap_angle, cap_scene_on, drop_broke_up,
-    drop_period, ellipse_scene, fitted_cap_angle,
+    ANGLES, CAP_R, CAP_T, DROP_ETA, LINE_SHIFTING, cap_angle, cap_scene_on, drop_broke_up, drop_period,
+    ellipse_scene, fitted_cap_angle, print_mode_crossings,
 };
 
 type S = D2<f64>;
@@ -200,27 +200,10 @@ fn oscillate(n: usize, tension: &LineTension, shifting: Shifting) -> Result<(), 
         x.iter().map(|x| (x.x - c.x).powi(2) - (x.y - c.y).powi(2)).sum::<f64>()
     };
     let q0 = moment(sim.fluid().pos());
-    let mut crossings = ZeroCrossings::new(0.0, q0);
-    while sim.time() < 2.3 * period {
+    print_mode_crossings(q0, period, 2.3 * period, || {
         sim.step()?;
-        if let Some((t, extreme)) = crossings.observe(sim.time(), moment(sim.fluid().pos())) {
-            println!(
-                "mode-2 moment crosses zero at t = {:.3} T (extreme since the last crossing: {:+.2} of the start)",
-                t / period,
-                extreme / q0
-            );
-        }
-    }
-    let Some(measured) = crossings.period() else {
-        println!("fewer than two zero crossings: no period");
-        return Ok(());
-    };
-    println!(
-        "period {:.2} ms, {:+.1} % of Rayleigh's ({} steps)",
-        1e3 * measured,
-        100.0 * (measured / period - 1.0),
-        sim.steps()
-    );
+        Ok::<_, Box<dyn std::error::Error>>((sim.time(), moment(sim.fluid().pos()), sim.steps()))
+    })?;
     Ok(())
 }
 

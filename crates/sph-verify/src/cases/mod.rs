@@ -26,12 +26,13 @@ use crate::Case;
 /// sphere a drop's free-surface particles lie on (2D and 3D; the case takes the particles
 /// from `Simulation::free_surface`), with [`cap_angle`] from the cap's height and base
 /// beside it;
-/// [`ZeroCrossings`] measures a period the way the `oscillating-drop` case does; the
+/// [`ZeroCrossings`] measures a period the way the `oscillating-drop` case does, and
+/// [`print_mode_crossings`] follows a run's mode with it and prints what it finds; the
 /// scenes come without particle shifting, and the cases add [`LINE_SHIFTING`] to the line
 /// tension's.
 pub use surface::{
     ANGLES, CAP_R, CAP_T, CapFit, DROP_ETA, LINE_SHIFTING, ZeroCrossings, cap_angle, cap_scene, cap_scene_on,
-    drop_broke_up, drop_period, ellipse_scene, fitted_cap_angle,
+    drop_broke_up, drop_period, ellipse_scene, fitted_cap_angle, print_mode_crossings,
 };
 
 /// Every case, in report order.
