@@ -433,24 +433,36 @@ pub enum Shifting {
     /// (fluid colour gradient `|g| h >= 0.2` and an empty 45 deg cone on the gas side,
     /// [`Simulation::free_surface`](crate::Simulation::free_surface)) with no wall particle
     /// in that cone either; they are not shifted. A particle with one of them within its
-    /// support loses the outward part of its shift, `dr_i <- dr_i - n_i max(0, n_i . dr_i)`
-    /// with `n_i` the kernel-weighted mean outward normal of those surface particles,
-    /// whatever its Shepard sum, and one with a wall particle within its support as well
-    /// (at a contact line) is not shifted; the others are shifted as by
-    /// [`Fickian`](Self::Fickian).
+    /// support loses the outward part of its shift in proportion to how close they are,
+    /// `dr_i <- dr_i - w_i n_i max(0, n_i . dr_i)`, with `s_i = sum_s W_is n_s` over those
+    /// surface particles `s` (outward normals `n_s`), `n_i = s_i / |s_i|` and
+    /// `w_i = min(1, |s_i| / W(d))`: all of it on the first row under a flat lattice surface,
+    /// 4e-4 of it on the second, whatever the Shepard sum. A particle with a wall particle
+    /// within its support is not shifted either (the contact line, and the liquid's rows
+    /// along a wall, which the Fickian shift slides along it towards the line); the others
+    /// are shifted as by [`Fickian`](Self::Fickian).
     /// So no row is pushed out through the surface (the `contact-angle` drops at R/d = 20
     /// keep every particle, where the Fickian shift throws one off each), while a hole under
     /// the surface can still be filled. Measured (docs/verification.md, the line tension's
-    /// rows): keeping only the tangential part instead tore the R/d = 40 Laplace square
+    /// rows): removing the whole outward part from every particle within the support (the
+    /// first rule, 2h deep) took the Laplace jump 4.2 points further from `sigma / R` at
+    /// R/d = 10 and 2.0 at R/d = 20 than the unshifted drop (at R/d = 10 the second row,
+    /// held from moving out, read 173 Pa and the rows inside it 158-165 Pa, where the
+    /// unshifted drop reads 168-176 Pa throughout), where the weighted removal puts it 1.0 /
+    /// 1.4 / 0.9 points closer than unshifted at R/d = 10 / 20 / 40; the weighted removal
+    /// holding only the band's particles at walls let the 60 deg `contact-angle` drop at
+    /// R/d = 20 contract to 71 deg; keeping only the tangential part
+    /// instead tore the R/d = 40 Laplace square
     /// (holes near its surface read as free surface and stayed open; a particle at
     /// 0.496 rho0, step 7,025), and shifting the surface particles along the surface as
     /// well raised a resting drop's kinetic energy to 1.3e-3 of its surface energy (with
     /// the re-initialisation every 100 steps), and shifting the particles at a contact line
     /// grew a foot along the wall under the 150 deg drop at R/d = 8 (the liquid's row along
-    /// the wall, full by its Shepard sum, shifted out past the line). Without a free surface it is
-    /// [`Fickian`](Self::Fickian) bitwise; with one it costs a free-surface test and one
-    /// more sweep over the neighbor pairs per step. The `sph-verify` cases run the line
-    /// tension with it (A = 2).
+    /// the wall, full by its Shepard sum, shifted out past the line). Without a free surface
+    /// and walls it is [`Fickian`](Self::Fickian) bitwise; with them it costs a free-surface
+    /// test and one more sweep over the neighbor pairs per step. The `sph-verify` cases run
+    /// the line tension with it (A = 2); their 60 deg drop at R/d = 20 is the one sensitive
+    /// to A (it reads within 1.1 deg at A = 2, 2.5 and 3 and breaks up at A = 1).
     FreeSurface {
         /// Dimensionless coefficient A, as for [`Fickian`](Self::Fickian).
         coefficient: f64,

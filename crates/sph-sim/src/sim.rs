@@ -133,7 +133,7 @@ pub struct Simulation<
     /// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface): each fluid particle's place
     /// in the free-surface band and the free-surface normals behind it (scratch, within a
     /// step only).
-    pub(crate) band: Vec<crate::step::Band<S::Vector>>,
+    pub(crate) band: Vec<crate::step::Band<S::Vector, S::Real>>,
     pub(crate) surface_normals: Vec<Option<S::Vector>>,
     /// Velocity corrections of the wall guard (scratch).
     pub(crate) guard_dv: Vec<S::Vector>,

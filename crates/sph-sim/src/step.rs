@@ -385,15 +385,15 @@ where
             let place = band.get(i).copied().unwrap_or(Band::Outside);
             let shifted = match place {
                 Band::Held => false,
-                Band::Under(_) => true,
+                Band::Under(..) => true,
                 Band::Outside => shepard >= full,
             };
             *out = if shifted {
                 let mut dr = grad_c * (-(a * h * fl.vel()[i].length()));
-                if let Band::Under(n) = place {
+                if let Band::Under(n, weight) = place {
                     let outward = dr.dot(n);
                     if outward > S::Real::ZERO {
-                        dr -= n * outward;
+                        dr -= n * (outward * weight);
                     }
                 }
                 let len = dr.length();
@@ -414,12 +414,14 @@ where
     /// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface). A surface particle is one the
     /// default [`FreeSurfaceTest`](sph_surface_tension::FreeSurfaceTest) finds on the free
     /// surface whose gas-side cone holds no wall particle either (the liquid's row along a
-    /// wall faces the wall, not a gas); a particle under it has a surface particle within its
-    /// support and carries the unit normal `n_i = sum_s W_is n_s / |sum_s W_is n_s|` over
-    /// those surface particles `s`, unless a wall particle is within its support too (the
-    /// contact line), where it is held in place like the surface particles. Written into
-    /// `band`; the surface normals go through the scratch column `surface_normals`.
-    fn surface_band_into(&mut self, band: &mut Vec<Band<S::Vector>>) {
+    /// wall faces the wall, not a gas); they, and every particle with a wall particle within
+    /// its support, are held in place. A particle under the surface has a surface particle
+    /// within its support and carries the unit normal `n_i = s_i / |s_i|` of
+    /// `s_i = sum_s W_is n_s` over those surface particles `s`, and the weight
+    /// `min(1, |s_i| / W(d))` of its outward shift's removal (1 on the first row under a flat
+    /// lattice surface, 4e-4 on the second). Written into `band`; the surface normals go
+    /// through the scratch column `surface_normals`.
+    fn surface_band_into(&mut self, band: &mut Vec<Band<S::Vector, S::Real>>) {
         let test = sph_surface_tension::FreeSurfaceTest::default();
         let mut normals = core::mem::take(&mut self.surface_normals);
         self.free_surface_into(&test, &mut normals);
@@ -445,10 +447,15 @@ where
         });
         let kernel = &self.kernel;
         let neighbors = &self.neighbors;
+        let w_d = kernel.w(S::Real::from_f64(self.params.spacing));
         band.clear();
         band.resize(fl.len(), Band::Outside);
         self.params.par.for_each_mut(band, |i, out| {
-            if normals[i].is_some() {
+            // On the surface, or next to a wall (a contact line, or the liquid's rows along a
+            // wall, which the Fickian shift would slide along it past the line).
+            if normals[i].is_some()
+                || walls.iter().any(|w| !sph_core::NeighborList::neighbors(&w.from_fluid, i).is_empty())
+            {
                 *out = Band::Held;
                 return;
             }
@@ -462,10 +469,9 @@ where
             }
             let len = sum.length();
             if len > S::Real::ZERO {
-                // Under the surface and touching a wall: at the contact line.
-                let walled =
-                    walls.iter().any(|w| !sph_core::NeighborList::neighbors(&w.from_fluid, i).is_empty());
-                *out = if walled { Band::Held } else { Band::Under(sum / len) };
+                let weight = len / w_d;
+                let weight = if weight > S::Real::ONE { S::Real::ONE } else { weight };
+                *out = Band::Under(sum / len, weight);
             }
         });
         self.surface_normals = normals;
@@ -475,13 +481,13 @@ where
 /// A fluid particle's place in the free-surface band of
 /// [`Shifting::FreeSurface`](crate::Shifting::FreeSurface).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Band<V> {
-    /// On the free surface, or under it with a wall particle within the support (at a
-    /// contact line): not shifted.
+pub(crate) enum Band<V, R> {
+    /// On the free surface, or with a wall particle within the support: not shifted.
     Held,
     /// Within the kernel support of a surface particle, with the band's outward unit normal
-    /// there: shifted without the shift's outward part.
-    Under(V),
+    /// there and the weight in (0, 1] of the removal: shifted with the shift's outward part
+    /// scaled by `1 - weight`.
+    Under(V, R),
     /// Neither: the Fickian shift where the Shepard sum is full.
     Outside,
 }

@@ -594,11 +594,79 @@ fn free_surface_shifting_pushes_no_row_out_through_the_surface() {
     // falling outwards) out through them: 2.3e-4 d in 20 steps.
     let fickian = largest(&film_heights(Shifting::Fickian { coefficient: 2.0 }));
     assert!(fickian > 1e-4 * crate::D, "the Fickian shift moved no row: {fickian} m");
-    // The band takes the outward part (along the surfaces' normals, y) off every shift
-    // within 2h of a surface, and here every such shift points straight out of the film:
-    // the heights are the unshifted ones to round-off (measured: identical).
+    // The band takes the outward part (along the surfaces' normals, y) off the shifts under
+    // a surface, all of it on the first row (the one the Fickian shift moves here; the
+    // second row's support is full), and here every such shift points straight out of the
+    // film: the heights are the unshifted ones to round-off (measured: identical).
     let band = largest(&film_heights(Shifting::FreeSurface { coefficient: 2.0 }));
     assert!(band < 1e-9 * crate::D, "the band moved a particle {band} m across the surface");
+}
+
+/// Positions after one step of a disordered 12 x 6 block of water sliding at 1 m/s along a
+/// floor (periodic in x, three wall layers below, no gravity) with `shifting`, and which
+/// particles had a wall particle within 2h at the start.
+fn sliding_block(shifting: sph_sim::Shifting) -> (Vec<DVec2>, Vec<bool>) {
+    use sph_sim::boundary::WallSet;
+    use sph_sim::core::Periodicity;
+    let (nx, ny, d) = (12usize, 6usize, crate::D);
+    let width = nx as f64 * d;
+    let periodic = Periodicity::new(DVec2::ZERO, DVec2::new(width, 1.0), [true, false, false]).unwrap();
+    // A deterministic scatter of 0.1 d (a Weyl sequence) so that the concentration gradient
+    // is nowhere zero.
+    let fluid: Vec<ParticleInit<S>> = lattice::cell_centred_lattice::<S>(DVec2::ZERO, [nx, ny, 1], d)
+        .into_iter()
+        .enumerate()
+        .map(|(k, pos)| {
+            let k = k as f64;
+            let jitter =
+                DVec2::new((k * 0.618_033_988_75).fract() - 0.5, (k * 0.414_213_562_37).fract() - 0.5);
+            ParticleInit {
+                pos: pos + jitter * (0.2 * d),
+                vel: DVec2::new(1.0, 0.0),
+                mass: 1000.0 * d * d,
+                density: 1000.0,
+            }
+        })
+        .collect();
+    let floor = lattice::cell_centred_lattice::<S>(DVec2::new(0.0, -3.0 * d), [nx, 3, 1], d);
+    let near: Vec<bool> = fluid.iter().map(|p| p.pos.y < 2.3 * d - 0.5 * d).collect();
+    let mut sim = SimulationBuilder::<S>::new(d)
+        .reference_density(1000.0)
+        .sound_speed(10.0)
+        .viscosity(1e-3)
+        .periodic(periodic)
+        .fluid_particles(&fluid)
+        .wall(WallSet::new(floor).unwrap())
+        .shifting(shifting)
+        .build()
+        .unwrap();
+    sim.step().unwrap();
+    (sim.fluid().pos().to_vec(), near)
+}
+
+#[test]
+fn free_surface_shifting_holds_the_particles_next_to_a_wall() {
+    use sph_sim::Shifting;
+    let (off, near) = sliding_block(Shifting::Off);
+    let moved = |pos: &[DVec2], keep: bool| {
+        pos.iter()
+            .zip(&off)
+            .zip(&near)
+            .filter(|(_, n)| **n == keep)
+            .map(|((a, b), _)| (*a - *b).length())
+            .fold(0.0, f64::max)
+    };
+    // The Fickian shift moves the rows along the floor (their Shepard sums, walls counted,
+    // are full): by the contact line of a drop it slides them along the wall past the line.
+    let (fickian, _) = sliding_block(Shifting::Fickian { coefficient: 2.0 });
+    assert!(moved(&fickian, true) > 1e-6 * crate::D, "the Fickian shift moved no particle by the wall");
+    // The free-surface rule holds every particle with a wall particle within 2h: those next
+    // to the floor are where the unshifted step puts them, to the last bit (the shift
+    // follows the drift, so the other particles' shifts have not acted on them yet), while
+    // the block's interior is still shifted.
+    let (band, _) = sliding_block(Shifting::FreeSurface { coefficient: 2.0 });
+    assert_eq!(moved(&band, true), 0.0, "the band shifted a particle next to the wall");
+    assert!(moved(&band, false) > 1e-6 * crate::D, "the band shifted nothing away from the wall");
 }
 
 /// A periodic 8 x 8 block of water (no walls, no gravity) moving uniformly at `u` m/s along x,

@@ -524,7 +524,7 @@ fn shifting_keeps_the_line_tension_drop_free_of_close_pairs() {
     // shifting 15.4 % of them end within 0.8 d of another (the smallest distance 0.57 d,
     // docs/verification.md). The Fickian shift (A = 2) and the cases' shift, with its
     // free-surface band, must keep every pair above 0.85 d throughout (measured 0.897 d and
-    // 0.880 d) and leave no particle within 0.8 d of another at the end.
+    // 0.891 d) and leave no particle within 0.8 d of another at the end.
     use sph_sim::Shifting;
     for shifting in [Shifting::Fickian { coefficient: 2.0 }, Shifting::FreeSurface { coefficient: 2.0 }] {
         let (smallest, crowded) = strong_line_drop(shifting);
