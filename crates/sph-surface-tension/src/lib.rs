@@ -28,9 +28,9 @@
 //! surface particles only and so leaves the bulk a liquid. Nothing but the pressure keeps its
 //! particles apart, so the cases run it with the solver's particle shifting
 //! (`Shifting::FreeSurface`, A = 2; without it, particles of a relaxing lattice settle to
-//! about 0.57 d of a neighbour): its Laplace jump is within 8.3 % of `sigma / R` at R/d =
-//! 10, 20 and 40 (1.4 % at R/d = 40), its mode-2 period within 1.4 % of Rayleigh's, its
-//! static angles on an Adami floor within 3.3 deg of 60-160 deg at R/d = 20, and no particle
+//! about 0.57 d of a neighbour): its Laplace jump is within 3.1 % of `sigma / R` at R/d =
+//! 10, 20 and 40 (0.3 % at R/d = 40), its mode-2 period within 1.2 % of Rayleigh's, its
+//! static angles on an Adami floor within 1.3 deg of 60-160 deg at R/d = 20, and no particle
 //! of a drop under ten times the tension comes within 0.8 d of another. Its 3D form,
 //! a constant tension on the triangulated free surface, is the workspace's `examples/surface_tension_3d.rs`, written outside the crate
 //! against this trait: the 3D Laplace jump 11-12 % low at R/d = 10 and 14 and the l = 2

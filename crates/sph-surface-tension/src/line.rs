@@ -88,11 +88,11 @@ pub const LINE_HOLD_STIFFNESS: f64 = 10.0;
 /// through it and throws a particle off every `contact-angle` drop at R/d = 20.
 ///
 /// **Measured** (docs/verification.md; h/d = 1.15, Wendland C4, the default density scheme
-/// with `Shifting::FreeSurface`, A = 2, c = 20 m/s, f64): Laplace jump -8.3 % of `sigma / R`
-/// at R/d = 10 and 4.1 / 1.4 % off at R/d = 20 / 40; mode-2 period -0.9 / -1.3 % of
-/// Rayleigh's at R/d = 10 / 20; static angles on an Adami floor within 3.3 deg of 60-160 deg
-/// at R/d = 20 (5.3 deg at R/d = 8); under ten times the tension no particle within 0.8 d of
-/// another (the smallest distance 0.88 d at R/d = 8).
+/// with `Shifting::FreeSurface`, A = 2, c = 20 m/s, f64): Laplace jump -3.0 / -0.7 / -0.3 %
+/// of `sigma / R` at R/d = 10 / 20 / 40; mode-2 period -0.6 / -1.2 % of Rayleigh's at
+/// R/d = 10 / 20; static angles on an Adami floor within 1.3 deg of 60-160 deg at R/d = 20
+/// (4.9 deg at R/d = 8); under ten times the tension no particle within 0.8 d of another
+/// (the smallest distance 0.89 d at R/d = 8).
 /// Without shifting: Laplace -4.1 / -2.1 / -1.2 %, period -2.1 %, angles within 1.8 deg at
 /// R/d = 20, and the clumping above.
 ///
