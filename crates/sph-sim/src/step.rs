@@ -359,6 +359,11 @@ where
         let walls = &self.walls;
         let neighbors = &self.neighbors;
         self.params.par.for_each_mut(&mut self.shift, |i, out| {
+            let place = band.get(i).copied().unwrap_or(Band::Outside);
+            if place == Band::Held {
+                *out = S::Vector::ZERO;
+                return;
+            }
             let x_i = fl.pos()[i];
             let mut grad_c = S::Vector::ZERO;
             let mut shepard = S::Real::ZERO;
@@ -382,12 +387,8 @@ where
                     add(p.pos()[j], p.mass()[j] / p.density()[j]);
                 }
             }
-            let place = band.get(i).copied().unwrap_or(Band::Outside);
-            let shifted = match place {
-                Band::Held => false,
-                Band::Under(..) => true,
-                Band::Outside => shepard >= full,
-            };
+            // Held particles returned above; under the surface, whatever the Shepard sum.
+            let shifted = !matches!(place, Band::Outside) || shepard >= full;
             *out = if shifted {
                 let mut dr = grad_c * (-(a * h * fl.vel()[i].length()));
                 if let Band::Under(n, weight) = place {
